@@ -1,0 +1,104 @@
+cmake_minimum_required(VERSION 3.20)
+project(azimuth VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AZIMUTH_BUILD_TESTS "Build the tests" ON)
+option(AZIMUTH_BUILD_BENCHMARKS "Build the Google Benchmark benchmarks" ON)
+option(AZIMUTH_BUILD_APPS "Build the azimuth command-line tool" ON)
+option(AZIMUTH_WERROR "Treat warnings as errors" ON)
+option(AZIMUTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+set(AZIMUTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(AZIMUTH_WERROR)
+  list(APPEND AZIMUTH_WARNINGS -Werror)
+endif()
+if(AZIMUTH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------------------
+# azimuth::core — heap-free, exception-free, I/O-free: math, sensor models, filters.
+# Header templates for float and double; the library holds their explicit instantiations and is
+# compiled with -fno-exceptions -fno-rtti so any throw or typeid in the core fails the build.
+add_library(azimuth_core STATIC
+  src/core/instantiate.cpp)
+add_library(azimuth::core ALIAS azimuth_core)
+set_target_properties(azimuth_core PROPERTIES EXPORT_NAME core OUTPUT_NAME azimuth_core)
+target_include_directories(azimuth_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(azimuth_core PUBLIC Eigen3::Eigen)
+target_compile_features(azimuth_core PUBLIC cxx_std_17)
+target_compile_options(azimuth_core PRIVATE ${AZIMUTH_WARNINGS} -fno-exceptions -fno-rtti)
+
+# ---------------------------------------------------------------------------
+# Host-side libraries: allocation and exceptions allowed.
+function(azimuth_host_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(azimuth_${name} STATIC ${ARG_SOURCES})
+  add_library(azimuth::${name} ALIAS azimuth_${name})
+  set_target_properties(azimuth_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME azimuth_${name})
+  target_include_directories(azimuth_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(azimuth_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  target_compile_options(azimuth_${name} PRIVATE ${AZIMUTH_WARNINGS})
+endfunction()
+
+find_package(ZLIB REQUIRED)
+# azimuth::io — streaming CSV (gzip, stdin) and IMU recordings.
+azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp
+  PUBLIC azimuth_core PRIVATE ZLIB::ZLIB)
+# azimuth::run — filters chosen by name at run time, and streaming a recording through one.
+azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp
+  PUBLIC azimuth_core azimuth_io)
+# azimuth::eval — orientation error metrics (BROAD recipe) and scoring.
+azimuth_host_library(eval SOURCES src/eval/metrics.cpp PUBLIC azimuth_core)
+
+# ---------------------------------------------------------------------------
+if(AZIMUTH_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  add_executable(azimuth apps/azimuth.cpp)
+  target_link_libraries(azimuth PRIVATE azimuth_run azimuth_eval azimuth_io azimuth_core CLI11::CLI11)
+  target_compile_options(azimuth PRIVATE ${AZIMUTH_WARNINGS})
+  install(TARGETS azimuth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# ---------------------------------------------------------------------------
+install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval EXPORT azimuthTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/azimuth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT azimuthTargets NAMESPACE azimuth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/azimuth)
+configure_package_config_file(cmake/azimuthConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/azimuthConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/azimuth)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/azimuthConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/azimuthConfig.cmake ${PROJECT_BINARY_DIR}/azimuthConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/azimuth)
+
+# ---------------------------------------------------------------------------
+set(AZIMUTH_BROAD_DIR "${PROJECT_SOURCE_DIR}/../shared/data/broad" CACHE PATH
+  "Directory of the BROAD recordings (real-data tests and benchmarks skip when absent)")
+
+if(AZIMUTH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(AZIMUTH_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

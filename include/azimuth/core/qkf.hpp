@@ -1,0 +1,323 @@
+// The linear quaternion Kalman filter of the paper (q-KF, section 4, eqs. 18-30).
+//
+// State: x = q_nb (Hamilton, scalar first, NED navigation frame), covariance P (4x4).
+// Prediction (eqs. 18-26): q_k^- = A_k q_{k-1}, with the body rate w_b [rad/s] of the gyro:
+//   exponential (default): A = rightMatrix(exp(w dt / 2)), exact for a rate constant over dt;
+//   first order (eq. 24):  A = I + Omega[w] dt, Omega[w] = rightMatrix((0, w)) / 2 (eq. 19).
+//   Q_k = (dt/2)^2 Xi(q) Sigma_g Xi(q)^T, Sigma_g = sigma_g^2 I (eqs. 25-26).
+// Measurement (eqs. 27-28): z = the quaternion from the Euler angles of the accelerometer
+// (eqs. 9-10) and the tilt-compensated magnetometer heading (eqs. 1-2), H = I, aligned in sign
+// with the prediction (q and -q are the same attitude). R_k is propagated from the sensor
+// noise (see measurementCovariance() and docs/qkf.md) and given a large variance along z
+// itself, the direction a unit quaternion's error cannot take.
+// Update (eq. 29) in Joseph form, then q is normalised and P projected onto the tangent space
+// of the unit sphere at q.
+// Without a magnetometer sample the update is tilt-only: the prediction corrected by the
+// shortest rotation that aligns its gravity with the measured one, with a free heading.
+#pragma once
+
+#include "azimuth/core/attitude.hpp"
+#include "azimuth/core/linalg.hpp"
+#include "azimuth/core/status.hpp"
+
+namespace azimuth {
+
+enum class Propagation : std::uint8_t {
+  kExponential,  ///< q_k = q_{k-1} * exp(w dt / 2): exact for a constant rate over dt
+  kFirstOrder,   ///< eq. 24 as printed: q_k = (I + Omega[w] dt) q_{k-1}
+};
+
+template <typename T>
+struct QkfParams {
+  /// sigma_g of eq. 26 [rad/s]: standard deviation of the gyro's white noise per sample.
+  T gyr_noise = T(0.0019);
+  /// Standard deviation of the accelerometer noise per sample and axis [m/s^2].
+  T acc_noise = T(0.05);
+  /// Standard deviation of the magnetometer noise per sample and axis, in the unit of the
+  /// magnetometer input [uT].
+  T mag_noise = T(0.7);
+  /// Magnetic declination [rad], east positive. 0: the navigation x axis is magnetic north.
+  T declination = T(0);
+  Propagation propagation = Propagation::kExponential;
+  /// Variance given to R along the measured quaternion itself [-] (R has rank 3 otherwise).
+  T radial_variance = T(1);
+  /// Heading variance [rad^2] of the tilt-only update (and of P's heading after an acc-only
+  /// initialisation): large, i.e. the heading is left free.
+  T free_heading_variance = T(100);
+  /// Magnetometer samples whose horizontal field is below this fraction of |m| are not fused.
+  T min_horizontal_field_ratio = T(0.02);
+  /// Rate noise [rad/s per sample] assumed when a gyro sample is missing (zero rate is used).
+  T missing_gyr_noise = T(0.5);
+};
+
+template <typename T>
+struct QkfState {
+  Quaternion<T> q_nb = Quaternion<T>::identity();
+  Mat4<T> P = Mat4<T>::Zero();
+  bool initialised = false;
+  bool heading_initialised = false;
+};
+
+template <typename T>
+struct QkfDiagnostics {
+  Quaternion<T> z = Quaternion<T>::identity();  ///< measured quaternion (sign-aligned)
+  Vec4<T> innovation = Vec4<T>::Zero();         ///< z - q^- (w, x, y, z)
+  T innovation_angle = T(0);                    ///< angle between z and q^- [rad]
+  std::uint32_t flags = 0;                      ///< StatusFlag bits of the last update
+};
+
+template <typename T>
+class Qkf {
+ public:
+  using Scalar = T;
+  using Params = QkfParams<T>;
+  using State = QkfState<T>;
+
+  explicit Qkf(const Params& params = Params()) : params_(params) {}
+
+  /// One step: prediction with gyr_b [rad/s] over dt [s], then the measurement update with
+  /// acc_b [m/s^2] and mag_b [uT] (body frame). NaN components mark a missing sample.
+  /// The first call with a valid acc (+ mag) initialises the attitude and skips prediction.
+  /// Returns the StatusFlag bits (also in diagnostics().flags).
+  std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt);
+
+  /// Prediction only (eqs. 18-26). Returns the StatusFlag bits of the step.
+  std::uint32_t predict(const Vec3<T>& gyr_b, T dt);
+  /// Measurement update only (eqs. 27-29). mag_b may be NaN (tilt-only update).
+  std::uint32_t correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b);
+
+  const Quaternion<T>& quaternion() const { return state_.q_nb; }
+  EulerZYX<T> euler() const { return eulerFromQuat(state_.q_nb); }
+  /// Heading [rad] in [0, 2 pi), clockwise from (true, if a declination is set) north.
+  T heading() const { return wrapTwoPi(euler().yaw); }
+
+  const State& state() const { return state_; }
+  void setState(const State& s) { state_ = s; }
+  void reset() {
+    state_ = State();
+    diag_ = QkfDiagnostics<T>();
+  }
+  const Params& params() const { return params_; }
+  void setParams(const Params& p) { params_ = p; }
+  const QkfDiagnostics<T>& diagnostics() const { return diag_; }
+
+  /// R_k of the measured quaternion z (scalar first) from accelerometer and magnetometer noise:
+  /// the navigation-frame rotation error of z has covariance
+  ///   tilt: s_t^2 I about the horizontal axes, s_t = acc_noise / |f|,
+  ///   heading: s_h^2 = (mag_noise / H_h)^2 + tan^2(dip) s_t^2, correlated with the tilt
+  ///   about the magnetic-north axis (eq. 5: a tilt error there turns into heading error),
+  /// mapped into quaternion space by dz = Psi(z) d / 2, plus radial_variance z z^T.
+  static Mat4<T> measurementCovariance(const Quaternion<T>& z, T acc_noise, T acc_norm, T mag_noise,
+                                       T horizontal_field, T tan_dip, T declination,
+                                       T radial_variance);
+
+ private:
+  /// Eq. 29 with H = I. False (state unchanged) if P + R is not positive definite.
+  bool kalmanUpdate(Quaternion<T> z, const Mat4<T>& R);
+  void normaliseAndProject();
+  bool initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, std::uint32_t& flags);
+
+  Params params_;
+  State state_;
+  QkfDiagnostics<T> diag_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+namespace detail {
+template <typename T>
+Mat4<T> tangentProjector(const Quaternion<T>& q) {
+  const Vec4<T> v = q.wxyz();
+  return Mat4<T>::Identity() - v * v.transpose();
+}
+template <typename T>
+Mat4<T> navRotationCovarianceToQuat(const Quaternion<T>& z, const Mat3<T>& sigma_n,
+                                    T radial_variance) {
+  const Eigen::Matrix<T, 4, 3> psi = psiMatrix(z);
+  const Vec4<T> v = z.wxyz();
+  return T(0.25) * psi * sigma_n * psi.transpose() + radial_variance * v * v.transpose();
+}
+}  // namespace detail
+
+template <typename T>
+Mat4<T> Qkf<T>::measurementCovariance(const Quaternion<T>& z, T acc_noise, T acc_norm, T mag_noise,
+                                      T horizontal_field, T tan_dip, T declination,
+                                      T radial_variance) {
+  const T st2 = (acc_noise / acc_norm) * (acc_noise / acc_norm);
+  const T sm = mag_noise / horizontal_field;
+  // Basis (m, e, d): m = horizontal magnetic north in the navigation frame, e = d x m, d = down.
+  Mat3<T> basis;
+  const T cd = std::cos(declination), sd = std::sin(declination);
+  basis << cd, -sd, T(0), sd, cd, T(0), T(0), T(0), T(1);
+  Mat3<T> s;
+  s << st2, T(0), tan_dip * st2,  //
+      T(0), st2, T(0),            //
+      tan_dip * st2, T(0), sm * sm + tan_dip * tan_dip * st2;
+  const Mat3<T> sigma_n = basis * s * basis.transpose();
+  return detail::navRotationCovarianceToQuat(z, sigma_n, radial_variance);
+}
+
+template <typename T>
+std::uint32_t Qkf<T>::predict(const Vec3<T>& gyr_b, T dt) {
+  std::uint32_t flags = 0;
+  if (!std::isfinite(dt) || dt < T(0)) return kStatusBadDt;
+  Vec3<T> w = gyr_b;
+  T sigma_g = params_.gyr_noise;
+  if (!w.allFinite()) {
+    flags |= kStatusGyrMissing;
+    w.setZero();
+    sigma_g = params_.missing_gyr_noise;
+  }
+  if (!state_.initialised || dt == T(0)) return flags;
+  const Quaternion<T>& q = state_.q_nb;
+  Mat4<T> A;
+  if (params_.propagation == Propagation::kExponential) {
+    A = rightMatrix(Quaternion<T>::exp(w * dt));  // q * exp(w dt / 2)
+  } else {
+    const Quaternion<T> w_quat(T(0), w.x(), w.y(), w.z());
+    A = Mat4<T>::Identity() + (T(0.5) * dt) * rightMatrix(w_quat);  // eq. 24, Omega of eq. 19
+  }
+  const Eigen::Matrix<T, 4, 3> xi = xiMatrix(q);  // eq. 25
+  const T g = T(0.5) * dt * sigma_g;
+  const Mat4<T> Q = (g * g) * xi * xi.transpose();  // eq. 26
+  state_.q_nb = Quaternion<T>::fromWxyz(A * q.wxyz());
+  state_.P = A * state_.P * A.transpose() + Q;
+  normaliseAndProject();
+  return flags;
+}
+
+template <typename T>
+bool Qkf<T>::kalmanUpdate(Quaternion<T> z, const Mat4<T>& R) {
+  const Vec4<T> x = state_.q_nb.wxyz();
+  if (z.wxyz().dot(x) < T(0)) z = -z;  // the q / -q ambiguity: align with the prediction
+  const Vec4<T> innovation = z.wxyz() - x;
+  const Mat4<T>& P = state_.P;
+  const Mat4<T> S = P + R;  // H = I
+  Mat4<T> Kt = P;           // K = P S^-1 = (S^-1 P)^T, P and S symmetric
+  if (!choleskySolve(S, Kt)) return false;
+  const Mat4<T> K = Kt.transpose();
+  const Mat4<T> IK = Mat4<T>::Identity() - K;
+  state_.q_nb = Quaternion<T>::fromWxyz(x + K * innovation);   // eq. 29
+  state_.P = IK * P * IK.transpose() + K * R * K.transpose();  // Joseph form of eq. 29
+  diag_.z = z;
+  diag_.innovation = innovation;
+  diag_.innovation_angle = (z * state_.q_nb.conjugate()).angle();
+  normaliseAndProject();
+  return true;
+}
+
+template <typename T>
+void Qkf<T>::normaliseAndProject() {
+  state_.q_nb = state_.q_nb.normalized();
+  const Mat4<T> pi = detail::tangentProjector(state_.q_nb);
+  const Mat4<T> p = pi * state_.P * pi;
+  state_.P = T(0.5) * (p + p.transpose());
+}
+
+template <typename T>
+bool Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, std::uint32_t& flags) {
+  if (!acc_b.allFinite() || !(acc_b.squaredNorm() > T(0))) return false;
+  const T acc_norm = acc_b.norm();
+  Quaternion<T> q;
+  if (mag_b.allFinite() && attitudeFromAccMag(acc_b, mag_b, params_.declination, q,
+                                              params_.min_horizontal_field_ratio)) {
+    const Tilt<T> tilt = tiltFromAccel(acc_b);
+    const Vec3<T> h_l = levelField(mag_b, tilt.pitch, tilt.roll);
+    const T hh = std::sqrt(h_l.x() * h_l.x() + h_l.y() * h_l.y());
+    state_.q_nb = q;
+    state_.P = measurementCovariance(q, params_.acc_noise, acc_norm, params_.mag_noise, hh,
+                                     h_l.z() / hh, params_.declination, T(0));
+    state_.heading_initialised = true;
+  } else {
+    // Tilt only; heading 0 and free.
+    const Tilt<T> tilt = tiltFromAccel(acc_b);
+    q = quatFromEuler(T(0), tilt.pitch, tilt.roll);
+    const T st2 = (params_.acc_noise / acc_norm) * (params_.acc_noise / acc_norm);
+    const Mat3<T> sigma_n = Vec3<T>(st2, st2, params_.free_heading_variance).asDiagonal();
+    state_.q_nb = q;
+    state_.P = detail::navRotationCovarianceToQuat(q, sigma_n, T(0));
+    state_.heading_initialised = false;
+    flags |= kStatusHeadingUnknown;
+  }
+  state_.initialised = true;
+  diag_.z = q;
+  diag_.innovation.setZero();
+  diag_.innovation_angle = T(0);
+  flags |= kStatusInitialised;
+  normaliseAndProject();
+  return true;
+}
+
+template <typename T>
+std::uint32_t Qkf<T>::correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b) {
+  std::uint32_t flags = 0;
+  if (!acc_b.allFinite())
+    return kStatusAccMissing | (mag_b.allFinite() ? 0u : std::uint32_t{kStatusMagMissing});
+  const T acc_norm = acc_b.norm();
+  if (!(acc_norm > T(1e-3))) return kStatusAccUnusable;
+  const bool mag_present = mag_b.allFinite();
+  if (!mag_present) flags |= kStatusMagMissing;
+
+  const Tilt<T> tilt = tiltFromAccel(acc_b);  // eqs. 9-10
+  if (mag_present) {
+    const Vec3<T> h_l = levelField(mag_b, tilt.pitch, tilt.roll);  // eq. 1
+    const T hh = std::sqrt(h_l.x() * h_l.x() + h_l.y() * h_l.y());
+    if (hh > params_.min_horizontal_field_ratio * mag_b.norm()) {
+      const T yaw = wrapPi(headingFromLevelField(h_l) + params_.declination);  // eq. 2
+      const Quaternion<T> z = quatFromEuler(yaw, tilt.pitch, tilt.roll);       // eq. 27
+      if (!state_.heading_initialised) {
+        // First usable magnetometer sample after an acc-only start: adopt its heading.
+        state_.q_nb = z;
+        state_.P = measurementCovariance(z, params_.acc_noise, acc_norm, params_.mag_noise, hh,
+                                         h_l.z() / hh, params_.declination, T(0));
+        state_.heading_initialised = true;
+        normaliseAndProject();
+        return flags | kStatusInitialised | kStatusTiltUpdate | kStatusHeadingUpdate;
+      }
+      const Mat4<T> R =
+          measurementCovariance(z, params_.acc_noise, acc_norm, params_.mag_noise, hh, h_l.z() / hh,
+                                params_.declination, params_.radial_variance);
+      if (!kalmanUpdate(z, R)) return flags | kStatusNumericalError;
+      return flags | kStatusTiltUpdate | kStatusHeadingUpdate;
+    }
+    flags |= kStatusMagUnusable;
+  }
+  // Tilt-only update: rotate the prediction by the shortest arc that takes the measured
+  // "up" direction (f_b / |f|, rotated into n) onto the navigation up axis (0, 0, -1).
+  const Quaternion<T>& q = state_.q_nb;
+  const Vec3<T> up_n = q.rotate(acc_b / acc_norm);
+  const Quaternion<T> z = shortestArc(up_n, Vec3<T>(T(0), T(0), T(-1))) * q;
+  const T st2 = (params_.acc_noise / acc_norm) * (params_.acc_noise / acc_norm);
+  const Mat3<T> sigma_n = Vec3<T>(st2, st2, params_.free_heading_variance).asDiagonal();
+  if (!kalmanUpdate(z, detail::navRotationCovarianceToQuat(z, sigma_n, params_.radial_variance)))
+    return flags | kStatusNumericalError;
+  return flags | kStatusTiltUpdate;
+}
+
+template <typename T>
+std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                             T dt) {
+  std::uint32_t flags = 0;
+  diag_.innovation.setZero();
+  diag_.innovation_angle = T(0);
+  if (!state_.initialised) {
+    if (!gyr_b.allFinite()) flags |= kStatusGyrMissing;
+    if (!mag_b.allFinite()) flags |= kStatusMagMissing;
+    if (!initialise(acc_b, mag_b, flags)) {
+      flags |= kStatusNotInitialised;
+      if (!acc_b.allFinite()) flags |= kStatusAccMissing;
+    }
+  } else {
+    flags |= predict(gyr_b, dt);
+    flags |= correct(acc_b, mag_b);
+    if (!state_.heading_initialised) flags |= kStatusHeadingUnknown;
+  }
+  diag_.flags = flags;
+  return flags;
+}
+
+extern template class Qkf<float>;
+extern template class Qkf<double>;
+
+}  // namespace azimuth

@@ -1,0 +1,48 @@
+// Timestamped IMU recordings as CSV: the layout of the BROAD dataset (columns found by header
+// name, any order, extra columns ignored):
+//   t_s (or t, time_s) [s]; gyr_x, gyr_y, gyr_z [rad/s]; acc_x, acc_y, acc_z [m/s^2];
+//   mag_x, mag_y, mag_z [uT] (optional: without them the recording is 6D);
+//   qw, qx, qy, qz (optional reference, scalar first); movement, ref_valid (optional, 0/1).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "azimuth/core/quaternion.hpp"
+#include "azimuth/io/csv.hpp"
+
+namespace azimuth::io {
+
+struct ImuSample {
+  double t = 0;                               ///< [s]
+  Vec3<double> gyr_b = Vec3<double>::Zero();  ///< [rad/s], NaN when missing
+  Vec3<double> acc_b = Vec3<double>::Zero();  ///< [m/s^2], NaN when missing
+  Vec3<double> mag_b = Vec3<double>::Zero();  ///< [uT], NaN when missing
+  Quaternion<double> q_ref{std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+  bool has_ref = false;  ///< the file has reference columns and this row's are finite
+  int movement = 1;      ///< the movement column (1 when absent)
+  long line = 0;         ///< line of the input file
+};
+
+/// Streams samples from an IMU CSV. Throws InputError for a missing column, text where a
+/// number belongs, or time going backwards (each naming the file, line and column).
+class ImuCsvReader {
+ public:
+  explicit ImuCsvReader(const std::string& path);
+  bool next(ImuSample& s);
+  bool hasMag() const { return mag_[0] >= 0; }
+  bool hasReference() const { return ref_[0] >= 0; }
+  const std::string& path() const { return csv_.path(); }
+
+ private:
+  CsvReader csv_;
+  int t_ = -1;
+  std::array<int, 3> gyr_{}, acc_{}, mag_{};
+  std::array<int, 4> ref_{};
+  int movement_ = -1, ref_valid_ = -1;
+  double last_t_ = -1e300;
+  bool first_ = true;
+};
+
+}  // namespace azimuth::io

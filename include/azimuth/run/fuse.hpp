@@ -1,0 +1,46 @@
+// Streaming a recording through a filter (host side): `azimuth fuse` and the evaluation use it.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "azimuth/core/frames.hpp"
+#include "azimuth/io/imu_csv.hpp"
+#include "azimuth/run/any_filter.hpp"
+
+namespace azimuth::run {
+
+struct FuseOptions {
+  NavFrame frame = NavFrame::kNed;  ///< frame of the output quaternion and Euler angles
+  double rate_hz = 0;               ///< > 0: dt = 1 / rate_hz; 0: dt from the time stamps
+};
+
+/// One output row. q_nb is in the frame of FuseOptions; euler is ZYX of that q [rad];
+/// heading [rad, 0..2pi) is clockwise from north whatever the frame. NaN until initialised.
+struct FusedRow {
+  const io::ImuSample* in = nullptr;
+  Quaternion<double> q_nb;
+  EulerZYX<double> euler;
+  double heading = 0;
+  std::uint32_t status = 0;
+};
+
+struct FuseSummary {
+  long rows = 0;
+  long not_initialised = 0;
+  long gyr_missing = 0, acc_missing = 0, mag_missing = 0;
+  long tilt_updates = 0, heading_updates = 0;
+  bool has_mag = false;
+};
+
+/// Runs `filter` (reset first) over every sample of `in`, calling `sink` once per input row.
+FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOptions& options,
+                       const std::function<void(const FusedRow&)>& sink);
+
+/// Reads `in_path` ("-" = stdin, gzip accepted) and writes one CSV row per input row to
+/// `out_path` ("-" = stdout): t_s, qw, qx, qy, qz, yaw_deg, pitch_deg, roll_deg, heading_deg,
+/// status (StatusFlag bits).
+FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
+                      const FuseOptions& options);
+
+}  // namespace azimuth::run

@@ -1,0 +1,48 @@
+// Test support: analytic attitude trajectories and ideal-plus-noise IMU samples with exact
+// ground truth (NED, q_nb). Not part of the library: the simulator proper lives in azimuth::sim.
+#pragma once
+
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "azimuth/core/euler.hpp"
+
+namespace azimuth::synth {
+
+struct SyntheticConfig {
+  double rate_hz = 100;
+  double duration_s = 60;
+  double gyr_noise = 0.002;  ///< rad/s per sample
+  double acc_noise = 0.05;   ///< m/s^2 per sample
+  double mag_noise = 0.5;    ///< uT per sample
+  double field_uT = 50;
+  double dip_deg = 60;
+  double declination_deg = 0;
+  Vec3<double> gyr_bias = Vec3<double>::Zero();  ///< rad/s
+  unsigned seed = 1;
+};
+
+struct SyntheticSample {
+  double t = 0;
+  Vec3<double> gyr_b, acc_b, mag_b;
+  Quaternion<double> q_nb;  ///< truth, NED
+};
+
+/// Attitude as a function of time [s] -> ZYX Euler angles [rad].
+using EulerTrajectory = std::function<EulerZYX<double>(double)>;
+
+EulerTrajectory staticAttitude(double yaw_deg, double pitch_deg, double roll_deg);
+/// Smooth rotation: sinusoids in yaw (full turns), pitch and roll (+-amp).
+EulerTrajectory smoothRotation(double pitch_amp_deg = 40, double roll_amp_deg = 50,
+                               double yaw_rate_dps = 20);
+
+/// Earth field in NED [uT].
+Vec3<double> earthField(const SyntheticConfig& c);
+
+/// Samples of the trajectory. The gyro sample k is the mean rate over [t_{k-1}, t_k]
+/// (the rotation vector of q(t_{k-1})^-1 q(t_k) over dt), so exact integration reproduces
+/// the trajectory; acc = specific force of a non-translating body; mag = earth field.
+std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const SyntheticConfig& c);
+
+}  // namespace azimuth::synth

@@ -64,8 +64,12 @@ azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp
 # azimuth::run — filters chosen by name at run time, and streaming a recording through one.
 azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp
   PUBLIC azimuth_core azimuth_io)
-# azimuth::eval — orientation error metrics (BROAD recipe) and scoring.
-azimuth_host_library(eval SOURCES src/eval/metrics.cpp PUBLIC azimuth_core)
+# azimuth::eval — orientation error metrics (BROAD recipe), scoring, reports and SVG plots.
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp
+  src/eval/plot.cpp PUBLIC azimuth_core azimuth_run
+  PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
 # ---------------------------------------------------------------------------
 if(AZIMUTH_BUILD_APPS)

@@ -5,13 +5,14 @@
 #include <filesystem>
 #include <random>
 
-#include "azimuth/core/qkf.hpp"
+#include "azimuth/core/filters.hpp"
 #include "azimuth/run/fuse.hpp"
 
 namespace {
 
-template <typename T>
-void BM_QkfUpdate(benchmark::State& state) {
+template <typename F>
+void BM_Update(benchmark::State& state) {
+  using T = typename F::Scalar;
   using V = azimuth::Vec3<T>;
   std::mt19937 rng(1);
   std::normal_distribution<T> n(0, 1);
@@ -21,7 +22,7 @@ void BM_QkfUpdate(benchmark::State& state) {
     a[i] = V(T(0.1) * n(rng), T(0.1) * n(rng), T(-9.81) + T(0.1) * n(rng));
     m[i] = V(T(20) + n(rng), n(rng), T(40) + n(rng));
   }
-  azimuth::Qkf<T> f;
+  F f;
   size_t i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(f.update(g[i], a[i], m[i], T(0.0035)));
@@ -29,8 +30,16 @@ void BM_QkfUpdate(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK_TEMPLATE(BM_QkfUpdate, float);
-BENCHMARK_TEMPLATE(BM_QkfUpdate, double);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Qkf<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Qkf<double>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Ekf<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Ekf<double>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Complementary<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Complementary<double>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Madgwick<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Madgwick<double>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Mahony<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::Mahony<double>);
 
 void BM_FuseBroadTrial(benchmark::State& state) {
   const char* env = std::getenv("AZIMUTH_BROAD_DIR");

@@ -32,7 +32,7 @@ bool findAll(const CsvReader& csv, const std::array<const char*, N>& names, cons
 }
 }  // namespace
 
-ImuCsvReader::ImuCsvReader(const std::string& path) : csv_(path) {
+ImuCsvReader::ImuCsvReader(const std::string& path, const std::string& mask_column) : csv_(path) {
   t_ = require(csv_, {"t_s", "t", "time_s", "time"});
   const std::array<const char*, 3> g{"gyr_x", "gyr_y", "gyr_z"};
   const std::array<const char*, 3> a{"acc_x", "acc_y", "acc_z"};
@@ -43,7 +43,11 @@ ImuCsvReader::ImuCsvReader(const std::string& path) : csv_(path) {
   const std::array<const char*, 4> r{"qw", "qx", "qy", "qz"};
   for (size_t i = 0; i < 4; ++i) ref_[i] = csv_.findColumn({r[i]});
   if (ref_[0] < 0 || ref_[1] < 0 || ref_[2] < 0 || ref_[3] < 0) ref_ = {-1, -1, -1, -1};
-  movement_ = csv_.findColumn({"movement"});
+  if (mask_column.empty()) {
+    movement_ = csv_.findColumn({"movement"});
+  } else {
+    movement_ = require(csv_, {mask_column});
+  }
   ref_valid_ = csv_.findColumn({"ref_valid"});
 }
 

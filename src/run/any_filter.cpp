@@ -4,103 +4,178 @@
 #include <functional>
 #include <stdexcept>
 
-#include "azimuth/core/qkf.hpp"
+#include "azimuth/core/filters.hpp"
 
 namespace azimuth::run {
 
 namespace {
 
-using Setter = std::function<void(double)>;
-
+// A parameter of a filter: its documentation, how to read it from and write it into Params.
+template <typename P>
 struct Binding {
   ParamInfo info;
-  Setter set;
+  std::function<double(const P&)> get;
+  std::function<void(P&, double)> set;
 };
 
-void applyOverrides(const std::string& filter, std::vector<Binding>& bindings,
-                    const std::map<std::string, double>& overrides) {
-  for (const auto& [key, value] : overrides) {
-    bool found = false;
-    for (auto& b : bindings) {
-      if (b.info.name == key) {
-        b.set(value);
-        found = true;
-      }
-    }
-    if (!found) {
-      std::string known;
-      for (const auto& b : bindings) known += (known.empty() ? "" : ", ") + b.info.name;
-      throw std::invalid_argument("filter '" + filter + "' has no parameter '" + key +
-                                  "' (parameters: " + known + ")");
-    }
-  }
+template <typename P>
+Binding<P> bind(const std::string& name, const std::string& help, double P::*field) {
+  return {{name, 0.0, help},
+          [field](const P& p) { return p.*field; },
+          [field](P& p, double v) { p.*field = v; }};
+}
+template <typename P>
+Binding<P> bindDeg(const std::string& name, const std::string& help, double P::*field) {
+  return {{name, 0.0, help},
+          [field](const P& p) { return rad2deg(p.*field); },
+          [field](P& p, double v) { p.*field = deg2rad(v); }};
+}
+template <typename P>
+Binding<P> bindPropagation(Propagation P::*field) {
+  return {{"first_order", 0.0, "1: first-order prediction of eq. 24; 0: exact exponential [-]"},
+          [field](const P& p) { return p.*field == Propagation::kFirstOrder ? 1.0 : 0.0; },
+          [field](P& p, double v) {
+            p.*field = v != 0 ? Propagation::kFirstOrder : Propagation::kExponential;
+          }};
 }
 
-// ---- q-KF ----
-std::vector<Binding> qkfBindings(QkfParams<double>& p) {
+// The parameters each filter exposes, in SI units unless the name says otherwise.
+template <typename F>
+std::vector<Binding<typename F::Params>> bindings();
+
+template <>
+std::vector<Binding<QkfParams<double>>> bindings<Qkf<double>>() {
+  using P = QkfParams<double>;
   return {
-      {{"gyr_noise", p.gyr_noise, "gyro white noise per sample, sigma_g of eq. 26 [rad/s]"},
-       [&p](double v) { p.gyr_noise = v; }},
-      {{"acc_noise", p.acc_noise, "accelerometer noise per sample and axis [m/s^2]"},
-       [&p](double v) { p.acc_noise = v; }},
-      {{"mag_noise", p.mag_noise, "magnetometer noise per sample and axis [uT]"},
-       [&p](double v) { p.mag_noise = v; }},
-      {{"declination_deg", rad2deg(p.declination), "magnetic declination, east positive [deg]"},
-       [&p](double v) { p.declination = deg2rad(v); }},
-      {{"first_order", p.propagation == Propagation::kFirstOrder ? 1.0 : 0.0,
-        "1: first-order prediction of eq. 24; 0: exact exponential [-]"},
-       [&p](double v) {
-         p.propagation = v != 0 ? Propagation::kFirstOrder : Propagation::kExponential;
-       }},
-  };
+      bind<P>("gyr_noise", "gyro white noise per sample, sigma_g of eq. 26 [rad/s]", &P::gyr_noise),
+      bind<P>("acc_noise", "accelerometer noise per sample and axis [m/s^2]", &P::acc_noise),
+      bind<P>("mag_noise", "magnetometer noise per sample and axis [uT]", &P::mag_noise),
+      bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination),
+      bindPropagation<P>(&P::propagation)};
+}
+template <>
+std::vector<Binding<EkfParams<double>>> bindings<Ekf<double>>() {
+  using P = EkfParams<double>;
+  return {
+      bind<P>("gyr_noise", "gyro white noise per sample [rad/s]", &P::gyr_noise),
+      bind<P>("acc_noise", "accelerometer noise per sample and axis [m/s^2]", &P::acc_noise),
+      bind<P>("mag_noise", "magnetometer noise per sample and axis [uT]", &P::mag_noise),
+      bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination),
+      bindPropagation<P>(&P::propagation)};
+}
+template <>
+std::vector<Binding<ComplementaryParams<double>>> bindings<Complementary<double>>() {
+  using P = ComplementaryParams<double>;
+  return {
+      bind<P>("tau_acc", "time constant of the tilt correction [s]", &P::tau_acc),
+      bind<P>("tau_mag", "time constant of the heading correction [s]", &P::tau_mag),
+      bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination)};
+}
+template <>
+std::vector<Binding<MadgwickParams<double>>> bindings<Madgwick<double>>() {
+  using P = MadgwickParams<double>;
+  return {
+      bind<P>("beta", "gradient step gain [rad/s]", &P::beta),
+      bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination)};
+}
+template <>
+std::vector<Binding<MahonyParams<double>>> bindings<Mahony<double>>() {
+  using P = MahonyParams<double>;
+  return {
+      bind<P>("kp", "proportional gain [rad/s]", &P::kp),
+      bind<P>("ki", "integral gain [rad/s^2]", &P::ki),
+      bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination)};
 }
 
-class QkfFilter final : public AnyFilter {
+template <typename F>
+std::vector<ParamInfo> paramInfos() {
+  const typename F::Params defaults;
+  std::vector<ParamInfo> out;
+  for (const auto& b : bindings<F>()) {
+    ParamInfo i = b.info;
+    i.default_value = b.get(defaults);
+    out.push_back(i);
+  }
+  return out;
+}
+
+template <typename F>
+class Adapter final : public AnyFilter {
  public:
-  explicit QkfFilter(const QkfParams<double>& p) : f_(p) {}
+  Adapter(std::string name, const typename F::Params& p) : name_(std::move(name)), f_(p) {}
   std::uint32_t update(const Vec3<double>& g, const Vec3<double>& a, const Vec3<double>& m,
                        double dt) override {
     return f_.update(g, a, m, dt);
   }
   Quaternion<double> quaternion() const override { return f_.quaternion(); }
   void reset() override { f_.reset(); }
-  std::string name() const override { return "qkf"; }
+  std::string name() const override { return name_; }
   std::map<std::string, double> parameters() const override {
-    QkfParams<double> p = f_.params();
     std::map<std::string, double> out;
-    for (const auto& b : qkfBindings(p)) out[b.info.name] = b.info.default_value;
+    for (const auto& b : bindings<F>()) out[b.info.name] = b.get(f_.params());
     return out;
   }
 
  private:
-  Qkf<double> f_;
+  std::string name_;
+  F f_;
 };
 
-std::vector<ParamInfo> infos(const std::vector<Binding>& b) {
-  std::vector<ParamInfo> out;
-  for (const auto& x : b) out.push_back(x.info);
-  return out;
+struct Entry {
+  std::string name, description;
+  std::function<std::vector<ParamInfo>()> infos;
+  std::function<std::unique_ptr<AnyFilter>(const std::map<std::string, double>&)> make;
+};
+
+template <typename F>
+Entry entry(const std::string& name, const std::string& description) {
+  return {name, description, &paramInfos<F>,
+          [name](const std::map<std::string, double>& overrides) -> std::unique_ptr<AnyFilter> {
+            typename F::Params p;
+            auto b = bindings<F>();
+            for (const auto& [key, value] : overrides) {
+              auto it = std::find_if(b.begin(), b.end(),
+                                     [&](const auto& x) { return x.info.name == key; });
+              if (it == b.end()) {
+                std::string known;
+                for (const auto& x : b) known += (known.empty() ? "" : ", ") + x.info.name;
+                throw std::invalid_argument("filter '" + name + "' has no parameter '" + key +
+                                            "' (parameters: " + known + ")");
+              }
+              it->set(p, value);
+            }
+            return std::make_unique<Adapter<F>>(name, p);
+          }};
+}
+
+const std::vector<Entry>& registry() {
+  static const std::vector<Entry> r = {
+      entry<Qkf<double>>("qkf", "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
+      entry<Ekf<double>>("ekf",
+                         "quaternion EKF with acc + mag vector measurements (Sabatini 2006)"),
+      entry<Complementary<double>>("cf",
+                                   "complementary filter: gyro blended with acc + mag attitude"),
+      entry<Madgwick<double>>("madgwick", "Madgwick gradient descent (field reference done right)"),
+      entry<Mahony<double>>("mahony",
+                            "Mahony nonlinear complementary filter (PI on vector errors)"),
+  };
+  return r;
 }
 
 }  // namespace
 
 std::vector<FilterInfo> availableFilters() {
-  QkfParams<double> qp;
-  return {
-      {"qkf", "the paper's linear quaternion Kalman filter (eqs. 18-30)", infos(qkfBindings(qp))},
-  };
+  std::vector<FilterInfo> out;
+  for (const auto& e : registry()) out.push_back({e.name, e.description, e.infos()});
+  return out;
 }
 
 std::unique_ptr<AnyFilter> makeFilter(const std::string& name,
                                       const std::map<std::string, double>& overrides) {
-  if (name == "qkf") {
-    QkfParams<double> p;
-    auto b = qkfBindings(p);
-    applyOverrides(name, b, overrides);
-    return std::make_unique<QkfFilter>(p);
-  }
+  for (const auto& e : registry())
+    if (e.name == name) return e.make(overrides);
   std::string known;
-  for (const auto& f : availableFilters()) known += (known.empty() ? "" : ", ") + f.name;
+  for (const auto& e : registry()) known += (known.empty() ? "" : ", ") + e.name;
   throw std::invalid_argument("unknown filter '" + name + "' (available: " + known + ")");
 }
 

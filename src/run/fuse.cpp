@@ -11,7 +11,7 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
                        const std::function<void(const FusedRow&)>& sink) {
   filter.reset();
   FuseSummary sum;
-  sum.has_mag = in.hasMag();
+  sum.has_mag = in.hasMag() && !options.ignore_mag;
   io::ImuSample s;
   double t_prev = 0;
   bool first = true;
@@ -22,6 +22,7 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
     t_prev = s.t;
     FusedRow row;
     row.in = &s;
+    if (options.ignore_mag) s.mag_b.setConstant(nan);
     row.status = filter.update(s.gyr_b, s.acc_b, s.mag_b, dt);
     ++sum.rows;
     if (row.status & kStatusNotInitialised) {

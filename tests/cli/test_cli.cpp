@@ -158,3 +158,24 @@ TEST(Cli, RowsBeforeInitialisationAreNanAndFlagged) {
   ASSERT_GE(l.size(), 3u);
   EXPECT_NE(l[1].find("0,nan,nan,nan,nan"), std::string::npos) << l[1];
 }
+
+TEST(Cli, EvalWritesResultsForADirectory) {
+  const fs::path dir = tmp("evaldata");
+  fs::create_directories(dir);
+  std::string text =
+      "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
+  for (int i = 0; i < 30; ++i)
+    text += std::to_string(0.01 * i) +
+            ",0,0,0,0,0,-9.81,20,0,40,0,0.7071067811865476,0.7071067811865476,0,1\n";
+  std::ofstream(dir / "t1.csv") << text;
+  const fs::path out = tmp("evalout");
+  const Result r = runCli("eval --data " + dir.string() +
+                          " --filter qkf --filter 'madgwick:beta=0.05' --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(out / "results.csv"));
+  EXPECT_TRUE(fs::exists(out / "results.json"));
+  EXPECT_NE(r.out.find("madgwick:beta=0.05"), std::string::npos) << r.out;
+  const Result bad = runCli("eval --data " + dir.string() + " --filter 'qkf:nope=1'");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("no parameter 'nope'"), std::string::npos) << bad.out;
+}

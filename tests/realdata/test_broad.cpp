@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "azimuth/eval/metrics.hpp"
+#include "azimuth/eval/report.hpp"
 #include "azimuth/run/fuse.hpp"
 
 namespace fs = std::filesystem;
@@ -64,4 +64,30 @@ TEST(Broad, FuseEnuRunsOnEveryRecordingAndScores) {
   const double mean = sum_total / static_cast<double>(files.size());
   std::printf("plain q-KF mean total RMSE over %zu trials: %.2f deg\n", files.size(), mean);
   EXPECT_LT(mean, 15.0);
+}
+
+TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
+  const auto files = trials();
+  if (files.empty()) GTEST_SKIP() << "BROAD data not found at " << broadDir() << ": skipped";
+  std::vector<std::string> paths;
+  for (const auto& f : files) paths.push_back(f.string());
+  std::vector<eval::FilterSpec> specs;
+  for (const char* n : {"qkf", "ekf", "cf", "madgwick", "mahony"})
+    specs.push_back(eval::parseFilterSpec(n));
+  eval::EvalOptions o;
+  o.rate_hz = 2000.0 / 7.0;
+  const auto results = eval::evaluate(paths, specs, o);
+  const auto baselines = eval::loadBaselines((broadDir() / "baselines.csv").string());
+  const auto means = eval::groupMeans(results, {}, baselines);
+  std::map<std::string, eval::OrientationError> mean;
+  for (const auto& m : means) mean[m.filter + (m.baseline ? "*" : "")] = m.rmse;
+  for (const auto& [k, v] : mean)
+    std::printf("%-10s total %5.2f heading %5.2f inclination %5.2f deg\n", k.c_str(),
+                rad2deg(v.total), rad2deg(v.heading), rad2deg(v.inclination));
+  // Same algorithms and parameters as published (Madgwick beta 0.12, Mahony Kp 0.74, Ki 0.0012):
+  // means within 0.5 deg (our Madgwick fixes the field-reference factor of two).
+  EXPECT_NEAR(rad2deg(mean["madgwick"].total), rad2deg(mean["madgwick*"].total), 0.5);
+  EXPECT_NEAR(rad2deg(mean["mahony"].total), rad2deg(mean["mahony*"].total), 0.5);
+  // The paper's ranking: its q-KF beats the EKF (whose magnetometer also tilts it).
+  EXPECT_LT(mean["qkf"].total, mean["ekf"].total);
 }

@@ -16,16 +16,10 @@
 // shortest rotation that aligns its gravity with the measured one, with a free heading.
 #pragma once
 
-#include "azimuth/core/attitude.hpp"
+#include "azimuth/core/filter_common.hpp"
 #include "azimuth/core/linalg.hpp"
-#include "azimuth/core/status.hpp"
 
 namespace azimuth {
-
-enum class Propagation : std::uint8_t {
-  kExponential,  ///< q_k = q_{k-1} * exp(w dt / 2): exact for a constant rate over dt
-  kFirstOrder,   ///< eq. 24 as printed: q_k = (I + Omega[w] dt) q_{k-1}
-};
 
 template <typename T>
 struct QkfParams {
@@ -67,13 +61,17 @@ struct QkfDiagnostics {
 };
 
 template <typename T>
-class Qkf {
- public:
-  using Scalar = T;
-  using Params = QkfParams<T>;
-  using State = QkfState<T>;
+class Qkf : public FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>> {
+  using Base = FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>>;
+  using Base::diag_;
+  using Base::params_;
+  using Base::state_;
 
-  explicit Qkf(const Params& params = Params()) : params_(params) {}
+ public:
+  using typename Base::Params;
+  using typename Base::State;
+
+  explicit Qkf(const Params& params = Params()) : Base(params) {}
 
   /// One step: prediction with gyr_b [rad/s] over dt [s], then the measurement update with
   /// acc_b [m/s^2] and mag_b [uT] (body frame). NaN components mark a missing sample.
@@ -87,19 +85,6 @@ class Qkf {
   std::uint32_t correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b);
 
   const Quaternion<T>& quaternion() const { return state_.q_nb; }
-  EulerZYX<T> euler() const { return eulerFromQuat(state_.q_nb); }
-  /// Heading [rad] in [0, 2 pi), clockwise from (true, if a declination is set) north.
-  T heading() const { return wrapTwoPi(euler().yaw); }
-
-  const State& state() const { return state_; }
-  void setState(const State& s) { state_ = s; }
-  void reset() {
-    state_ = State();
-    diag_ = QkfDiagnostics<T>();
-  }
-  const Params& params() const { return params_; }
-  void setParams(const Params& p) { params_ = p; }
-  const QkfDiagnostics<T>& diagnostics() const { return diag_; }
 
   /// R_k of the measured quaternion z (scalar first) from accelerometer and magnetometer noise:
   /// the navigation-frame rotation error of z has covariance
@@ -116,21 +101,12 @@ class Qkf {
   bool kalmanUpdate(Quaternion<T> z, const Mat4<T>& R);
   void normaliseAndProject();
   bool initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, std::uint32_t& flags);
-
-  Params params_;
-  State state_;
-  QkfDiagnostics<T> diag_;
 };
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
 namespace detail {
-template <typename T>
-Mat4<T> tangentProjector(const Quaternion<T>& q) {
-  const Vec4<T> v = q.wxyz();
-  return Mat4<T>::Identity() - v * v.transpose();
-}
 template <typename T>
 Mat4<T> navRotationCovarianceToQuat(const Quaternion<T>& z, const Mat3<T>& sigma_n,
                                     T radial_variance) {
@@ -170,19 +146,7 @@ std::uint32_t Qkf<T>::predict(const Vec3<T>& gyr_b, T dt) {
     sigma_g = params_.missing_gyr_noise;
   }
   if (!state_.initialised || dt == T(0)) return flags;
-  const Quaternion<T>& q = state_.q_nb;
-  Mat4<T> A;
-  if (params_.propagation == Propagation::kExponential) {
-    A = rightMatrix(Quaternion<T>::exp(w * dt));  // q * exp(w dt / 2)
-  } else {
-    const Quaternion<T> w_quat(T(0), w.x(), w.y(), w.z());
-    A = Mat4<T>::Identity() + (T(0.5) * dt) * rightMatrix(w_quat);  // eq. 24, Omega of eq. 19
-  }
-  const Eigen::Matrix<T, 4, 3> xi = xiMatrix(q);  // eq. 25
-  const T g = T(0.5) * dt * sigma_g;
-  const Mat4<T> Q = (g * g) * xi * xi.transpose();  // eq. 26
-  state_.q_nb = Quaternion<T>::fromWxyz(A * q.wxyz());
-  state_.P = A * state_.P * A.transpose() + Q;
+  predictQuaternion(state_.q_nb, state_.P, w, dt, sigma_g, params_.propagation);  // eqs. 18-26
   normaliseAndProject();
   return flags;
 }
@@ -209,10 +173,7 @@ bool Qkf<T>::kalmanUpdate(Quaternion<T> z, const Mat4<T>& R) {
 
 template <typename T>
 void Qkf<T>::normaliseAndProject() {
-  state_.q_nb = state_.q_nb.normalized();
-  const Mat4<T> pi = detail::tangentProjector(state_.q_nb);
-  const Mat4<T> p = pi * state_.P * pi;
-  state_.P = T(0.5) * (p + p.transpose());
+  azimuth::normaliseAndProject(state_.q_nb, state_.P);
 }
 
 template <typename T>

@@ -29,7 +29,9 @@ struct ImuSample {
 /// number belongs, or time going backwards (each naming the file, line and column).
 class ImuCsvReader {
  public:
-  explicit ImuCsvReader(const std::string& path);
+  /// `mask_column`: the 0/1 column that marks the samples to score (default "movement"; when the
+  /// file lacks it every sample counts, unless the name was given explicitly: then it is an error).
+  explicit ImuCsvReader(const std::string& path, const std::string& mask_column = "");
   bool next(ImuSample& s);
   bool hasMag() const { return mag_[0] >= 0; }
   bool hasReference() const { return ref_[0] >= 0; }

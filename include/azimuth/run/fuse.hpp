@@ -13,6 +13,7 @@ namespace azimuth::run {
 struct FuseOptions {
   NavFrame frame = NavFrame::kNed;  ///< frame of the output quaternion and Euler angles
   double rate_hz = 0;               ///< > 0: dt = 1 / rate_hz; 0: dt from the time stamps
+  bool ignore_mag = false;          ///< 6D: the magnetometer columns are not used
 };
 
 /// One output row. q_nb is in the frame of FuseOptions; euler is ZYX of that q [rad];

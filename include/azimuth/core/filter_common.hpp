@@ -1,0 +1,182 @@
+// Pieces every orientation filter of the core shares: the interface they all follow, sample
+// validity checks, gyro integration with covariance propagation, and the Jacobian of the
+// inverse rotation used by the vector-measurement filters (EKF, Madgwick).
+//
+// The filter interface (static, heap-free; checked by isOrientationFilter below):
+//   using Scalar, Params, State;        explicit F(const Params& = Params());
+//   std::uint32_t update(gyr_b [rad/s], acc_b [m/s^2], mag_b [uT], dt [s]);  // StatusFlag bits
+//   const Quaternion<Scalar>& quaternion() const;  // q_nb, NED
+//   EulerZYX<Scalar> euler() const;  Scalar heading() const;  // [rad]
+//   const State& state() const;  void setState(const State&);  void reset();
+//   const Params& params() const;  void setParams(const Params&);
+//   diagnostics().flags: the bits of the last update.
+#pragma once
+
+#include <type_traits>
+
+#include "azimuth/core/attitude.hpp"
+#include "azimuth/core/status.hpp"
+
+namespace azimuth {
+
+enum class Propagation : std::uint8_t {
+  kExponential,  ///< q_k = q_{k-1} * exp(w dt / 2): exact for a constant rate over dt
+  kFirstOrder,   ///< eq. 24 as printed: q_k = (I + Omega[w] dt) q_{k-1}
+};
+
+/// Compile-time check that F follows the filter interface.
+template <typename F, typename = void>
+struct isOrientationFilter : std::false_type {};
+template <typename F>
+struct isOrientationFilter<
+    F, std::void_t<
+           typename F::Params, typename F::State, typename F::Scalar,
+           decltype(std::declval<F&>().update(std::declval<const Vec3<typename F::Scalar>&>(),
+                                              std::declval<const Vec3<typename F::Scalar>&>(),
+                                              std::declval<const Vec3<typename F::Scalar>&>(),
+                                              std::declval<typename F::Scalar>())),
+           decltype(std::declval<const F&>().quaternion()),
+           decltype(std::declval<const F&>().euler()), decltype(std::declval<const F&>().heading()),
+           decltype(std::declval<F&>().setState(std::declval<const typename F::State&>())),
+           decltype(std::declval<const F&>().state()), decltype(std::declval<F&>().reset()),
+           decltype(std::declval<const F&>().diagnostics().flags)>> : std::true_type {};
+
+/// Which parts of a sample are usable.
+template <typename T>
+struct SampleUse {
+  bool gyr = false, acc = false, mag = false;
+  std::uint32_t flags = 0;  ///< kStatus{Gyr,Acc,Mag}Missing, kStatusAccUnusable, kStatusBadDt
+};
+
+template <typename T>
+SampleUse<T> checkSample(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
+  SampleUse<T> u;
+  u.gyr = gyr_b.allFinite();
+  if (!u.gyr) u.flags |= kStatusGyrMissing;
+  u.acc = acc_b.allFinite();
+  if (!u.acc) u.flags |= kStatusAccMissing;
+  if (u.acc && !(acc_b.norm() > T(1e-3))) {
+    u.acc = false;
+    u.flags |= kStatusAccUnusable;
+  }
+  u.mag = mag_b.allFinite() && mag_b.squaredNorm() > T(0);
+  if (!mag_b.allFinite()) u.flags |= kStatusMagMissing;
+  if (!std::isfinite(dt) || dt < T(0)) u.flags |= kStatusBadDt;
+  return u;
+}
+
+/// Quaternion kinematics over dt (eqs. 18-24): returns A with q_k = A q_{k-1}.
+template <typename T>
+Mat4<T> transitionMatrix(const Vec3<T>& w_b, T dt, Propagation p) {
+  if (p == Propagation::kExponential) return rightMatrix(Quaternion<T>::exp(w_b * dt));
+  const Quaternion<T> w_quat(T(0), w_b.x(), w_b.y(), w_b.z());
+  return Mat4<T>::Identity() + (T(0.5) * dt) * rightMatrix(w_quat);  // eq. 24, Omega of eq. 19
+}
+
+/// Kalman prediction of q and P with the gyro (eqs. 18-26): P = A P A^T + Q,
+/// Q = (dt/2)^2 Xi(q) sigma_g^2 Xi(q)^T. q is normalised, P projected on the tangent space.
+template <typename T>
+void predictQuaternion(Quaternion<T>& q, Mat4<T>& P, const Vec3<T>& w_b, T dt, T sigma_g,
+                       Propagation p) {
+  const Mat4<T> A = transitionMatrix(w_b, dt, p);
+  const Eigen::Matrix<T, 4, 3> xi = xiMatrix(q);  // eq. 25
+  const T g = T(0.5) * dt * sigma_g;
+  q = Quaternion<T>::fromWxyz(A * q.wxyz());
+  P = A * P * A.transpose() + (g * g) * xi * xi.transpose();  // eq. 26
+}
+
+/// Normalises q and projects P onto the tangent space of the unit sphere at q.
+template <typename T>
+void normaliseAndProject(Quaternion<T>& q, Mat4<T>& P) {
+  q = q.normalized();
+  const Vec4<T> v = q.wxyz();
+  const Mat4<T> pi = Mat4<T>::Identity() - v * v.transpose();
+  const Mat4<T> p = pi * P * pi;
+  P = T(0.5) * (p + p.transpose());
+}
+
+/// d (R(q)^T v) / d (w, x, y, z), 3x4, for the homogeneous quadratic form of R (any q).
+template <typename T>
+Eigen::Matrix<T, 3, 4> rotateInverseJacobian(const Quaternion<T>& q, const Vec3<T>& v) {
+  const T w = q.w, x = q.x, y = q.y, z = q.z, a = v.x(), b = v.y(), c = v.z();
+  Eigen::Matrix<T, 3, 4> j;
+  j << w * a + z * b - y * c, x * a + y * b + z * c, -y * a + x * b - w * c, -z * a + w * b + x * c,
+      -z * a + w * b + x * c, y * a - x * b + w * c, x * a + y * b + z * c, -w * a - z * b + y * c,
+      y * a - x * b + w * c, z * a - w * b - x * c, w * a + z * b - y * c, x * a + y * b + z * c;
+  return T(2) * j;
+}
+
+/// R(q)^T v for any (not necessarily unit) q, the quadratic form the Jacobian above belongs to.
+template <typename T>
+Vec3<T> rotateInverseQuadratic(const Quaternion<T>& q, const Vec3<T>& v) {
+  return q.toRotationMatrix().transpose() * v;
+}
+
+/// Initial attitude from one sample: acc + mag (heading known) or acc alone (heading 0).
+/// Returns false when the accelerometer sample is unusable.
+template <typename T>
+bool initialAttitude(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag, T declination,
+                     T min_horizontal_ratio, Quaternion<T>& q, bool& heading_known) {
+  if (!acc_b.allFinite() || !(acc_b.norm() > T(1e-3))) return false;
+  heading_known = use_mag && mag_b.allFinite() &&
+                  attitudeFromAccMag(acc_b, mag_b, declination, q, min_horizontal_ratio);
+  if (!heading_known) {
+    const Tilt<T> t = tiltFromAccel(acc_b);
+    q = quatFromEuler(T(0), t.pitch, t.roll);
+  }
+  return true;
+}
+
+/// CRTP base of every filter: holds Params, State and Diagnostics and gives the accessors of
+/// the interface; Derived supplies update() and quaternion().
+template <typename Derived, typename T, typename P, typename S, typename D>
+class FilterBase {
+ public:
+  using Scalar = T;
+  using Params = P;
+  using State = S;
+  using Diagnostics = D;
+
+  explicit FilterBase(const Params& p) : params_(p) {}
+
+  EulerZYX<T> euler() const { return eulerFromQuat(self().quaternion()); }
+  /// Heading [rad] in [0, 2 pi), clockwise from (true, if a declination is set) north.
+  T heading() const { return wrapTwoPi(euler().yaw); }
+  const State& state() const { return state_; }
+  void setState(const State& s) { state_ = s; }
+  void reset() {
+    state_ = State();
+    diag_ = Diagnostics();
+  }
+  const Params& params() const { return params_; }
+  void setParams(const Params& p) { params_ = p; }
+  const Diagnostics& diagnostics() const { return diag_; }
+
+ protected:
+  /// Stores and returns the flags of this update.
+  std::uint32_t finish(std::uint32_t flags) {
+    diag_.flags = flags;
+    return flags;
+  }
+
+  Params params_;
+  State state_;
+  Diagnostics diag_;
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+/// Start-up of the filters whose reference field lies in the magnetic north-down plane
+/// (Madgwick, Mahony): attitude from the sample, expressed relative to magnetic north.
+template <typename T>
+bool initialiseMagnetic(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag, T declination,
+                        Quaternion<T>& q_magnetic_b) {
+  bool heading_known = false;
+  if (!initialAttitude(acc_b, mag_b, use_mag, declination, T(0.02), q_magnetic_b, heading_known))
+    return false;
+  q_magnetic_b = Quaternion<T>::exp(Vec3<T>(T(0), T(0), -declination)) * q_magnetic_b;
+  return true;
+}
+
+}  // namespace azimuth

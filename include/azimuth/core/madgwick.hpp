@@ -1,0 +1,103 @@
+// Madgwick's gradient-descent filter (Madgwick 2010/2011): q' = 1/2 q * (0, w) - beta grad/|grad|
+// with grad = J^T f of the objective f(q) = [R(q)^T u_n - a; R(q)^T b_n - m] (unit vectors,
+// u_n = (0, 0, -1) the specific-force direction at rest in NED, b_n = (|h_xy|, 0, h_z) the
+// measured field h_n = R(q) m levelled onto the north-down plane). Written in this library's
+// conventions (q_nb, NED) from the objective itself: the reference b_n is used with its true
+// magnitude — the widely copied C code's "_2bx" / "_2bz" variables double b_x and b_z where the
+// objective needs them once, which this implementation does not repeat.
+#pragma once
+
+#include "azimuth/core/filter_common.hpp"
+
+namespace azimuth {
+
+template <typename T>
+struct MadgwickParams {
+  T beta = T(0.12);  ///< [rad/s] gradient step gain (BROAD's published trial-agnostic value)
+  T declination = T(0);
+};
+
+template <typename T>
+struct MadgwickState {
+  Quaternion<T> q_nb = Quaternion<T>::identity();
+  bool initialised = false;
+};
+
+template <typename T>
+struct MadgwickDiagnostics {
+  T objective = T(0);  ///< |f(q)| of the last step
+  std::uint32_t flags = 0;
+};
+
+template <typename T>
+class Madgwick : public FilterBase<Madgwick<T>, T, MadgwickParams<T>, MadgwickState<T>,
+                                   MadgwickDiagnostics<T>> {
+  using Base =
+      FilterBase<Madgwick<T>, T, MadgwickParams<T>, MadgwickState<T>, MadgwickDiagnostics<T>>;
+  using Base::diag_;
+  using Base::params_;
+  using Base::state_;
+
+ public:
+  using typename Base::Params;
+  using typename Base::State;
+
+  explicit Madgwick(const Params& p = Params()) : Base(p) {}
+
+  /// The objective f(q) and its Jacobian (rows 0-2 gravity, 3-5 field).
+  static void objective(const Quaternion<T>& q, const Vec3<T>& a, const Vec3<T>* m,
+                        Eigen::Matrix<T, 6, 1>& f, Eigen::Matrix<T, 6, 4>& J) {
+    const Vec3<T> up(T(0), T(0), T(-1));
+    f.template head<3>() = rotateInverseQuadratic(q, up) - a;
+    J.template topRows<3>() = rotateInverseJacobian(q, up);
+    if (m) {
+      const Vec3<T> h = q.rotate(*m);
+      const Vec3<T> b(std::hypot(h.x(), h.y()), T(0), h.z());
+      f.template tail<3>() = rotateInverseQuadratic(q, b) - *m;
+      J.template bottomRows<3>() = rotateInverseJacobian(q, b);
+    } else {
+      f.template tail<3>().setZero();
+      J.template bottomRows<3>().setZero();
+    }
+  }
+
+  std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
+    const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
+    std::uint32_t flags = use.flags;
+    const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
+    if (!state_.initialised) {
+      if (!initialiseMagnetic(acc_b, mag_b, use_mag, params_.declination, state_.q_nb))
+        return this->finish(flags | kStatusNotInitialised);
+      state_.initialised = true;
+      diag_.flags = flags | kStatusInitialised;
+      return diag_.flags;
+    }
+    if (flags & kStatusBadDt) {
+      diag_.flags = flags;
+      return flags;
+    }
+    Quaternion<T>& q = state_.q_nb;
+    const Vec3<T> w = use.gyr ? gyr_b : Vec3<T>::Zero();
+    Vec4<T> qdot = T(0.5) * (q * Quaternion<T>(T(0), w.x(), w.y(), w.z())).wxyz();
+    if (use.acc) {
+      Eigen::Matrix<T, 6, 1> f;
+      Eigen::Matrix<T, 6, 4> J;
+      const Vec3<T> m = use_mag ? Vec3<T>(mag_b.normalized()) : Vec3<T>::Zero();
+      objective(q, acc_b.normalized(), use_mag ? &m : nullptr, f, J);
+      const Vec4<T> grad = J.transpose() * f;
+      diag_.objective = f.norm();
+      if (grad.norm() > T(0)) qdot -= params_.beta * grad.normalized();
+      flags |= kStatusTiltUpdate | (use_mag ? std::uint32_t{kStatusHeadingUpdate} : 0u);
+    }
+    q = Quaternion<T>::fromWxyz(q.wxyz() + qdot * dt).normalized();
+    diag_.flags = flags;
+    return flags;
+  }
+
+  /// q_nb in the declination-corrected (true north) frame when a declination is set.
+  Quaternion<T> quaternion() const {
+    return Quaternion<T>::exp(Vec3<T>(T(0), T(0), params_.declination)) * state_.q_nb;
+  }
+};
+
+}  // namespace azimuth

@@ -1,0 +1,88 @@
+// Mahony's nonlinear complementary filter (Mahony, Hamel, Pflimlin 2008): a PI controller on
+// the vector errors e = a x a_hat + m x m_hat (body frame, unit vectors; a_hat = R(q)^T u_n,
+// m_hat = R(q)^T b_n with b_n the measured field levelled onto the north-down plane), driving
+// w = w_gyr + Kp e + Ki integral(e). The integral term is a gyro-bias estimate.
+#pragma once
+
+#include "azimuth/core/filter_common.hpp"
+
+namespace azimuth {
+
+template <typename T>
+struct MahonyParams {
+  T kp = T(0.74);    ///< [rad/s] proportional gain (BROAD's published value)
+  T ki = T(0.0012);  ///< [rad/s^2] integral gain (BROAD's published value)
+  T declination = T(0);
+};
+
+template <typename T>
+struct MahonyState {
+  Quaternion<T> q_nb = Quaternion<T>::identity();
+  Vec3<T> integral = Vec3<T>::Zero();  ///< Ki integral(e) [rad/s]: minus the gyro bias
+  bool initialised = false;
+};
+
+template <typename T>
+struct MahonyDiagnostics {
+  Vec3<T> error = Vec3<T>::Zero();  ///< e of the last step
+  std::uint32_t flags = 0;
+};
+
+template <typename T>
+class Mahony
+    : public FilterBase<Mahony<T>, T, MahonyParams<T>, MahonyState<T>, MahonyDiagnostics<T>> {
+  using Base = FilterBase<Mahony<T>, T, MahonyParams<T>, MahonyState<T>, MahonyDiagnostics<T>>;
+  using Base::diag_;
+  using Base::params_;
+  using Base::state_;
+
+ public:
+  using typename Base::Params;
+  using typename Base::State;
+
+  explicit Mahony(const Params& p = Params()) : Base(p) {}
+
+  std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
+    const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
+    std::uint32_t flags = use.flags;
+    const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
+    if (!state_.initialised) {
+      if (!initialiseMagnetic(acc_b, mag_b, use_mag, params_.declination, state_.q_nb))
+        return this->finish(flags | kStatusNotInitialised);
+      state_.initialised = true;
+      diag_.flags = flags | kStatusInitialised;
+      return diag_.flags;
+    }
+    if (flags & kStatusBadDt) {
+      diag_.flags = flags;
+      return flags;
+    }
+    Quaternion<T>& q = state_.q_nb;
+    Vec3<T> w = use.gyr ? gyr_b : Vec3<T>::Zero();
+    Vec3<T> e = Vec3<T>::Zero();
+    if (use.acc) {
+      const Vec3<T> a_hat = q.conjugate().rotate(Vec3<T>(T(0), T(0), T(-1)));
+      e += acc_b.normalized().cross(a_hat);
+      flags |= kStatusTiltUpdate;
+      if (use_mag) {
+        const Vec3<T> m = mag_b.normalized();
+        const Vec3<T> h = q.rotate(m);
+        const Vec3<T> b(std::hypot(h.x(), h.y()), T(0), h.z());
+        e += m.cross(q.conjugate().rotate(b));
+        flags |= kStatusHeadingUpdate;
+      }
+      state_.integral += params_.ki * e * dt;
+    }
+    diag_.error = e;
+    w += params_.kp * e + state_.integral;
+    q = (q * Quaternion<T>::exp(w * dt)).normalized();
+    diag_.flags = flags;
+    return flags;
+  }
+
+  Quaternion<T> quaternion() const {
+    return Quaternion<T>::exp(Vec3<T>(T(0), T(0), params_.declination)) * state_.q_nb;
+  }
+};
+
+}  // namespace azimuth

@@ -1,0 +1,61 @@
+// Scoring filters on recordings with a reference orientation, the BROAD way (host side):
+// each filter runs over each trial from its first sample with one parameter set; errors are
+// taken on the samples with movement = 1 (or a named mask column) and a valid reference.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "azimuth/core/frames.hpp"
+#include "azimuth/eval/metrics.hpp"
+
+namespace azimuth::eval {
+
+/// A filter and its parameters, parsed from "name" or "name:key=value,key=value".
+struct FilterSpec {
+  std::string name;
+  std::map<std::string, double> params;
+  std::string label;  ///< the spec as given; names the filter in tables and files
+};
+FilterSpec parseFilterSpec(const std::string& spec);
+
+struct EvalOptions {
+  NavFrame ref_frame = NavFrame::kEnu;  ///< earth frame of the reference quaternions
+  double rate_hz = 0;                   ///< > 0: dt = 1/rate instead of time-stamp differences
+  std::string mask_column;              ///< empty: "movement" when present, else every sample
+  std::size_t plot_points = 1500;       ///< error samples kept per trial for plots
+  unsigned jobs = 0;                    ///< worker threads; 0 = the machine's cores
+  bool progress = false;                ///< progress line on standard error
+};
+
+struct TrialResult {
+  std::string trial, filter;
+  OrientationError rmse, max;  ///< [rad]
+  std::size_t scored = 0, rows = 0;
+  std::vector<double> t, total, heading, inclination;  ///< decimated error series [s], [rad]
+};
+
+/// Trial name of a recording file: the file name without .csv / .csv.gz.
+std::string trialName(const std::string& path);
+/// The recordings (*.csv, *.csv.gz) of a directory, sorted. Throws if there are none.
+std::vector<std::string> listRecordings(const std::string& dir);
+
+TrialResult evaluateTrial(const std::string& file, const FilterSpec& filter, const EvalOptions& o);
+/// Every filter on every file, in parallel; results ordered by file, then filter.
+std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
+                                  const std::vector<FilterSpec>& filters, const EvalOptions& o);
+
+/// trial -> group names, from a CSV with columns `trial` and `groups` ('|'-separated), such as
+/// ../shared/data/broad/baselines.csv.
+std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path);
+/// Groups from NAME=REGEX rules: a trial belongs to NAME when its name matches REGEX.
+std::map<std::string, std::vector<std::string>> groupsFromPatterns(
+    const std::vector<std::string>& trials, const std::vector<std::string>& rules);
+
+/// Published per-trial figures [deg]: filter -> trial -> errors. From a CSV with `trial` and
+/// columns named <filter>_total_deg, <filter>_heading_deg, <filter>_inclination_deg.
+using Baselines = std::map<std::string, std::map<std::string, OrientationError>>;
+Baselines loadBaselines(const std::string& path);
+
+}  // namespace azimuth::eval

@@ -1,0 +1,248 @@
+#include "azimuth/eval/report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <set>
+
+#include "azimuth/core/types.hpp"
+#include "azimuth/eval/plot.hpp"
+
+namespace azimuth::eval {
+
+namespace {
+double deg(double rad) {
+  return rad2deg(rad);
+}
+
+std::vector<std::string> filterOrder(const std::vector<TrialResult>& results) {
+  std::vector<std::string> out;
+  for (const auto& r : results)
+    if (std::find(out.begin(), out.end(), r.filter) == out.end()) out.push_back(r.filter);
+  return out;
+}
+std::string fmt(const char* f, double a, double b, double c) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), f, a, b, c);
+  return buf;
+}
+std::string safeName(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') c = '_';
+  return s;
+}
+}  // namespace
+
+std::vector<GroupMean> groupMeans(const std::vector<TrialResult>& results,
+                                  const std::map<std::string, std::vector<std::string>>& groups,
+                                  const Baselines& baselines) {
+  std::vector<std::string> trials, group_names{"all"};
+  for (const auto& r : results)
+    if (std::find(trials.begin(), trials.end(), r.trial) == trials.end()) trials.push_back(r.trial);
+  for (const auto& t : trials) {
+    auto it = groups.find(t);
+    if (it == groups.end()) continue;
+    for (const auto& g : it->second)
+      if (g != "all" && g != "all_trials" &&
+          std::find(group_names.begin(), group_names.end(), g) == group_names.end())
+        group_names.push_back(g);
+  }
+  auto inGroup = [&](const std::string& trial, const std::string& g) {
+    if (g == "all") return true;
+    auto it = groups.find(trial);
+    return it != groups.end() &&
+           std::find(it->second.begin(), it->second.end(), g) != it->second.end();
+  };
+  std::vector<GroupMean> out;
+  for (const auto& g : group_names) {
+    for (const auto& f : filterOrder(results)) {
+      GroupMean m{g, f, {}, 0, false};
+      for (const auto& r : results) {
+        if (r.filter != f || !inGroup(r.trial, g)) continue;
+        m.rmse.total += r.rmse.total;
+        m.rmse.heading += r.rmse.heading;
+        m.rmse.inclination += r.rmse.inclination;
+        ++m.trials;
+      }
+      if (m.trials == 0) continue;
+      const double n = static_cast<double>(m.trials);
+      m.rmse = {m.rmse.total / n, m.rmse.heading / n, m.rmse.inclination / n};
+      out.push_back(m);
+    }
+    for (const auto& [name, per_trial] : baselines) {
+      GroupMean m{g, name, {}, 0, true};
+      for (const auto& t : trials) {
+        auto it = per_trial.find(t);
+        if (it == per_trial.end() || !inGroup(t, g)) continue;
+        m.rmse.total += deg2rad(it->second.total);
+        m.rmse.heading += deg2rad(it->second.heading);
+        m.rmse.inclination += deg2rad(it->second.inclination);
+        ++m.trials;
+      }
+      if (m.trials == 0) continue;
+      const double n = static_cast<double>(m.trials);
+      m.rmse = {m.rmse.total / n, m.rmse.heading / n, m.rmse.inclination / n};
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+void printTables(std::ostream& os, const std::vector<TrialResult>& results,
+                 const std::vector<GroupMean>& means, const Baselines& baselines) {
+  os << "Per trial: RMSE total / heading / inclination, max total [deg]\n";
+  std::string last;
+  for (const auto& r : results) {
+    if (r.trial != last) {
+      os << r.trial << "\n";
+      last = r.trial;
+      for (const auto& [name, per_trial] : baselines) {
+        auto it = per_trial.find(r.trial);
+        if (it == per_trial.end()) continue;
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f        (published)\n",
+                      name.c_str(), it->second.total, it->second.heading, it->second.inclination);
+        os << buf;
+      }
+    }
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f %7.2f\n", r.filter.c_str(),
+                  deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination),
+                  deg(r.max.total));
+    os << buf;
+  }
+  os << "\nPer group: mean of per-trial RMSE, total / heading / inclination [deg]\n";
+  last.clear();
+  for (const auto& m : means) {
+    if (m.group != last) {
+      os << m.group << "\n";
+      last = m.group;
+    }
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f  (%zu trials)%s\n", m.filter.c_str(),
+                  deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination), m.trials,
+                  m.baseline ? " published" : "");
+    os << buf;
+  }
+}
+
+void writeReport(const std::string& dir, const std::vector<TrialResult>& results,
+                 const std::vector<GroupMean>& means, const Baselines& baselines) {
+  namespace fs = std::filesystem;
+  fs::create_directories(fs::path(dir) / "plots");
+  // results.csv
+  {
+    std::ofstream f(fs::path(dir) / "results.csv");
+    f << "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg,"
+         "heading_max_deg,inclination_max_deg,scored_samples,rows\n";
+    for (const auto& r : results) {
+      f << r.trial << "," << r.filter << ","
+        << fmt("%.4f,%.4f,%.4f", deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination))
+        << ","
+        << fmt("%.4f,%.4f,%.4f", deg(r.max.total), deg(r.max.heading), deg(r.max.inclination))
+        << "," << r.scored << "," << r.rows << "\n";
+    }
+    if (!f) throw std::runtime_error(dir + "/results.csv: cannot write");
+  }
+  {
+    std::ofstream f(fs::path(dir) / "groups.csv");
+    f << "group,filter,trials,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,published\n";
+    for (const auto& m : means)
+      f << m.group << "," << m.filter << "," << m.trials << ","
+        << fmt("%.4f,%.4f,%.4f", deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination))
+        << "," << (m.baseline ? 1 : 0) << "\n";
+  }
+  // results.json
+  {
+    nlohmann::json j;
+    j["units"] = "deg";
+    for (const auto& r : results)
+      j["trials"].push_back({{"trial", r.trial},
+                             {"filter", r.filter},
+                             {"total_rmse_deg", deg(r.rmse.total)},
+                             {"heading_rmse_deg", deg(r.rmse.heading)},
+                             {"inclination_rmse_deg", deg(r.rmse.inclination)},
+                             {"total_max_deg", deg(r.max.total)},
+                             {"heading_max_deg", deg(r.max.heading)},
+                             {"inclination_max_deg", deg(r.max.inclination)},
+                             {"scored_samples", r.scored},
+                             {"rows", r.rows}});
+    for (const auto& m : means)
+      j["groups"].push_back({{"group", m.group},
+                             {"filter", m.filter},
+                             {"trials", m.trials},
+                             {"published", m.baseline},
+                             {"total_rmse_deg", deg(m.rmse.total)},
+                             {"heading_rmse_deg", deg(m.rmse.heading)},
+                             {"inclination_rmse_deg", deg(m.rmse.inclination)}});
+    std::ofstream f(fs::path(dir) / "results.json");
+    f << j.dump(2) << "\n";
+  }
+  // Plots: error over time per trial, group means per filter.
+  std::vector<std::string> pages;
+  std::vector<std::string> trials;
+  for (const auto& r : results)
+    if (std::find(trials.begin(), trials.end(), r.trial) == trials.end()) trials.push_back(r.trial);
+  for (const auto& t : trials) {
+    LineChart c;
+    c.title = t + ": total orientation error";
+    c.x_label = "time [s]";
+    c.y_label = "error [deg]";
+    for (const auto& r : results) {
+      if (r.trial != t) continue;
+      Series s{r.filter, r.t, {}, "", false};
+      for (double v : r.total) s.y.push_back(deg(v));
+      c.series.push_back(std::move(s));
+    }
+    const std::string file = "plots/error_" + safeName(t) + ".svg";
+    writeFile((fs::path(dir) / file).string(), toSvg(c));
+    pages.push_back(file);
+  }
+  std::vector<std::string> groups;
+  std::vector<std::string> filters;
+  for (const auto& m : means) {
+    if (std::find(groups.begin(), groups.end(), m.group) == groups.end()) groups.push_back(m.group);
+    const std::string label = m.filter + (m.baseline ? " (published)" : "");
+    if (std::find(filters.begin(), filters.end(), label) == filters.end()) filters.push_back(label);
+  }
+  std::vector<std::string> group_pages;
+  for (const auto& [what, member] : std::vector<std::pair<std::string, double OrientationError::*>>{
+           {"total", &OrientationError::total},
+           {"heading", &OrientationError::heading},
+           {"inclination", &OrientationError::inclination}}) {
+    BarChart b;
+    b.title = "Mean " + what + " RMSE per group";
+    b.y_label = what + " RMSE [deg]";
+    b.categories = groups;
+    for (const auto& f : filters) {
+      Series s{f, {}, std::vector<double>(groups.size(), std::nan("")), "", false};
+      for (const auto& m : means)
+        if (m.filter + (m.baseline ? " (published)" : "") == f) {
+          const size_t gi = static_cast<size_t>(std::find(groups.begin(), groups.end(), m.group) -
+                                                groups.begin());
+          s.y[gi] = deg(m.rmse.*member);
+        }
+      b.series.push_back(std::move(s));
+    }
+    const std::string file = "plots/groups_" + what + ".svg";
+    writeFile((fs::path(dir) / file).string(), toSvg(b));
+    group_pages.push_back(file);
+  }
+  std::ofstream html(fs::path(dir) / "index.html");
+  html << "<!doctype html><html><head><meta charset='utf-8'><title>azimuth eval</title></head>"
+          "<body style='font-family:sans-serif'><h1>Orientation errors</h1>"
+          "<p>RMSE over the scored samples (movement = 1, valid reference), BROAD recipe. "
+          "Files: <a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>, "
+          "<a href='groups.csv'>groups.csv</a>.</p><h2>Group means</h2>\n";
+  for (const auto& p : group_pages) html << "<img src='" << p << "'><br>\n";
+  html << "<h2>Error over time (maximum per plotted bin)</h2>\n";
+  for (const auto& p : pages) html << "<img src='" << p << "'><br>\n";
+  html << "</body></html>\n";
+  (void)baselines;
+}
+
+}  // namespace azimuth::eval

@@ -1,0 +1,215 @@
+#include "azimuth/eval/score.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <regex>
+#include <stdexcept>
+#include <thread>
+
+#include "azimuth/io/csv.hpp"
+#include "azimuth/run/fuse.hpp"
+
+namespace azimuth::eval {
+
+namespace fs = std::filesystem;
+
+FilterSpec parseFilterSpec(const std::string& spec) {
+  FilterSpec f;
+  f.label = spec;
+  const size_t colon = spec.find(':');
+  f.name = spec.substr(0, colon);
+  if (colon != std::string::npos) {
+    std::vector<std::string> items;
+    std::string rest = spec.substr(colon + 1);
+    size_t start = 0;
+    while (start <= rest.size()) {
+      const size_t comma = rest.find(',', start);
+      items.push_back(
+          rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    f.params = run::parseParamList(items);
+  }
+  run::makeFilter(f.name, f.params);  // validates name and parameters now
+  return f;
+}
+
+std::string trialName(const std::string& path) {
+  std::string n = fs::path(path).filename().string();
+  for (const char* ext : {".gz", ".csv"})
+    if (n.size() > std::strlen(ext) &&
+        n.compare(n.size() - std::strlen(ext), std::string::npos, ext) == 0)
+      n.erase(n.size() - std::strlen(ext));
+  return n;
+}
+
+std::vector<std::string> listRecordings(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string p = e.path().string();
+    auto ends = [&](const std::string& s) {
+      return p.size() > s.size() && p.compare(p.size() - s.size(), std::string::npos, s) == 0;
+    };
+    if (e.is_regular_file() && (ends(".csv") || ends(".csv.gz"))) {
+      const std::string n = trialName(p);
+      if (n != "baselines") out.push_back(p);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw std::runtime_error(dir + ": no recordings (*.csv, *.csv.gz)");
+  return out;
+}
+
+TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const EvalOptions& o) {
+  io::ImuCsvReader in(file, o.mask_column);
+  if (!in.hasReference())
+    throw io::InputError(file, 1, "qw", "no reference columns (qw, qx, qy, qz) to score against");
+  auto filter = run::makeFilter(spec.name, spec.params);
+  run::FuseOptions fo;
+  fo.frame = o.ref_frame;
+  fo.rate_hz = o.rate_hz;
+  TrialResult r;
+  r.trial = trialName(file);
+  r.filter = spec.label;
+  ErrorStats stats;
+  std::vector<double> t, tot, head, inc;
+  const auto sum = run::fuseStream(in, *filter, fo, [&](const run::FusedRow& row) {
+    if (!row.in->movement || !row.in->has_ref || !row.q_nb.allFinite()) return;
+    const OrientationError e = orientationError(row.q_nb, row.in->q_ref);
+    stats.add(e);
+    t.push_back(row.in->t);
+    tot.push_back(e.total);
+    head.push_back(e.heading);
+    inc.push_back(e.inclination);
+  });
+  r.rows = static_cast<std::size_t>(sum.rows);
+  r.scored = stats.count();
+  r.rmse = stats.rmse();
+  r.max = stats.max();
+  // Decimate for plots: the maximum of each bin, so spikes stay visible.
+  const std::size_t n = t.size(), bins = std::max<std::size_t>(1, o.plot_points);
+  const std::size_t step = std::max<std::size_t>(1, (n + bins - 1) / bins);
+  for (std::size_t i = 0; i < n; i += step) {
+    const std::size_t j = std::min(n, i + step);
+    std::size_t k = i;
+    for (std::size_t m = i; m < j; ++m)
+      if (tot[m] > tot[k]) k = m;
+    r.t.push_back(t[k]);
+    r.total.push_back(tot[k]);
+    r.heading.push_back(head[k]);
+    r.inclination.push_back(inc[k]);
+  }
+  return r;
+}
+
+std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
+                                  const std::vector<FilterSpec>& filters, const EvalOptions& o) {
+  const std::size_t n = files.size() * filters.size();
+  std::vector<TrialResult> out(n);
+  std::vector<std::string> errors(n);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex io_mutex;
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned jobs = static_cast<unsigned>(
+      std::min<std::size_t>(o.jobs ? o.jobs : hw, std::max<std::size_t>(1, n)));
+  auto worker = [&]() {
+    for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+      try {
+        out[i] = evaluateTrial(files[i / filters.size()], filters[i % filters.size()], o);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+      const std::size_t d = done.fetch_add(1) + 1;
+      if (o.progress) {
+        std::lock_guard<std::mutex> lock(io_mutex);
+        std::fprintf(stderr, "\reval: %zu/%zu trial runs", d, n);
+        if (d == n) std::fprintf(stderr, "\n");
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned k = 0; k < jobs; ++k) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::runtime_error(e);
+  return out;
+}
+
+std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path) {
+  io::CsvReader csv(path);
+  const int tc = csv.findColumn({"trial"}), gc = csv.findColumn({"groups", "group"});
+  if (tc < 0) throw io::InputError(path, 1, "trial", "missing column");
+  if (gc < 0) throw io::InputError(path, 1, "groups", "missing column");
+  std::map<std::string, std::vector<std::string>> out;
+  while (csv.next()) {
+    const std::string& g = csv.fields()[static_cast<size_t>(gc)];
+    auto& v = out[csv.fields()[static_cast<size_t>(tc)]];
+    size_t start = 0;
+    while (true) {
+      const size_t bar = g.find('|', start);
+      const std::string name =
+          g.substr(start, bar == std::string::npos ? std::string::npos : bar - start);
+      if (!name.empty()) v.push_back(name);
+      if (bar == std::string::npos) break;
+      start = bar + 1;
+    }
+  }
+  return out;
+}
+
+std::map<std::string, std::vector<std::string>> groupsFromPatterns(
+    const std::vector<std::string>& trials, const std::vector<std::string>& rules) {
+  std::map<std::string, std::vector<std::string>> out;
+  for (const auto& rule : rules) {
+    const size_t eq = rule.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("group rule '" + rule + "' is not NAME=REGEX");
+    const std::string name = rule.substr(0, eq);
+    std::regex re;
+    try {
+      re = std::regex(rule.substr(eq + 1));
+    } catch (const std::regex_error& e) {
+      throw std::invalid_argument("group rule '" + rule + "': bad regular expression");
+    }
+    for (const auto& t : trials)
+      if (std::regex_search(t, re)) out[t].push_back(name);
+  }
+  return out;
+}
+
+Baselines loadBaselines(const std::string& path) {
+  io::CsvReader csv(path);
+  const int tc = csv.findColumn({"trial"});
+  if (tc < 0) throw io::InputError(path, 1, "trial", "missing column");
+  struct Cols {
+    int total = -1, heading = -1, inclination = -1;
+  };
+  std::map<std::string, Cols> cols;
+  const auto& h = csv.header();
+  for (size_t i = 0; i < h.size(); ++i) {
+    for (const auto& [suffix, member] : std::vector<std::pair<std::string, int Cols::*>>{
+             {"_total_deg", &Cols::total},
+             {"_heading_deg", &Cols::heading},
+             {"_inclination_deg", &Cols::inclination}}) {
+      if (h[i].size() > suffix.size() &&
+          h[i].compare(h[i].size() - suffix.size(), std::string::npos, suffix) == 0)
+        cols[h[i].substr(0, h[i].size() - suffix.size())].*member = static_cast<int>(i);
+    }
+  }
+  Baselines out;
+  while (csv.next()) {
+    const std::string trial = csv.fields()[static_cast<size_t>(tc)];
+    for (const auto& [name, c] : cols) {
+      if (c.total < 0 || c.heading < 0 || c.inclination < 0) continue;
+      out[name][trial] = {csv.number(c.total), csv.number(c.heading), csv.number(c.inclination)};
+    }
+  }
+  return out;
+}
+
+}  // namespace azimuth::eval

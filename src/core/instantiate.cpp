@@ -5,6 +5,8 @@
 namespace azimuth {
 template class Qkf<float>;
 template class Qkf<double>;
+template class AdaptiveQkf<float>;
+template class AdaptiveQkf<double>;
 template class Ekf<float>;
 template class Ekf<double>;
 template class Complementary<float>;

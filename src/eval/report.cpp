@@ -30,6 +30,13 @@ std::string fmt(const char* f, double a, double b, double c) {
   std::snprintf(buf, sizeof(buf), f, a, b, c);
   return buf;
 }
+// A CSV field, quoted when it holds a comma or a quote (filter labels such as "qkf:a=1,b=2").
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
 std::string safeName(std::string s) {
   for (char& c : s)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') c = '_';
@@ -140,7 +147,7 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     f << "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg,"
          "heading_max_deg,inclination_max_deg,scored_samples,rows\n";
     for (const auto& r : results) {
-      f << r.trial << "," << r.filter << ","
+      f << csvField(r.trial) << "," << csvField(r.filter) << ","
         << fmt("%.4f,%.4f,%.4f", deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination))
         << ","
         << fmt("%.4f,%.4f,%.4f", deg(r.max.total), deg(r.max.heading), deg(r.max.inclination))
@@ -152,7 +159,7 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     std::ofstream f(fs::path(dir) / "groups.csv");
     f << "group,filter,trials,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,published\n";
     for (const auto& m : means)
-      f << m.group << "," << m.filter << "," << m.trials << ","
+      f << csvField(m.group) << "," << csvField(m.filter) << "," << m.trials << ","
         << fmt("%.4f,%.4f,%.4f", deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination))
         << "," << (m.baseline ? 1 : 0) << "\n";
   }

@@ -53,6 +53,59 @@ std::vector<Binding<QkfParams<double>>> bindings<Qkf<double>>() {
       bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination),
       bindPropagation<P>(&P::propagation)};
 }
+template <typename P>
+Binding<P> bindFlag(const std::string& name, const std::string& help, bool P::*field) {
+  return {{name, 0.0, help + " (1 on, 0 off)"},
+          [field](const P& p) { return p.*field ? 1.0 : 0.0; },
+          [field](P& p, double v) { p.*field = v != 0; }};
+}
+
+template <>
+std::vector<Binding<AdaptiveQkfParams<double>>> bindings<AdaptiveQkf<double>>() {
+  using P = AdaptiveQkfParams<double>;
+  return {
+      bindDeg<P>("gyr_noise_density_deg", "gyro noise density [deg/s/sqrt(Hz)]",
+                 &P::gyr_noise_density),
+      bind<P>("tau_acc", "time constant of the tilt correction [s]", &P::tau_acc),
+      bind<P>("tau_mag", "time constant of the heading correction [s]", &P::tau_mag),
+      bindDeg<P>("declination_deg", "magnetic declination, east positive [deg]", &P::declination),
+      bindFlag<P>("estimate_bias", "gyro-bias state", &P::estimate_bias),
+      bindDeg<P>("bias_sigma_init_deg", "initial gyro-bias uncertainty [deg/s]",
+                 &P::bias_sigma_init),
+      bindDeg<P>("bias_random_walk_deg", "gyro-bias random walk [deg/s/sqrt(s)]",
+                 &P::bias_random_walk),
+      bindFlag<P>("bias_from_tilt", "learn the bias from tilt corrections during motion",
+                  &P::bias_from_tilt),
+      bindFlag<P>("rest_detection", "bias measurement at detected rest", &P::rest_detection),
+      bindDeg<P>("rest_gyr_threshold_deg", "rest: low-passed rate below [deg/s]",
+                 &P::rest_gyr_threshold),
+      bind<P>("rest_acc_threshold", "rest: |acc - low-passed acc| below [m/s^2]",
+              &P::rest_acc_threshold),
+      bind<P>("rest_min_time", "rest: for at least [s]", &P::rest_min_time),
+      bind<P>("acc_lowpass_tau", "low-pass of the navigation-frame specific force [s] (0 = off)",
+              &P::acc_lowpass_tau),
+      bindFlag<P>("acc_adaptation", "down-weight tilt updates from |acc|-g and the innovation",
+                  &P::acc_adaptation),
+      bind<P>("acc_norm_scale", "|acc| - g at which R_tilt doubles [m/s^2]", &P::acc_norm_scale),
+      bindDeg<P>("tilt_innovation_scale_deg", "tilt innovation at which R_tilt doubles [deg]",
+                 &P::tilt_innovation_scale),
+      bindFlag<P>("mag_rejection", "reject the magnetometer when the field's norm or dip changes",
+                  &P::mag_rejection),
+      bind<P>("mag_norm_threshold", "relative departure of |m| that rejects [-]",
+              &P::mag_norm_threshold),
+      bindDeg<P>("mag_dip_threshold_deg", "departure of the dip that rejects [deg]",
+                 &P::mag_dip_threshold),
+      bind<P>("mag_new_field_time", "a steady new field is accepted after [s] of turning",
+              &P::mag_new_field_time),
+      bind<P>("mag_reject_max_time", "longest rejection before re-learning the field [s]",
+              &P::mag_reject_max_time),
+      bindDeg<P>("mag_innovation_gate_deg", "heading innovations beyond this are outliers [deg]",
+                 &P::mag_innovation_gate),
+      bind<P>("mag_clean_time", "after a disturbance the field must be clean this long [s]",
+              &P::mag_clean_time),
+  };
+}
+
 template <>
 std::vector<Binding<EkfParams<double>>> bindings<Ekf<double>>() {
   using P = EkfParams<double>;
@@ -108,6 +161,11 @@ class Adapter final : public AnyFilter {
     return f_.update(g, a, m, dt);
   }
   Quaternion<double> quaternion() const override { return f_.quaternion(); }
+  Vec3<double> gyroBias() const override {
+    if constexpr (std::is_same_v<F, AdaptiveQkf<double>>) return f_.bias();
+    if constexpr (std::is_same_v<F, Mahony<double>>) return -f_.state().integral;
+    return AnyFilter::gyroBias();
+  }
   void reset() override { f_.reset(); }
   std::string name() const override { return name_; }
   std::map<std::string, double> parameters() const override {
@@ -150,7 +208,11 @@ Entry entry(const std::string& name, const std::string& description) {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> r = {
-      entry<Qkf<double>>("qkf", "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
+      entry<AdaptiveQkf<double>>("qkf",
+                                 "Azimuth's adaptive q-KF: gyro bias, rest, acceleration and "
+                                 "magnetic disturbance handling (recommended)"),
+      entry<Qkf<double>>("qkf-paper",
+                         "the paper's plain linear quaternion Kalman filter (eqs. 18-30)"),
       entry<Ekf<double>>("ekf",
                          "quaternion EKF with acc + mag vector measurements (Sabatini 2006)"),
       entry<Complementary<double>>("cf",

@@ -36,6 +36,7 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
       row.euler = eulerFromQuat(row.q_nb);
       row.heading = wrapTwoPi(eulerFromQuat(q_ned).yaw);
     }
+    row.gyr_bias_b = filter.gyroBias();
     if (row.status & kStatusGyrMissing) ++sum.gyr_missing;
     if (row.status & kStatusAccMissing) ++sum.acc_missing;
     if (row.status & kStatusMagMissing) ++sum.mag_missing;
@@ -50,8 +51,8 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
                       const FuseOptions& options) {
   io::ImuCsvReader in(in_path);
   io::CsvWriter out(out_path);
-  out.writeHeader(
-      {"t_s", "qw", "qx", "qy", "qz", "yaw_deg", "pitch_deg", "roll_deg", "heading_deg", "status"});
+  out.writeHeader({"t_s", "qw", "qx", "qy", "qz", "yaw_deg", "pitch_deg", "roll_deg", "heading_deg",
+                   "bias_x", "bias_y", "bias_z", "status"});
   const FuseSummary sum = fuseStream(in, filter, options, [&out](const FusedRow& r) {
     out.field(r.in->t, 12);
     out.field(r.q_nb.w);
@@ -62,6 +63,9 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
     out.field(rad2deg(r.euler.pitch), 8);
     out.field(rad2deg(r.euler.roll), 8);
     out.field(rad2deg(r.heading), 8);
+    out.field(r.gyr_bias_b.x(), 6);
+    out.field(r.gyr_bias_b.y(), 6);
+    out.field(r.gyr_bias_b.z(), 6);
     out.field(static_cast<long>(r.status));
     out.endRow();
   });

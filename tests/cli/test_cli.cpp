@@ -65,7 +65,8 @@ TEST(Cli, FuseWritesOneRowPerInputRow) {
   ss << f.rdbuf();
   const auto l = lines(ss.str());
   ASSERT_EQ(l.size(), 51u);
-  EXPECT_EQ(l[0], "t_s,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg,heading_deg,status");
+  EXPECT_EQ(l[0],
+            "t_s,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg,heading_deg,bias_x,bias_y,bias_z,status");
   EXPECT_NE(l[1].find(",1,0,0,0,"), std::string::npos) << l[1];  // level, heading north
 }
 

@@ -52,4 +52,4 @@ TEST_P(EveryFilter, SixDKeepsTiltAndDoesNotInventHeading) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Filters, EveryFilter,
-                         ::testing::Values("qkf", "ekf", "cf", "madgwick", "mahony"));
+                         ::testing::Values("qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"));

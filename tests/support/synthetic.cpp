@@ -46,8 +46,11 @@ std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const Synthet
     q_prev = s.q_nb;
     const Quaternion<double> q_bn = s.q_nb.conjugate();
     s.gyr_b += c.gyr_bias + noise(c.gyr_noise);
-    s.acc_b = q_bn.rotate(f_n) + noise(c.acc_noise);
-    s.mag_b = q_bn.rotate(h_n) + noise(c.mag_noise);
+    const bool accel = t >= c.accel_start_s && t < c.accel_end_s;
+    const bool disturbed = t >= c.disturbance_start_s && t < c.disturbance_end_s;
+    s.acc_b = q_bn.rotate(accel ? Vec3<double>(f_n + c.accel_n) : f_n) + noise(c.acc_noise);
+    s.mag_b =
+        q_bn.rotate(disturbed ? Vec3<double>(h_n + c.mag_disturbance_n) : h_n) + noise(c.mag_noise);
     out.push_back(s);
   }
   return out;

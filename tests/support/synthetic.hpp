@@ -21,6 +21,12 @@ struct SyntheticConfig {
   double declination_deg = 0;
   Vec3<double> gyr_bias = Vec3<double>::Zero();  ///< rad/s
   unsigned seed = 1;
+  /// Extra field [uT, NED] added between disturbance_start_s and disturbance_end_s.
+  Vec3<double> mag_disturbance_n = Vec3<double>::Zero();
+  double disturbance_start_s = 0, disturbance_end_s = 0;
+  /// Linear acceleration [m/s^2, NED] of the body between accel_start_s and accel_end_s.
+  Vec3<double> accel_n = Vec3<double>::Zero();
+  double accel_start_s = 0, accel_end_s = 0;
 };
 
 struct SyntheticSample {

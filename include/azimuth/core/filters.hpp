@@ -1,6 +1,7 @@
 // All orientation filters of the core. Each follows the interface of filter_common.hpp.
 #pragma once
 
+#include "azimuth/core/adaptive_qkf.hpp"
 #include "azimuth/core/complementary.hpp"
 #include "azimuth/core/ekf.hpp"
 #include "azimuth/core/madgwick.hpp"
@@ -13,4 +14,5 @@ static_assert(isOrientationFilter<Ekf<float>>::value && isOrientationFilter<Ekf<
 static_assert(isOrientationFilter<Complementary<float>>::value);
 static_assert(isOrientationFilter<Madgwick<float>>::value);
 static_assert(isOrientationFilter<Mahony<float>>::value);
+static_assert(isOrientationFilter<AdaptiveQkf<float>>::value);
 }  // namespace azimuth

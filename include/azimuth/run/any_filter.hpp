@@ -3,6 +3,7 @@
 // filter by name. Parameters are set as name=value pairs in SI units (documented per filter).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -22,6 +23,8 @@ class AnyFilter {
                                const Vec3<double>& mag_b, double dt) = 0;
   /// q_nb, NED navigation frame.
   virtual Quaternion<double> quaternion() const = 0;
+  /// Estimated gyro bias b_b [rad/s]; NaN for filters that do not estimate one.
+  virtual Vec3<double> gyroBias() const { return Vec3<double>::Constant(std::nan("")); }
   virtual void reset() = 0;
   virtual std::string name() const = 0;
   /// The parameters in effect, as name -> value (SI units).

@@ -23,6 +23,7 @@ struct FusedRow {
   Quaternion<double> q_nb;
   EulerZYX<double> euler;
   double heading = 0;
+  Vec3<double> gyr_bias_b;  ///< the filter's gyro-bias estimate [rad/s], NaN if it has none
   std::uint32_t status = 0;
 };
 
@@ -40,7 +41,8 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
 
 /// Reads `in_path` ("-" = stdin, gzip accepted) and writes one CSV row per input row to
 /// `out_path` ("-" = stdout): t_s, qw, qx, qy, qz, yaw_deg, pitch_deg, roll_deg, heading_deg,
-/// status (StatusFlag bits).
+/// bias_x, bias_y, bias_z [rad/s] (estimated gyro bias, nan if the filter has none), status
+/// (StatusFlag bits).
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options);
 

@@ -1,0 +1,436 @@
+// Adaptive q-KF: the paper's quaternion Kalman filter extended with a gyro-bias state, rest
+// detection, acceleration-disturbance handling and magnetic-disturbance handling (the adaptive
+// parameter learning the paper names as future work). Every extension is switchable; with all of
+// them on (the defaults) this is Azimuth's recommended filter.
+//
+// State: q_nb (NED) and the gyro bias b_b [rad/s]. Covariance P (6x6) of the error
+// [d_n; d_b]: q_true = exp(d_n / 2) * q (a rotation error in the navigation frame, so that x, y
+// are tilt and z is heading) and b_true = b + d_b.
+// Prediction (eqs. 18-26 with the bias): q <- q * exp((w - b) dt / 2);
+//   d_n' = d_n - R(q) d_b dt - R(q) n_g dt,  d_b' = d_b + n_b:
+//   F = [[I, -R dt], [0, I]], Q = diag(N_g^2 dt I, N_b^2 dt I) (noise densities).
+// Measurements (each a Kalman update with Joseph form; corrections are applied multiplicatively):
+//   tilt:    the low-passed specific force in the navigation frame should point up; innovation
+//            = the horizontal rotation that aligns it, H = [I_2 0 | 0], R_t (see below);
+//   heading: the field rotated into n with the filter's own tilt has azimuth = declination;
+//            innovation = the rotation about the vertical that aligns it, H = [0 0 1 | 0];
+//            its gain is confined to heading (and to the bias about the vertical) so that the
+//            magnetometer cannot tilt the estimate;
+//   rest:    at detected rest the gyro measures the bias: z = w, H = [0 | I], R = N_g^2 / dt.
+// R_t and R_h are set per step as N_g^2 tau^2 / dt, the variance at which the steady-state
+// correction with the gyro noise alone has the time constant tau (tau_acc, tau_mag).
+#pragma once
+
+#include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/linalg.hpp"
+
+namespace azimuth {
+
+template <typename T>
+struct AdaptiveQkfParams {
+  // --- Noise and bandwidths (physical units) ---
+  /// Gyro white-noise density [rad/s/sqrt(Hz)]; 0.007 deg/s/sqrt(Hz) is a typical MEMS gyro
+  /// (BROAD's sensor measures 0.005-0.0075 at rest).
+  T gyr_noise_density = deg2rad(T(0.007));
+  /// Time constant [s] of the tilt correction (VQF uses 3 s): long enough to average out the
+  /// linear accelerations of hand-held and body motion, short enough to follow residual bias.
+  T tau_acc = T(3);
+  /// Time constant [s] of the heading correction (VQF: 9 s).
+  T tau_mag = T(9);
+  T declination = T(0);  ///< [rad], east positive
+
+  // --- 1. Gyro bias ---
+  bool estimate_bias = true;
+  /// Initial bias uncertainty [rad/s]: turn-on bias of a factory-calibrated MEMS gyro.
+  T bias_sigma_init = deg2rad(T(0.5));
+  /// Bias random walk [rad/s/sqrt(s)]: 0.1 deg/s of drift over 100 s.
+  T bias_random_walk = deg2rad(T(0.01));
+  /// Learn the bias from the tilt corrections during motion too (not only at rest). Off by
+  /// default: on BROAD it let linear accelerations into the bias (3.37 vs 16.5 deg total RMSE).
+  bool bias_from_tilt = false;
+  bool rest_detection = true;
+  T rest_gyr_threshold = deg2rad(T(2.0));  ///< [rad/s] low-passed |w| below this ...
+  T rest_acc_threshold = T(0.5);           ///< [m/s^2] ... and |a - a_lowpass| below this ...
+  T rest_min_time = T(1.5);                ///< [s] ... for this long: rest
+  T rest_filter_tau = T(0.5);              ///< [s] low-pass of the rest detector
+
+  // --- 2. Acceleration disturbance ---
+  /// Low-pass the specific force in the navigation frame before the tilt update [s]
+  /// (0 = raw accelerometer). Linear accelerations average out in n: velocity is bounded.
+  T acc_lowpass_tau = T(3);
+  bool acc_adaptation = true;
+  /// R_t is multiplied by 1 + (||a| - g| / acc_norm_scale)^2 + (tilt innovation / scale)^2.
+  T acc_norm_scale = T(2.0);                  ///< [m/s^2]
+  T tilt_innovation_scale = deg2rad(T(5.0));  ///< [rad]
+
+  // --- 3. Magnetic disturbance ---
+  bool mag_rejection = true;
+  T mag_norm_threshold = T(0.1);              ///< relative departure of |m| from the learned norm
+  T mag_dip_threshold = deg2rad(T(10.0));     ///< [rad] departure of the dip from the learned dip
+  T mag_ref_tau = T(20);                      ///< [s] learning time of the norm and dip
+  T mag_new_field_time = T(20);               ///< [s] a steady new field is accepted after this
+  T mag_new_field_min_rate = deg2rad(T(20));  ///< [rad/s] ... counted only while turning
+  T mag_reject_max_time = T(60);              ///< [s] longest rejection before re-learning
+  /// Heading innovations beyond this are outliers (a disturbance that kept norm and dip) [rad].
+  T mag_innovation_gate = deg2rad(T(15));
+  /// After a disturbance the field must be clean this long before it is used again [s].
+  T mag_clean_time = T(1.0);
+};
+
+template <typename T>
+struct AdaptiveQkfState {
+  using Mat6 = Eigen::Matrix<T, 6, 6>;
+  Quaternion<T> q_nb = Quaternion<T>::identity();
+  Vec3<T> bias_b = Vec3<T>::Zero();  ///< estimated gyro bias [rad/s]
+  Mat6 P = Mat6::Zero();
+  Vec3<T> acc_lp_n = Vec3<T>::Zero();  ///< low-passed specific force, navigation frame
+  bool initialised = false;
+  bool heading_initialised = false;
+  // Rest detector.
+  Vec3<T> rest_gyr_lp = Vec3<T>::Zero(), rest_acc_lp = Vec3<T>::Zero();
+  T rest_time = T(0);
+  // Magnetic reference and candidate for a new field.
+  T mag_norm = T(0), mag_dip = T(0);
+  bool mag_ref_known = false;
+  T mag_reject_time = T(0);
+  T mag_clean = T(0);          ///< time since the field last looked disturbed [s]
+  bool mag_gate_open = false;  ///< innovation gate suspended while converging to a new field
+  T cand_norm = T(0), cand_dip = T(0), cand_time = T(0);
+};
+
+template <typename T>
+struct AdaptiveQkfDiagnostics {
+  bool rest = false;
+  bool acc_rejected = false;  ///< tilt weight reduced more than 10x by the disturbance handling
+  bool mag_rejected = false;
+  T tilt_innovation = T(0);           ///< [rad]
+  T heading_innovation = T(0);        ///< [rad]
+  T acc_weight = T(1);                ///< 1 / inflation factor of R_t
+  T mag_norm = T(0), mag_dip = T(0);  ///< the current sample's [uT], [rad]
+  std::uint32_t flags = 0;
+};
+
+enum AdaptiveStatusFlag : std::uint32_t {
+  kStatusRest = 1u << 12,         ///< rest detected: bias measured
+  kStatusAccRejected = 1u << 13,  ///< accelerometer down-weighted > 10x (acceleration)
+  kStatusMagRejected = 1u << 14,  ///< magnetometer rejected (field norm or dip changed)
+  kStatusMagNewField = 1u << 15,  ///< a new magnetic field was accepted as reference
+};
+
+template <typename T>
+class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, AdaptiveQkfState<T>,
+                                      AdaptiveQkfDiagnostics<T>> {
+  using Base = FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, AdaptiveQkfState<T>,
+                          AdaptiveQkfDiagnostics<T>>;
+  using Base::diag_;
+  using Base::params_;
+  using Base::state_;
+  using Mat6 = Eigen::Matrix<T, 6, 6>;
+  using Vec6 = Eigen::Matrix<T, 6, 1>;
+
+ public:
+  using typename Base::Params;
+  using typename Base::State;
+
+  explicit AdaptiveQkf(const Params& p = Params()) : Base(p) {}
+
+  std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt);
+
+  const Quaternion<T>& quaternion() const { return state_.q_nb; }
+  const Vec3<T>& bias() const { return state_.bias_b; }
+
+ private:
+  void initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag);
+  void predict(const Vec3<T>& w_b, T dt);
+  bool detectRest(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, T dt);
+  void restUpdate(const Vec3<T>& gyr_b, T dt);
+  void tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags);
+  void headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
+  bool magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gyr_b, T dt, std::uint32_t& flags);
+  /// Applies dx = K y (K: 6xN) with the Joseph-form covariance update.
+  template <int N>
+  void apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<T, N, 6>& H,
+             const Eigen::Matrix<T, N, N>& R, const Eigen::Matrix<T, N, 1>& y);
+  T measurementVariance(T tau, T dt) const {
+    const T ng = params_.gyr_noise_density;
+    return ng * ng * tau * tau / dt;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+
+template <typename T>
+void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag) {
+  bool heading_known = false;
+  initialAttitude(acc_b, mag_b, use_mag, params_.declination, T(0.02), state_.q_nb, heading_known);
+  state_.heading_initialised = heading_known;
+  const T st = params_.gyr_noise_density;  // any small value: the first updates dominate
+  const T s_tilt = T(0.05);                // [rad] first-sample tilt uncertainty
+  const T s_head = heading_known ? T(0.1) : T(10);
+  state_.P.setZero();
+  state_.P.diagonal() << s_tilt * s_tilt, s_tilt * s_tilt, s_head * s_head, T(0), T(0), T(0);
+  const T sb = params_.estimate_bias ? params_.bias_sigma_init : T(0);
+  state_.P.template bottomRightCorner<3, 3>() = (sb * sb) * Mat3<T>::Identity();
+  (void)st;
+  state_.bias_b.setZero();
+  state_.acc_lp_n = state_.q_nb.rotate(acc_b);
+  state_.rest_gyr_lp.setZero();
+  state_.rest_acc_lp = acc_b;
+  state_.rest_time = T(0);
+  state_.initialised = true;
+}
+
+template <typename T>
+void AdaptiveQkf<T>::predict(const Vec3<T>& w_b, T dt) {
+  const Mat3<T> R = state_.q_nb.toRotationMatrix();
+  state_.q_nb = (state_.q_nb * Quaternion<T>::exp((w_b - state_.bias_b) * dt)).normalized();
+  Mat6 F = Mat6::Identity();
+  F.template topRightCorner<3, 3>() = -R * dt;
+  Mat6& P = state_.P;
+  P = F * P * F.transpose();
+  const T ng = params_.gyr_noise_density,
+          nb = params_.estimate_bias ? params_.bias_random_walk : T(0);
+  P.diagonal().template head<3>().array() += ng * ng * dt;
+  P.diagonal().template tail<3>().array() += nb * nb * dt;
+}
+
+template <typename T>
+template <int N>
+void AdaptiveQkf<T>::apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<T, N, 6>& H,
+                           const Eigen::Matrix<T, N, N>& R, const Eigen::Matrix<T, N, 1>& y) {
+  const Vec6 dx = K * y;
+  const Quaternion<T> dq = Quaternion<T>::exp(dx.template head<3>());
+  state_.q_nb = (dq * state_.q_nb).normalized();
+  state_.acc_lp_n = dq.rotate(state_.acc_lp_n);  // keep the low-pass in the corrected frame
+  if (params_.estimate_bias) state_.bias_b += dx.template tail<3>();
+  const Mat6 IKH = Mat6::Identity() - K * H;
+  const Mat6 p = IKH * state_.P * IKH.transpose() + K * R * K.transpose();
+  state_.P = T(0.5) * (p + p.transpose());
+}
+
+template <typename T>
+bool AdaptiveQkf<T>::detectRest(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, T dt) {
+  const T k = T(1) - std::exp(-dt / params_.rest_filter_tau);
+  state_.rest_gyr_lp += k * (gyr_b - state_.rest_gyr_lp);
+  state_.rest_acc_lp += k * (acc_b - state_.rest_acc_lp);
+  // The gyro test uses the bias-corrected rate so that a large bias does not hide rest.
+  const bool still = (state_.rest_gyr_lp - state_.bias_b).norm() < params_.rest_gyr_threshold &&
+                     (acc_b - state_.rest_acc_lp).norm() < params_.rest_acc_threshold &&
+                     (gyr_b - state_.bias_b).norm() < T(3) * params_.rest_gyr_threshold;
+  state_.rest_time = still ? state_.rest_time + dt : T(0);
+  return state_.rest_time >= params_.rest_min_time;
+}
+
+template <typename T>
+void AdaptiveQkf<T>::restUpdate(const Vec3<T>& gyr_b, T dt) {
+  // z = w = b + n, H = [0 | I], R = N_g^2 / dt I.
+  Eigen::Matrix<T, 3, 6> H = Eigen::Matrix<T, 3, 6>::Zero();
+  H.template rightCols<3>().setIdentity();
+  const T ng = params_.gyr_noise_density;
+  const Mat3<T> R = (ng * ng / dt) * Mat3<T>::Identity();
+  const Mat3<T> S = H * state_.P * H.transpose() + R;
+  Eigen::Matrix<T, 3, 6> Kt = H * state_.P;
+  if (!choleskySolve(S, Kt)) return;
+  const Eigen::Matrix<T, 6, 3> K = Kt.transpose();
+  apply<3>(K, H, R, Vec3<T>(gyr_b - state_.bias_b));
+}
+
+template <typename T>
+void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags) {
+  const Vec3<T> f_n = state_.q_nb.rotate(acc_b);
+  Vec3<T> a = f_n;
+  if (params_.acc_lowpass_tau > T(0)) {
+    state_.acc_lp_n += (T(1) - std::exp(-dt / params_.acc_lowpass_tau)) * (f_n - state_.acc_lp_n);
+    a = state_.acc_lp_n;
+  }
+  if (!(a.norm() > T(1e-3))) return;
+  // Innovation: the rotation (about a horizontal axis) taking the measured up direction onto
+  // the navigation up axis (0, 0, -1).
+  const Vec3<T> c = shortestArc(Vec3<T>(a / a.norm()), Vec3<T>(T(0), T(0), T(-1))).log();
+  const Eigen::Matrix<T, 2, 1> y(c.x(), c.y());
+  T inflation = T(1);
+  if (params_.acc_adaptation) {
+    const T dn = (acc_b.norm() - kStandardGravity<T>) / params_.acc_norm_scale;
+    const T di = y.norm() / params_.tilt_innovation_scale;
+    inflation += dn * dn + di * di;
+  }
+  diag_.tilt_innovation = y.norm();
+  diag_.acc_weight = T(1) / inflation;
+  diag_.acc_rejected = inflation > T(10);
+  if (diag_.acc_rejected) flags |= kStatusAccRejected;
+  Eigen::Matrix<T, 2, 6> H = Eigen::Matrix<T, 2, 6>::Zero();
+  H(0, 0) = T(1);
+  H(1, 1) = T(1);
+  const Eigen::Matrix<T, 2, 2> R =
+      (inflation * measurementVariance(params_.tau_acc, dt)) * Eigen::Matrix<T, 2, 2>::Identity();
+  const Eigen::Matrix<T, 2, 2> S = H * state_.P * H.transpose() + R;
+  Eigen::Matrix<T, 2, 6> Kt = H * state_.P;
+  if (!choleskySolve(S, Kt)) {
+    flags |= kStatusNumericalError;
+    return;
+  }
+  // Gravity carries no heading information: confine the gain to tilt and to the bias components
+  // that integrate into tilt (those perpendicular to the vertical, seen in the body frame).
+  Eigen::Matrix<T, 6, 2> K = Kt.transpose();
+  K.row(2).setZero();
+  const Vec3<T> up_b = state_.q_nb.conjugate().rotate(Vec3<T>(T(0), T(0), T(1)));
+  const Mat3<T> horizontal_b = Mat3<T>::Identity() - up_b * up_b.transpose();
+  K.template bottomRows<3>() =
+      params_.bias_from_tilt ? Eigen::Matrix<T, 3, 2>(horizontal_b * K.template bottomRows<3>())
+                             : Eigen::Matrix<T, 3, 2>::Zero();
+  apply<2>(K, H, R, y);
+  flags |= kStatusTiltUpdate;
+}
+
+template <typename T>
+bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gyr_b, T dt,
+                                         std::uint32_t& flags) {
+  // Norm and dip of the field (dip with the filter's own tilt).
+  const Vec3<T> h_n = state_.q_nb.rotate(mag_b);
+  const T norm = h_n.norm();
+  const T dip = std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y()));
+  diag_.mag_norm = norm;
+  diag_.mag_dip = dip;
+  if (!state_.mag_ref_known) {
+    state_.mag_norm = norm;
+    state_.mag_dip = dip;
+    state_.cand_norm = norm;
+    state_.cand_dip = dip;
+    state_.mag_ref_known = true;
+    return false;
+  }
+  auto departs = [&](T n_ref, T d_ref) {
+    return std::fabs(norm - n_ref) > params_.mag_norm_threshold * n_ref ||
+           std::fabs(dip - d_ref) > params_.mag_dip_threshold;
+  };
+  const bool disturbed = params_.mag_rejection && departs(state_.mag_norm, state_.mag_dip);
+  const T k_ref = T(1) - std::exp(-dt / params_.mag_ref_tau);
+  if (!disturbed) {
+    state_.mag_clean += dt;
+    if (state_.mag_clean >= params_.mag_clean_time || !params_.mag_rejection) {
+      state_.mag_norm += k_ref * (norm - state_.mag_norm);
+      state_.mag_dip += k_ref * (dip - state_.mag_dip);
+      state_.mag_reject_time = T(0);
+      state_.cand_time = T(0);
+      return false;
+    }
+    state_.mag_reject_time += dt;
+    return true;  // still within the hold-off after a disturbance
+  }
+  state_.mag_clean = T(0);
+  // Disturbed: track a candidate new field; accept it once steady long enough while turning
+  // (a steady field seen from many directions is the environment, not a passing magnet), or
+  // after the longest rejection.
+  state_.mag_reject_time += dt;
+  if (departs(state_.cand_norm, state_.cand_dip)) {
+    state_.cand_norm = norm;
+    state_.cand_dip = dip;
+    state_.cand_time = T(0);
+  } else {
+    state_.cand_norm += k_ref * (norm - state_.cand_norm);
+    state_.cand_dip += k_ref * (dip - state_.cand_dip);
+    if ((gyr_b - state_.bias_b).norm() > params_.mag_new_field_min_rate) state_.cand_time += dt;
+  }
+  if (state_.cand_time >= params_.mag_new_field_time ||
+      state_.mag_reject_time >= params_.mag_reject_max_time) {
+    state_.mag_norm = state_.cand_norm;
+    state_.mag_dip = state_.cand_dip;
+    state_.mag_reject_time = T(0);
+    state_.cand_time = T(0);
+    state_.mag_clean = params_.mag_clean_time;
+    state_.mag_gate_open = true;  // converge to the new field's heading with tau_mag
+    flags |= kStatusMagNewField;
+    return false;
+  }
+  return true;
+}
+
+template <typename T>
+void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& flags) {
+  const Vec3<T> h_n = state_.q_nb.rotate(mag_b);
+  if (!(std::hypot(h_n.x(), h_n.y()) > T(0.02) * h_n.norm())) {
+    flags |= kStatusMagUnusable;
+    return;
+  }
+  // Innovation: rotation about the vertical that brings the field's azimuth to the declination.
+  const T y = -wrapPi(std::atan2(h_n.y(), h_n.x()) - params_.declination);
+  diag_.heading_innovation = y;
+  if (!state_.heading_initialised) {
+    state_.q_nb = (Quaternion<T>::exp(Vec3<T>(T(0), T(0), y)) * state_.q_nb).normalized();
+    state_.P(2, 2) = T(0.01);
+    state_.heading_initialised = true;
+    flags |= kStatusHeadingUpdate | kStatusInitialised;
+    return;
+  }
+  if (params_.mag_rejection && !state_.mag_gate_open &&
+      std::fabs(y) > params_.mag_innovation_gate) {
+    // An outlier: treat as a disturbance (the rejection clock runs; a steady departure is
+    // eventually accepted as a new field by magneticDisturbance()).
+    state_.mag_clean = T(0);
+    state_.mag_reject_time += dt;
+    if (state_.mag_reject_time < params_.mag_reject_max_time) {
+      diag_.mag_rejected = true;
+      flags |= kStatusMagRejected;
+      return;
+    }
+    // A steady departure for this long: the heading has drifted, follow the field again.
+    state_.mag_reject_time = T(0);
+    state_.mag_gate_open = true;
+  }
+  if (std::fabs(y) <= params_.mag_innovation_gate) state_.mag_gate_open = false;
+  Eigen::Matrix<T, 1, 6> H = Eigen::Matrix<T, 1, 6>::Zero();
+  H(0, 2) = T(1);
+  const T r = measurementVariance(params_.tau_mag, dt);
+  const T s = state_.P(2, 2) + r;
+  Vec6 k = state_.P.col(2) / s;
+  // Confine the magnetometer to heading: it corrects neither the tilt nor the bias (a bias
+  // learnt from a disturbed field would reach the tilt once the body turns).
+  k(0) = T(0);
+  k(1) = T(0);
+  k.template tail<3>().setZero();
+  apply<1>(k, H, Eigen::Matrix<T, 1, 1>(r), Eigen::Matrix<T, 1, 1>(y));
+  flags |= kStatusHeadingUpdate;
+}
+
+template <typename T>
+std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
+                                     const Vec3<T>& mag_b, T dt) {
+  const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
+  std::uint32_t flags = use.flags;
+  diag_.rest = diag_.acc_rejected = diag_.mag_rejected = false;
+  if (!state_.initialised) {
+    if (!use.acc) return this->finish(flags | kStatusNotInitialised);
+    initialise(acc_b, mag_b, use.mag);
+    if (use.mag) magneticDisturbance(mag_b, gyr_b, T(0), flags);
+    return this->finish(flags | kStatusInitialised |
+                        (state_.heading_initialised ? 0u : std::uint32_t{kStatusHeadingUnknown}));
+  }
+  const bool step = !(flags & kStatusBadDt) && dt > T(0);
+  if (step) {
+    predict(use.gyr ? gyr_b : state_.bias_b, dt);
+    if (!use.gyr) state_.P.diagonal().template head<3>().array() += T(0.25) * dt * dt;
+  }
+  if (step && use.acc) {
+    if (params_.rest_detection && use.gyr && detectRest(gyr_b, acc_b, dt)) {
+      diag_.rest = true;
+      flags |= kStatusRest;
+      if (params_.estimate_bias) restUpdate(gyr_b, dt);
+    }
+    tiltUpdate(acc_b, dt, flags);
+  }
+  if (step && use.mag && use.acc) {
+    if (magneticDisturbance(mag_b, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
+      diag_.mag_rejected = true;
+      flags |= kStatusMagRejected;
+    } else {
+      headingUpdate(mag_b, dt, flags);
+    }
+  }
+  if (!state_.heading_initialised) flags |= kStatusHeadingUnknown;
+  return this->finish(flags);
+}
+
+extern template class AdaptiveQkf<float>;
+extern template class AdaptiveQkf<double>;
+
+}  // namespace azimuth

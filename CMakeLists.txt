@@ -58,14 +58,20 @@ function(azimuth_host_library name)
 endfunction()
 
 find_package(ZLIB REQUIRED)
+find_package(nlohmann_json REQUIRED)
 # azimuth::io — streaming CSV (gzip, stdin) and IMU recordings.
 azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp
   PUBLIC azimuth_core PRIVATE ZLIB::ZLIB)
 # azimuth::run — filters chosen by name at run time, and streaming a recording through one.
 azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp
   PUBLIC azimuth_core azimuth_io)
+# azimuth::sim — simulator of the sensors and the 3-D rotation platform.
+azimuth_host_library(sim SOURCES src/sim/simulator.cpp PUBLIC azimuth_core azimuth_io)
+# azimuth::calib — calibration fits (magnetometer, accelerometer, gyroscope) and the JSON file.
+azimuth_host_library(calib SOURCES src/calib/fits.cpp src/calib/calibration_file.cpp
+  PUBLIC azimuth_core azimuth_io PRIVATE nlohmann_json::nlohmann_json)
+
 # azimuth::eval — orientation error metrics (BROAD recipe), scoring, reports and SVG plots.
-find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp
   src/eval/plot.cpp PUBLIC azimuth_core azimuth_run
@@ -75,13 +81,14 @@ azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/ev
 if(AZIMUTH_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(azimuth apps/azimuth.cpp)
-  target_link_libraries(azimuth PRIVATE azimuth_run azimuth_eval azimuth_io azimuth_core CLI11::CLI11)
+  target_link_libraries(azimuth PRIVATE azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
+    azimuth_core CLI11::CLI11)
   target_compile_options(azimuth PRIVATE ${AZIMUTH_WARNINGS})
   install(TARGETS azimuth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
 # ---------------------------------------------------------------------------
-install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval EXPORT azimuthTargets
+install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval azimuth_sim azimuth_calib EXPORT azimuthTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

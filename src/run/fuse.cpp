@@ -22,6 +22,7 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
     t_prev = s.t;
     FusedRow row;
     row.in = &s;
+    options.calibration.apply(s.gyr_b, s.acc_b, s.mag_b);
     if (options.ignore_mag) s.mag_b.setConstant(nan);
     row.status = filter.update(s.gyr_b, s.acc_b, s.mag_b, dt);
     ++sum.rows;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "azimuth/core/frames.hpp"
+#include "azimuth/core/sensor_models.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/any_filter.hpp"
 
@@ -14,6 +15,8 @@ struct FuseOptions {
   NavFrame frame = NavFrame::kNed;  ///< frame of the output quaternion and Euler angles
   double rate_hz = 0;               ///< > 0: dt = 1 / rate_hz; 0: dt from the time stamps
   bool ignore_mag = false;          ///< 6D: the magnetometer columns are not used
+  /// Models applied to the readings first (raw LSB in, SI out); none by default.
+  SensorCalibration<double> calibration;
 };
 
 /// One output row. q_nb is in the frame of FuseOptions; euler is ZYX of that q [rad];

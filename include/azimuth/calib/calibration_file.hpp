@@ -1,0 +1,25 @@
+// The calibration file (JSON, versioned schema "azimuth-calibration" version 1): the three
+// models with their units and formulas, fit residuals, standard errors and quality figures.
+// Loading an invalid or incomplete file throws CalibrationError naming the field.
+#pragma once
+
+#include <string>
+
+#include "azimuth/calib/fits.hpp"
+
+namespace azimuth::calib {
+
+/// Reads `path`; an absent file gives an empty document (for `calibrate ... -o` to add to).
+std::string readTextOrEmpty(const std::string& path);
+
+/// Adds (replaces) one sensor's section in the JSON text `doc` (empty: a new file) and returns
+/// the new text.
+std::string withMagnetometer(const std::string& doc, const MagCalibration& c);
+std::string withAccelerometer(const std::string& doc, const AccelCalibration& c);
+std::string withGyroscope(const std::string& doc, const GyroCalibration& c);
+
+/// Parses and validates a calibration file into the models that `fuse` applies.
+SensorCalibration<double> loadCalibration(const std::string& path);
+SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name);
+
+}  // namespace azimuth::calib

@@ -1,0 +1,197 @@
+#include "azimuth/calib/calibration_file.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace azimuth::calib {
+
+using json = nlohmann::json;
+
+namespace {
+constexpr const char* kSchema = "azimuth-calibration";
+constexpr int kVersion = 1;
+
+json mat(const Mat3<double>& m) {
+  json j = json::array();
+  for (int i = 0; i < 3; ++i) j.push_back({m(i, 0), m(i, 1), m(i, 2)});
+  return j;
+}
+json vec(const Vec3<double>& v) {
+  return {v(0), v(1), v(2)};
+}
+json k4x3(const Eigen::Matrix<double, 4, 3>& k) {
+  json j = json::array();
+  for (int i = 0; i < 4; ++i) j.push_back({k(i, 0), k(i, 1), k(i, 2)});
+  return j;
+}
+
+json parseOrNew(const std::string& doc) {
+  if (doc.empty()) return json{{"schema", kSchema}, {"version", kVersion}};
+  json j;
+  try {
+    j = json::parse(doc);
+  } catch (const json::parse_error& e) {
+    throw CalibrationError(std::string("calibration file is not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("schema", "") != kSchema)
+    throw CalibrationError("calibration file: field 'schema' must be \"azimuth-calibration\"");
+  return j;
+}
+
+json linearSection(const LinearFit& f, const std::string& unit) {
+  return {{"M", mat(f.model.M)},
+          {"o", vec(f.model.o)},
+          {"K_eq14", k4x3(f.K)},
+          {"K_std", k4x3(f.K_std)},
+          {"residual_rms", f.residual_rms},
+          {"residual_unit", unit},
+          {"equations", f.equations}};
+}
+
+// Validating readers: each names the field it could not read.
+const json& field(const json& j, const std::string& path, const std::string& key) {
+  if (!j.is_object() || !j.contains(key))
+    throw CalibrationError("calibration file: field '" + path + key + "' missing");
+  return j.at(key);
+}
+Mat3<double> readMat(const json& j, const std::string& path) {
+  Mat3<double> m;
+  if (!j.is_array() || j.size() != 3)
+    throw CalibrationError("calibration file: field '" + path + "' must be a 3x3 array of numbers");
+  for (int i = 0; i < 3; ++i) {
+    const json& row = j[static_cast<size_t>(i)];
+    if (!row.is_array() || row.size() != 3)
+      throw CalibrationError("calibration file: field '" + path +
+                             "' must be a 3x3 array of numbers");
+    for (int k = 0; k < 3; ++k) {
+      if (!row[static_cast<size_t>(k)].is_number())
+        throw CalibrationError("calibration file: field '" + path +
+                               "' must be a 3x3 array of numbers");
+      m(i, k) = row[static_cast<size_t>(k)].get<double>();
+    }
+  }
+  if (!m.allFinite() || std::fabs(m.determinant()) < 1e-300)
+    throw CalibrationError("calibration file: field '" + path + "' is singular or not finite");
+  return m;
+}
+Vec3<double> readVec(const json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+    throw CalibrationError("calibration file: field '" + path + "' must be an array of 3 numbers");
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+LinearSensorModel<double> readLinear(const json& sec, const std::string& name) {
+  LinearSensorModel<double> m;
+  m.M = readMat(field(sec, name + ".", "M"), name + ".M");
+  m.o = readVec(field(sec, name + ".", "o"), name + ".o");
+  return m;
+}
+}  // namespace
+
+std::string readTextOrEmpty(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return "";
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string withMagnetometer(const std::string& doc, const MagCalibration& c) {
+  json j = parseOrNew(doc);
+  Mat3<double> ang = c.model.axisAngles() * (180.0 / kPi<double>);
+  j["magnetometer"] = {{"method", magMethodName(c.method)},
+                       {"formula", "h_b = M raw + o; M = C^-1 diag(k)^-1, o = -M b (eqs. 6-7)"},
+                       {"unit", c.field_unit},
+                       {"raw_unit", "LSB"},
+                       {"M", mat(c.linear.M)},
+                       {"o", vec(c.linear.o)},
+                       {"k", vec(c.model.k)},
+                       {"k_unit", "LSB per " + c.field_unit},
+                       {"C", mat(c.model.C)},
+                       {"b", vec(c.model.b)},
+                       {"axis_angles_deg", mat(ang)},
+                       {"k_std", vec(c.k_std)},
+                       {"b_std", vec(c.b_std)},
+                       {"axis_direction_std_deg", vec(c.angle_std_deg.col(0))},
+                       {"dip_deg", c.dip_deg},
+                       {"residual_rms_lsb", c.residual_rms_lsb},
+                       {"quality", {{"coverage", c.coverage}, {"norm_spread", c.norm_spread}}}};
+  return j.dump(2) + "\n";
+}
+
+std::string withAccelerometer(const std::string& doc, const AccelCalibration& c) {
+  json j = parseOrNew(doc);
+  json s = linearSection(c.fit, "m/s^2");
+  s["formula"] = "f_b [m/s^2, specific force] = M raw + o (eq. 8)";
+  s["unit"] = "m/s^2";
+  s["raw_unit"] = "LSB";
+  json pos = json::array();
+  for (const auto& p : c.positions)
+    pos.push_back({{"position", p.name},
+                   {"samples", p.samples},
+                   {"raw_mean", vec(p.raw_mean)},
+                   {"expected", vec(p.expected)}});
+  s["positions"] = pos;
+  s["quality"] = {{"norm_spread_m_s2", c.norm_spread}};
+  j["accelerometer"] = s;
+  return j.dump(2) + "\n";
+}
+
+std::string withGyroscope(const std::string& doc, const GyroCalibration& c) {
+  json j = parseOrNew(doc);
+  json s = linearSection(c.fit, "rad/s");
+  s["formula"] = "w_b [rad/s] = M raw + o (eq. 12)";
+  s["unit"] = "rad/s";
+  s["raw_unit"] = "LSB";
+  s["K_eq17_deg_s"] = k4x3(c.fit_dps.K);
+  s["runs"] = c.runs;
+  j["gyroscope"] = s;
+  return j.dump(2) + "\n";
+}
+
+SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw CalibrationError(name + ": not valid JSON: " + e.what());
+  }
+  try {
+    if (field(j, "", "schema") != kSchema)
+      throw CalibrationError("calibration file: field 'schema' must be \"azimuth-calibration\"");
+    const json& v = field(j, "", "version");
+    if (!v.is_number_integer() || v.get<int>() != kVersion)
+      throw CalibrationError("calibration file: field 'version' must be 1");
+    SensorCalibration<double> c;
+    if (j.contains("gyroscope")) {
+      c.gyr = readLinear(j["gyroscope"], "gyroscope");
+      c.has_gyr = true;
+    }
+    if (j.contains("accelerometer")) {
+      c.acc = readLinear(j["accelerometer"], "accelerometer");
+      c.has_acc = true;
+    }
+    if (j.contains("magnetometer")) {
+      c.mag = readLinear(j["magnetometer"], "magnetometer");
+      c.has_mag = true;
+    }
+    if (!c.has_gyr && !c.has_acc && !c.has_mag)
+      throw CalibrationError(
+          "calibration file: no 'gyroscope', 'accelerometer' or 'magnetometer' section");
+    return c;
+  } catch (const CalibrationError& e) {
+    std::string msg = e.what();
+    const std::string prefix = "calibration file";
+    if (msg.rfind(prefix, 0) == 0) msg = name + msg.substr(prefix.size());
+    throw CalibrationError(msg);
+  }
+}
+
+SensorCalibration<double> loadCalibration(const std::string& path) {
+  const std::string text = readTextOrEmpty(path);
+  if (text.empty()) throw CalibrationError(path + ": cannot read the calibration file");
+  return parseCalibration(text, path);
+}
+
+}  // namespace azimuth::calib

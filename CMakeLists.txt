@@ -77,18 +77,22 @@ azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/ev
   src/eval/plot.cpp PUBLIC azimuth_core azimuth_run
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
+# azimuth::paper — the reproduction of the paper's experiments (`azimuth paper`).
+azimuth_host_library(paper SOURCES src/paper/paper.cpp
+  PUBLIC azimuth_calib azimuth_sim azimuth_run azimuth_eval)
+
 # ---------------------------------------------------------------------------
 if(AZIMUTH_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(azimuth apps/azimuth.cpp)
-  target_link_libraries(azimuth PRIVATE azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
+  target_link_libraries(azimuth PRIVATE azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
     azimuth_core CLI11::CLI11)
   target_compile_options(azimuth PRIVATE ${AZIMUTH_WARNINGS})
   install(TARGETS azimuth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
 # ---------------------------------------------------------------------------
-install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval azimuth_sim azimuth_calib EXPORT azimuthTargets
+install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval azimuth_sim azimuth_calib azimuth_paper EXPORT azimuthTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

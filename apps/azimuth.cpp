@@ -1,15 +1,22 @@
 // The azimuth command-line tool: thin subcommands over the host libraries.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
 #include <cstdio>
 #include <iostream>
 #include <stdexcept>
 
+#include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/core/status.hpp"
 #include "azimuth/eval/report.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/paper/paper.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/sim/simulator.hpp"
 
 namespace {
 
@@ -38,9 +45,10 @@ std::string filterHelp() {
 
 int runFuse(const std::string& input, const std::string& output, const std::string& filter_name,
             const std::vector<std::string>& params, const std::string& frame, double rate,
-            bool six_d) {
+            bool six_d, const std::string& calibration) {
   auto filter = azimuth::run::makeFilter(filter_name, azimuth::run::parseParamList(params));
   azimuth::run::FuseOptions opt;
+  if (!calibration.empty()) opt.calibration = azimuth::calib::loadCalibration(calibration);
   opt.frame = frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
   opt.rate_hz = rate;
   opt.ignore_mag = six_d;
@@ -51,6 +59,129 @@ int runFuse(const std::string& input, const std::string& output, const std::stri
                sum.rows, filter_name.c_str(), frame.c_str(), sum.tilt_updates, sum.heading_updates,
                sum.not_initialised, sum.gyr_missing, sum.acc_missing, sum.mag_missing,
                sum.has_mag ? "" : " (no magnetometer: 6D, heading free)");
+  return 0;
+}
+
+// ---- calibrate ----
+struct CalibArgs {
+  std::string sensor, session, out = "calibration.json", method = "error-separation", positions;
+  double dip_deg = std::nan(""), field_uT = 0;
+  std::size_t min_samples = 100;
+};
+
+std::vector<azimuth::Vec3<double>> readVec3(azimuth::io::CsvReader& csv,
+                                            const std::vector<int>& cols) {
+  return {azimuth::Vec3<double>(csv.number(cols[0]), csv.number(cols[1]), csv.number(cols[2]))};
+}
+
+std::vector<int> requireCols(const azimuth::io::CsvReader& csv, const std::string& prefix) {
+  std::vector<int> c;
+  for (const char* a : {"_x", "_y", "_z"}) {
+    const int i = csv.findColumn({prefix + a});
+    if (i < 0) throw azimuth::io::InputError(csv.path(), 1, prefix + a, "missing column");
+    c.push_back(i);
+  }
+  return c;
+}
+
+int runCalibrate(const CalibArgs& a) {
+  namespace cb = azimuth::calib;
+  using azimuth::rad2deg;
+  azimuth::io::CsvReader csv(a.session);
+  std::string doc = cb::readTextOrEmpty(a.out);
+  const char* ax = "xyz";
+  if (a.sensor == "mag") {
+    const auto cols = requireCols(csv, "mag");
+    const int py = csv.findColumn({"platform_yaw_deg"}),
+              pp = csv.findColumn({"platform_pitch_deg"}),
+              pr = csv.findColumn({"platform_roll_deg"});
+    cb::MagSession s;
+    while (csv.next()) {
+      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
+      if (!r.allFinite()) continue;
+      s.raw.push_back(r);
+      s.platform_deg.push_back(
+          py >= 0 && pp >= 0 && pr >= 0
+              ? azimuth::Vec3<double>(csv.number(py), csv.number(pp), csv.number(pr))
+              : azimuth::Vec3<double>::Constant(std::nan("")));
+    }
+    cb::MagOptions o;
+    if (std::isfinite(a.dip_deg)) o.dip_deg = a.dip_deg;
+    o.field_uT = a.field_uT;
+    const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
+    std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method),
+                s.raw.size());
+    const auto ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
+    std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
+    for (int i = 0; i < 3; ++i)
+      std::printf("  %c_m: %9.4f %9.4f %9.4f   (direction std %.4f)\n", ax[i], ang(i, 0), ang(i, 1),
+                  ang(i, 2), c.angle_std_deg(i, 0));
+    for (int i = 0; i < 3; ++i)
+      std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
+                  c.model.k(i), c.k_std(i), c.field_unit.c_str(), ax[i], c.model.b(i), c.b_std(i));
+    if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
+    std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
+                c.residual_rms_lsb, c.coverage, c.norm_spread);
+    doc = cb::withMagnetometer(doc, c);
+  } else if (a.sensor == "accel") {
+    const auto cols = requireCols(csv, "acc");
+    const int pc = csv.findColumn({"position"});
+    cb::AccelSession s;
+    while (csv.next()) {
+      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
+      if (!r.allFinite()) continue;
+      s.raw.push_back(r);
+      s.position.push_back(pc >= 0 ? csv.fields()[static_cast<size_t>(pc)] : "");
+    }
+    cb::AccelOptions o;
+    o.min_samples = a.min_samples;
+    if (!a.positions.empty()) {
+      o.order.clear();
+      std::stringstream ss(a.positions);
+      for (std::string p; std::getline(ss, p, ',');) o.order.push_back(p);
+    }
+    const auto c = cb::calibrateAccel(s, o);
+    std::printf("accelerometer, six-position least squares, %zu positions\n", c.positions.size());
+    std::printf(
+        "f_b [m/s^2] = M raw + o (eq. 8); coefficients in the paper's form (Table 3, g units, "
+        "Table 2 signs):\n");
+    const azimuth::Mat3<double> S =
+        azimuth::Mat3<double>(azimuth::Vec3<double>(1, -1, -1).asDiagonal()) /
+        azimuth::kStandardGravity<double>;
+    const azimuth::Mat3<double> A = S * c.fit.model.M;
+    const azimuth::Vec3<double> A0 = S * c.fit.model.o;
+    for (int i = 0; i < 3; ++i)
+      std::printf("  A%d1 %11.7f  A%d2 %11.7f  A%d3 %11.7f  A%d0 %11.7f\n", i + 1, A(i, 0), i + 1,
+                  A(i, 1), i + 1, A(i, 2), i + 1, A0(i));
+    std::printf("quality: residual %.5f m/s^2, corrected |g| spread %.5f m/s^2\n",
+                c.fit.residual_rms, c.norm_spread);
+    doc = cb::withAccelerometer(doc, c);
+  } else {
+    const auto cols = requireCols(csv, "gyr");
+    const int rc = csv.findColumn({"rate_dps"}), ac = csv.findColumn({"axis"});
+    if (rc < 0) throw azimuth::io::InputError(csv.path(), 1, "rate_dps", "missing column");
+    if (ac < 0) throw azimuth::io::InputError(csv.path(), 1, "axis", "missing column");
+    cb::GyroSession s;
+    while (csv.next()) {
+      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
+      if (!r.allFinite()) continue;
+      s.raw.push_back(r);
+      s.rate_dps.push_back(csv.number(rc));
+      s.axis.push_back(csv.fields()[static_cast<size_t>(ac)]);
+    }
+    const auto c = cb::calibrateGyro(s);
+    std::printf("gyroscope, %zu constant-rate runs; K of eq. 17 (eq. 14 layout, deg/s per LSB):\n",
+                c.runs);
+    for (int i = 0; i < 4; ++i)
+      std::printf("  %12.7f %12.7f %12.7f\n", c.fit_dps.K(i, 0), c.fit_dps.K(i, 1),
+                  c.fit_dps.K(i, 2));
+    std::printf("quality: residual %.4f deg/s\n", c.fit_dps.residual_rms);
+    doc = cb::withGyroscope(doc, c);
+  }
+  std::ofstream f(a.out);
+  f << doc;
+  if (!f) throw std::runtime_error(a.out + ": cannot write");
+  std::printf("wrote %s\n", a.out.c_str());
   return 0;
 }
 
@@ -104,6 +235,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> params;
   double rate = 0;
   bool six_d = false;
+  std::string calibration_file;
   fuse->add_option("INPUT", input,
                    "IMU CSV (gzip accepted, '-' = stdin): t_s [s], gyr_x..z [rad/s], "
                    "acc_x..z [m/s^2], mag_x..z [uT, optional]")
@@ -119,6 +251,55 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   fuse->add_flag("--6d", six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
   fuse->footer(std::string(kStatusHelp) + "\n" + filterHelp());
+
+  fuse->add_option(
+      "--calibration", calibration_file,
+      "calibration JSON (azimuth calibrate): the input columns hold raw readings [LSB]");
+
+  // ---- calibrate ----
+  auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
+  CalibArgs ca;
+  calc->add_option("SENSOR", ca.sensor, "mag, accel or gyro")
+      ->required()
+      ->check(CLI::IsMember({"mag", "accel", "gyro"}));
+  calc->add_option("SESSION", ca.session, "session CSV (layouts in docs/calibration.md)")
+      ->required();
+  calc->add_option("-o,--output", ca.out, "calibration JSON (added to when it exists)")
+      ->capture_default_str();
+  calc->add_option("--method", ca.method, "magnetometer method")
+      ->check(CLI::IsMember({"error-separation", "ellipsoid", "traditional"}))
+      ->capture_default_str();
+  calc->add_option("--dip-deg", ca.dip_deg, "magnetic inclination if known (else estimated)");
+  calc->add_option("--field-uT", ca.field_uT,
+                   "field magnitude: express the magnetometer output in uT");
+  calc->add_option(
+      "--positions", ca.positions,
+      "accelerometer: order of the positions for automatic segmentation (comma-separated)");
+  calc->add_option("--min-samples", ca.min_samples, "accelerometer: samples per position")
+      ->capture_default_str();
+
+  // ---- simulate ----
+  std::string scen_help = "scenario:";
+  for (const auto& [n, d] : azimuth::sim::scenarioList()) scen_help += "\n  " + n + ": " + d;
+  auto* simc =
+      app.add_subcommand("simulate", "simulate sensors and platform: raw readings and truth");
+  std::string scenario, raw_out = "raw.csv", truth_out;
+  unsigned seed = 1;
+  double duration = 0;
+  simc->add_option("SCENARIO", scenario, scen_help)->required();
+  simc->add_option("-o,--output", raw_out, "raw readings [LSB] with session columns")
+      ->capture_default_str();
+  simc->add_option("--truth", truth_out,
+                   "truth in the BROAD layout (SI readings, reference in ENU)");
+  simc->add_option("--seed", seed, "random seed")->capture_default_str();
+  simc->add_option("--duration", duration, "duration [s] of the motion scenarios (0 = default)");
+  simc->footer(scen_help);
+
+  // ---- paper ----
+  auto* paperc = app.add_subcommand("paper", "reproduce the paper's experiments on the simulator");
+  azimuth::paper_report::Options po;
+  paperc->add_option("--out", po.out_dir, "output directory")->capture_default_str();
+  paperc->add_option("--seed", po.seed, "random seed")->capture_default_str();
 
   // ---- eval ----
   auto* evalc =
@@ -146,7 +327,26 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*fuse) return runFuse(input, output, filter_name, params, frame, rate, six_d);
+    if (*fuse)
+      return runFuse(input, output, filter_name, params, frame, rate, six_d, calibration_file);
+    if (*calc) return runCalibrate(ca);
+    if (*simc) {
+      const auto sc = azimuth::sim::runScenario(
+          scenario,
+          [&] {
+            auto s = azimuth::sim::SensorConfig::paper();
+            s.seed = seed;
+            return s;
+          }(),
+          {}, duration);
+      azimuth::sim::writeRawCsv(raw_out, sc.samples);
+      if (!truth_out.empty()) azimuth::sim::writeTruthCsv(truth_out, sc.samples);
+      std::fprintf(stderr, "simulate: %s, %zu samples -> %s%s%s\n", sc.name.c_str(),
+                   sc.samples.size(), raw_out.c_str(), truth_out.empty() ? "" : ", ",
+                   truth_out.c_str());
+      return 0;
+    }
+    if (*paperc) return azimuth::paper_report::run(po, std::cout);
     if (*evalc) return runEval(ea);
     if (*filters) {
       std::cout << filterHelp();

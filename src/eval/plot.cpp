@@ -42,7 +42,7 @@ double tickStep(double range, int target) {
   return 10 * mag;
 }
 struct Frame {
-  double l = 70, r = 170, t = 40, b = 50;
+  double l = 70, r = 215, t = 40, b = 50;
 };
 }  // namespace
 

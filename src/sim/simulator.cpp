@@ -162,12 +162,15 @@ std::function<double(double)> wander(unsigned seed, double amp, double f_lo, dou
 Trajectory handMoved(const std::string& which, double amp_deg, double yaw_deg, double lever_arm_m,
                      unsigned seed) {
   if (which != "roll" && which != "pitch") throw std::invalid_argument("handMoved: roll or pitch");
-  const auto f = wander(seed, deg2rad(amp_deg), 0.05, 0.4);
+  const auto f = wander(seed, deg2rad(amp_deg), 0.1, 1.0);
   const bool roll = which == "roll";
   const double yaw = deg2rad(yaw_deg), r = lever_arm_m;
   auto attitude = [=](double t) {
-    // A slow start from rest: the first 2 s are held.
-    const double a = t < 2.0 ? 0.0 : f(t - 2.0);
+    // Held for the first second, then the hand's motion fades in smoothly over 2 s (no kink:
+    // the lever-arm acceleration stays bounded).
+    const double w =
+        t < 1.0 ? 0.0 : (t < 3.0 ? 0.5 * (1.0 - std::cos(kPi<double> * (t - 1.0) / 2.0)) : 1.0);
+    const double a = w * f(t);
     return roll ? quatFromEuler(yaw, 0.0, a) : quatFromEuler(yaw, a, 0.0);
   };
   return [=](double t) {
@@ -194,14 +197,17 @@ Trajectory smoothRandom(unsigned seed, double amp_deg) {
 std::vector<std::pair<std::string, std::string>> scenarioList() {
   return {
       {"mag-turntable",
-       "magnetometer session on the three-axis non-magnetic turntable: 12 headings x 7 tilts, held "
-       "1 s each, with encoder readings"},
+       "magnetometer session on the three-axis non-magnetic turntable: 12 headings x 9 tilts "
+       "(level; pitch = +-30, +-60 with roll = +-pitch), held 1 s each, with encoder readings"},
+      {"mag-free-rotation",
+       "magnetometer session without a platform: 60 s of free rotation through 150 random "
+       "attitudes"},
       {"accel-six-position", "accelerometer session: the six positions of Table 2, 2 s each"},
       {"gyro-rates",
        "gyroscope session: three axes x six rates (+-20, +-100, +-300 deg/s) on a rate table"},
       {"mode1-static", "Mode 1: static and level, 60 s"},
-      {"mode2a-roll", "Mode 2(a): roll moved by hand, pitch held at 0, 60 s, lever arm 5 cm"},
-      {"mode2b-pitch", "Mode 2(b): pitch moved by hand, roll held at 0, 60 s, lever arm 5 cm"},
+      {"mode2a-roll", "Mode 2(a): roll moved by hand, pitch held at 0, 60 s, lever arm 10 cm"},
+      {"mode2b-pitch", "Mode 2(b): pitch moved by hand, roll held at 0, 60 s, lever arm 10 cm"},
       {"random-motion", "general smooth random motion, 120 s"},
       {"magnet", "random motion with a nearby magnet (20 uT) between 40 s and 60 s"},
   };
@@ -248,6 +254,16 @@ Scenario runScenario(const std::string& name, const SensorConfig& s, const Earth
         x.platform_deg = Vec3<double>(rad2deg(wrapTwoPi(e.yaw)), rad2deg(e.pitch), rad2deg(e.roll));
       }
     });
+  } else if (name == "mag-free-rotation") {
+    std::mt19937 rng(s.seed + 17);
+    std::normal_distribution<double> n01(0, 1);
+    Sequence seq;
+    seq.hold_s = 0.1;
+    seq.move_s = 0.3;
+    for (int i = 0; i < 150; ++i)
+      seq.attitudes.push_back(
+          Quaternion<double>(n01(rng), n01(rng), n01(rng), n01(rng)).normalized());
+    sc.samples = simulate(seq.trajectory(), seq.duration(), s, f);
   } else if (name == "accel-six-position") {
     // Table 2's positions: the named body axis points down.
     const std::vector<std::pair<std::string, Quaternion<double>>> pos = {
@@ -299,9 +315,9 @@ Scenario runScenario(const std::string& name, const SensorConfig& s, const Earth
   } else if (name == "mode1-static") {
     sc.samples = simulate(staticPose(quatFromEuler(deg2rad(30.0), 0.0, 0.0)), dur(60), s, f);
   } else if (name == "mode2a-roll") {
-    sc.samples = simulate(handMoved("roll", 40, 30, 0.05, s.seed), dur(60), s, f);
+    sc.samples = simulate(handMoved("roll", 40, 30, 0.10, s.seed), dur(60), s, f);
   } else if (name == "mode2b-pitch") {
-    sc.samples = simulate(handMoved("pitch", 40, 30, 0.05, s.seed), dur(60), s, f);
+    sc.samples = simulate(handMoved("pitch", 40, 30, 0.10, s.seed), dur(60), s, f);
   } else if (name == "random-motion") {
     sc.samples = simulate(smoothRandom(s.seed), dur(120), s, f);
   } else if (name == "magnet") {

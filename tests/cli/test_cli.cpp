@@ -3,6 +3,7 @@
 
 #include <zlib.h>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -179,4 +180,96 @@ TEST(Cli, EvalWritesResultsForADirectory) {
   const Result bad = runCli("eval --data " + dir.string() + " --filter 'qkf:nope=1'");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.out.find("no parameter 'nope'"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, SimulateCalibrateAndFuseRawReadingsEndToEnd) {
+  const fs::path d = tmp("e2e");
+  fs::create_directories(d);
+  const std::string cal = (d / "cal.json").string();
+  fs::remove(cal);
+  for (const auto& [scenario, sensor] : std::vector<std::pair<std::string, std::string>>{
+           {"mag-turntable", "mag"}, {"accel-six-position", "accel"}, {"gyro-rates", "gyro"}}) {
+    const std::string raw = (d / (scenario + ".csv")).string();
+    Result r = runCli("simulate " + scenario + " -o " + raw);
+    ASSERT_EQ(r.code, 0) << r.out;
+    r = runCli("calibrate " + sensor + " " + raw + " -o " + cal);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("wrote " + cal), std::string::npos) << r.out;
+    if (sensor == "mag") {
+      EXPECT_NE(r.out.find("Table 1"), std::string::npos) << r.out;
+    }
+  }
+  std::ifstream f(cal);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  for (const char* s : {"\"magnetometer\"", "\"accelerometer\"", "\"gyroscope\"", "\"schema\""})
+    EXPECT_NE(ss.str().find(s), std::string::npos) << s;
+  // Raw readings of a motion scenario, fused through the calibration, against the truth.
+  const std::string raw = (d / "random.csv").string(), truth = (d / "random_truth.csv").string();
+  ASSERT_EQ(runCli("simulate random-motion --duration 30 -o " + raw + " --truth " + truth).code, 0);
+  const Result fused = runCli("fuse " + raw + " --calibration " + cal + " --frame enu -o " +
+                              (d / "fused.csv").string());
+  ASSERT_EQ(fused.code, 0) << fused.out;
+  // The raw readings fused through the fitted calibration follow the truth (reference in ENU).
+  auto quatAt = [](const fs::path& p, int row, int first_col) {
+    std::ifstream file(p);
+    std::string l;
+    for (int i = 0; i <= row; ++i) std::getline(file, l);
+    std::vector<double> v;
+    std::stringstream fields(l);
+    for (std::string c; std::getline(fields, c, ',');) v.push_back(std::atof(c.c_str()));
+    return std::array<double, 4>{v[first_col], v[first_col + 1], v[first_col + 2],
+                                 v[first_col + 3]};
+  };
+  for (int row : {500, 1500, 2900}) {
+    const auto a = quatAt(d / "fused.csv", row, 1), b = quatAt(truth, row, 10);
+    const double dot = std::fabs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]);
+    EXPECT_LT(2 * std::acos(std::min(1.0, dot)) * 180 / 3.141592653589793, 1.0) << "row " << row;
+  }
+  // A bad calibration file names the field.
+  std::ofstream(d / "bad.json")
+      << R"({"schema":"azimuth-calibration","version":1,"gyroscope":{"M":1}})";
+  const Result bad = runCli("fuse " + raw + " --calibration " + (d / "bad.json").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("gyroscope.M"), std::string::npos) << bad.out;
+  // A degenerate session: the accelerometer session cut to four positions.
+  std::ifstream in(d / "accel-six-position.csv");
+  std::ofstream cut(d / "accel_cut.csv");
+  for (std::string l; std::getline(in, l);)
+    if (l.find("x_up") == std::string::npos && l.find("x_down") == std::string::npos)
+      cut << l << "\n";
+  cut.close();
+  const Result deg = runCli("calibrate accel " + (d / "accel_cut.csv").string() + " -o " +
+                            (d / "x.json").string());
+  EXPECT_NE(deg.code, 0);
+  EXPECT_NE(deg.out.find("missing"), std::string::npos) << deg.out;
+}
+
+TEST(Cli, SimulateIsDeterministicAndListsItsScenarios) {
+  const fs::path a = tmp("sim_a.csv"), b = tmp("sim_b.csv");
+  ASSERT_EQ(runCli("simulate mode2a-roll --duration 5 --seed 3 -o " + a.string()).code, 0);
+  ASSERT_EQ(runCli("simulate mode2a-roll --duration 5 --seed 3 -o " + b.string()).code, 0);
+  std::ifstream fa(a), fb(b);
+  std::stringstream sa, sb;
+  sa << fa.rdbuf();
+  sb << fb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  EXPECT_GT(sa.str().size(), 1000u);
+  const Result help = runCli("simulate --help");
+  for (const char* s : {"mag-turntable", "accel-six-position", "gyro-rates", "mode1-static",
+                        "mode2a-roll", "mode2b-pitch", "random-motion", "magnet"})
+    EXPECT_NE(help.out.find(s), std::string::npos) << s;
+  EXPECT_NE(runCli("simulate nope").code, 0);
+}
+
+TEST(Cli, PaperWritesItsReport) {
+  const fs::path out = tmp("paper");
+  const Result r = runCli("paper --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* s : {"Table 1", "Table 3", "Eq. 17", "Table 4", "Table 5", "Mode 2(a)"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  for (const char* f :
+       {"index.html", "plots/fig1.svg", "plots/fig2.svg", "plots/fig3_yaw.svg",
+        "plots/fig4_yaw.svg", "plots/fig5_roll.svg", "fig1_characteristic_curves.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
 }

@@ -8,14 +8,21 @@
 
 namespace azimuth::paper {
 
-/// Table 1 and the k_m, b_m values below it.
-inline MagErrorModel<double> magnetometer() {
-  MagErrorModel<double> m;
+/// Table 1 as printed [deg]. Its rows are not exact unit vectors (the cosines of the z row
+/// square-sum to 0.9976), so the model normalises each row: the simulated truth's angles differ
+/// from the printed ones by up to 1.9 deg for the angles near 0 (<z_m z_b: 3.07 -> 1.16).
+inline Mat3<double> table1AnglesDeg() {
   Mat3<double> a;
   a << 0.0640, 89.8353, 89.4179,  //
       88.8302, 1.9147, 91.5156,   //
       90.8175, 90.8175, 3.0661;
-  m.C = MagErrorModel<double>::directionsFromAngles(a * (kPi<double> / 180.0));
+  return a;
+}
+
+/// Table 1 and the k_m, b_m values below it.
+inline MagErrorModel<double> magnetometer() {
+  MagErrorModel<double> m;
+  m.C = MagErrorModel<double>::directionsFromAngles(table1AnglesDeg() * (kPi<double> / 180.0));
   m.k = Vec3<double>(1751.15, 1720.05, 1717.16);
   m.b = Vec3<double>(61.93, -114.52, -183.77);
   return m;

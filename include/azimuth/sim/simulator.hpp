@@ -32,8 +32,8 @@ struct SensorConfig {
   LinearSensorModel<double> acc;      ///< f_b [m/s^2] = M raw + o
   LinearSensorModel<double> gyr;      ///< w_b [rad/s] = M raw + o
   double gyr_noise = deg2rad(0.05);   ///< white noise per sample [rad/s]
-  double acc_noise = 0.01;            ///< per sample [m/s^2]
-  double mag_noise = 0.05;            ///< per sample [uT]
+  double acc_noise = 0.007;           ///< per sample [m/s^2]
+  double mag_noise = 0.035;           ///< per sample [uT]
   double gyr_bias_instability = 0.0;  ///< bias random walk [rad/s/sqrt(s)]
   Vec3<double> gyr_bias = Vec3<double>::Zero();  ///< constant bias beyond the model's [rad/s]
   bool quantise = true;                          ///< round raw readings to LSB

@@ -313,7 +313,9 @@ int main(int argc, char** argv) {
   evalc->add_option("--baselines", ea.baselines,
                     "CSV of published per-trial figures (<filter>_total_deg, ...) to show beside");
   evalc->add_option("--groups", ea.groups_file, "CSV with columns trial, groups ('|'-separated)");
-  evalc->add_option("--group", ea.group_rules, "group rule NAME=REGEX on trial names (repeatable)");
+  evalc->add_option(
+      "--group", ea.group_rules,
+      "group rule NAME=PATTERN, a glob on trial names such as magnets=*magnet* (repeatable)");
   evalc->add_option("--mask", ea.mask, "0/1 column of the samples to score (default: movement)");
   evalc->add_option("--ref-frame", ea.ref_frame, "earth frame of the reference")
       ->check(CLI::IsMember({"ned", "enu"}))

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
-#include <regex>
 #include <stdexcept>
 #include <thread>
 
@@ -162,22 +161,33 @@ std::map<std::string, std::vector<std::string>> loadGroups(const std::string& pa
   return out;
 }
 
+namespace {
+// Glob match: '*' any run of characters, '?' any one character.
+bool globMatch(const char* p, const char* t) {
+  for (; *p; ++p, ++t) {
+    if (*p == '*') {
+      while (p[1] == '*') ++p;
+      for (const char* u = t;; ++u) {
+        if (globMatch(p + 1, u)) return true;
+        if (!*u) return false;
+      }
+    }
+    if (!*t || (*p != '?' && *p != *t)) return false;
+  }
+  return *t == '\0';
+}
+}  // namespace
+
 std::map<std::string, std::vector<std::string>> groupsFromPatterns(
     const std::vector<std::string>& trials, const std::vector<std::string>& rules) {
   std::map<std::string, std::vector<std::string>> out;
   for (const auto& rule : rules) {
     const size_t eq = rule.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw std::invalid_argument("group rule '" + rule + "' is not NAME=REGEX");
-    const std::string name = rule.substr(0, eq);
-    std::regex re;
-    try {
-      re = std::regex(rule.substr(eq + 1));
-    } catch (const std::regex_error& e) {
-      throw std::invalid_argument("group rule '" + rule + "': bad regular expression");
-    }
+    if (eq == std::string::npos || eq == 0 || eq + 1 == rule.size())
+      throw std::invalid_argument("group rule '" + rule + "' is not NAME=PATTERN");
+    const std::string name = rule.substr(0, eq), pattern = rule.substr(eq + 1);
     for (const auto& t : trials)
-      if (std::regex_search(t, re)) out[t].push_back(name);
+      if (globMatch(pattern.c_str(), t.c_str())) out[t].push_back(name);
   }
   return out;
 }

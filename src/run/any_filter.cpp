@@ -76,6 +76,8 @@ std::vector<Binding<AdaptiveQkfParams<double>>> bindings<AdaptiveQkf<double>>() 
                  &P::bias_random_walk),
       bindFlag<P>("bias_from_tilt", "learn the bias from tilt corrections during motion",
                   &P::bias_from_tilt),
+      bind<P>("bias_motion_tau", "integral action of the tilt correction on the bias [s] (0 = off)",
+              &P::bias_motion_tau),
       bindFlag<P>("rest_detection", "bias measurement at detected rest", &P::rest_detection),
       bindDeg<P>("rest_gyr_threshold_deg", "rest: low-passed rate below [deg/s]",
                  &P::rest_gyr_threshold),

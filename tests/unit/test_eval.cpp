@@ -97,7 +97,7 @@ TEST(Eval, GroupsBaselinesAndReportFiles) {
   const auto results = eval::evaluate(
       {a.string(), b.string()}, {eval::parseFilterSpec("qkf"), eval::parseFilterSpec("cf")}, {});
   ASSERT_EQ(results.size(), 4u);
-  const auto groups = eval::groupsFromPatterns({"ga", "gb"}, {"second=^gb$"});
+  const auto groups = eval::groupsFromPatterns({"ga", "gb"}, {"second=*b", "none=x?*"});
   const fs::path base = a.parent_path() / "base.csv";
   std::ofstream(base)
       << "trial,groups,pub_total_deg,pub_heading_deg,pub_inclination_deg\nga,x,1,1,0\ngb,x,3,3,0\n";
@@ -111,6 +111,7 @@ TEST(Eval, GroupsBaselinesAndReportFiles) {
   };
   EXPECT_NEAR(rad2deg(find("all", "qkf").rmse.heading), 3, 1e-6);  // mean of 2 and 4
   EXPECT_NEAR(rad2deg(find("second", "qkf").rmse.heading), 4, 1e-6);
+  EXPECT_EQ(groups.count("ga"), 0u);  // matches neither pattern
   EXPECT_NEAR(rad2deg(find("all", "pub").rmse.total), 2, 1e-12);
   EXPECT_TRUE(find("all", "pub").baseline);
   const fs::path out = a.parent_path() / "report";

@@ -23,6 +23,7 @@
 
 #include "azimuth/core/filter_common.hpp"
 #include "azimuth/core/linalg.hpp"
+#include "azimuth/core/lowpass.hpp"
 
 namespace azimuth {
 
@@ -32,11 +33,15 @@ struct AdaptiveQkfParams {
   /// Gyro white-noise density [rad/s/sqrt(Hz)]; 0.007 deg/s/sqrt(Hz) is a typical MEMS gyro
   /// (BROAD's sensor measures 0.005-0.0075 at rest).
   T gyr_noise_density = deg2rad(T(0.007));
-  /// Time constant [s] of the tilt correction (VQF uses 3 s): long enough to average out the
-  /// linear accelerations of hand-held and body motion, short enough to follow residual bias.
-  T tau_acc = T(3);
-  /// Time constant [s] of the heading correction (VQF: 9 s).
-  T tau_mag = T(9);
+  /// Time constant [s] of the tilt update itself. The smoothing against linear accelerations is
+  /// done by the 3 s low-pass (acc_lowpass_tau) before it; this only has to be short against it,
+  /// so that the tilt follows the low-passed gravity direction (measured on BROAD: 0.3 s 2.71,
+  /// 3 s 2.99 deg total RMSE).
+  T tau_acc = T(0.3);
+  /// Time constant [s] of the heading correction: long enough to average the magnetometer's
+  /// orientation-dependent residual errors, short enough against the gyro's drift once the bias
+  /// is estimated (BROAD: 9 s 2.71, 15 s 2.58 deg).
+  T tau_mag = T(15);
   T declination = T(0);  ///< [rad], east positive
 
   // --- 1. Gyro bias ---
@@ -48,6 +53,13 @@ struct AdaptiveQkfParams {
   /// Learn the bias from the tilt corrections during motion too (not only at rest). Off by
   /// default: on BROAD it let linear accelerations into the bias (3.37 vs 16.5 deg total RMSE).
   bool bias_from_tilt = false;
+  /// Integral action during motion [s] (0 = off): the tilt correction rate, in the body frame,
+  /// is integrated into the bias with this time constant (BROAD: off 2.91, 10 s 2.71 deg). A bias
+  /// error d_b drifts the estimate at -R(q) d_b; in steady state the tilt update cancels it, so its
+  /// correction rate c_n gives d_b = -R(q)^T c_n.
+  T bias_motion_tau = T(10);
+  /// Largest bias the integral action may reach [rad/s].
+  T bias_clip = deg2rad(T(2.0));
   bool rest_detection = true;
   T rest_gyr_threshold = deg2rad(T(2.0));  ///< [rad/s] low-passed |w| below this ...
   T rest_acc_threshold = T(0.5);           ///< [m/s^2] ... and |a - a_lowpass| below this ...
@@ -55,8 +67,9 @@ struct AdaptiveQkfParams {
   T rest_filter_tau = T(0.5);              ///< [s] low-pass of the rest detector
 
   // --- 2. Acceleration disturbance ---
-  /// Low-pass the specific force in the navigation frame before the tilt update [s]
-  /// (0 = raw accelerometer). Linear accelerations average out in n: velocity is bounded.
+  /// Low-pass (second-order Butterworth) the specific force in the navigation frame before the
+  /// tilt update [s] (0 = raw accelerometer). Linear accelerations average out in n: velocity
+  /// is bounded.
   T acc_lowpass_tau = T(3);
   bool acc_adaptation = true;
   /// R_t is multiplied by 1 + (||a| - g| / acc_norm_scale)^2 + (tilt innovation / scale)^2.
@@ -83,7 +96,8 @@ struct AdaptiveQkfState {
   Quaternion<T> q_nb = Quaternion<T>::identity();
   Vec3<T> bias_b = Vec3<T>::Zero();  ///< estimated gyro bias [rad/s]
   Mat6 P = Mat6::Zero();
-  Vec3<T> acc_lp_n = Vec3<T>::Zero();  ///< low-passed specific force, navigation frame
+  Butterworth2<T> acc_lp_n;  ///< low-pass of the specific force in the navigation frame
+  Butterworth2<T> r_lp[3];   ///< the same low-pass of R(q)'s columns (integral action)
   bool initialised = false;
   bool heading_initialised = false;
   // Rest detector.
@@ -173,7 +187,9 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
   state_.P.template bottomRightCorner<3, 3>() = (sb * sb) * Mat3<T>::Identity();
   (void)st;
   state_.bias_b.setZero();
-  state_.acc_lp_n = state_.q_nb.rotate(acc_b);
+  state_.acc_lp_n.reset(state_.q_nb.rotate(acc_b));
+  const Mat3<T> R0 = state_.q_nb.toRotationMatrix();
+  for (int i = 0; i < 3; ++i) state_.r_lp[i].reset(R0.col(i));
   state_.rest_gyr_lp.setZero();
   state_.rest_acc_lp = acc_b;
   state_.rest_time = T(0);
@@ -201,7 +217,7 @@ void AdaptiveQkf<T>::apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<
   const Vec6 dx = K * y;
   const Quaternion<T> dq = Quaternion<T>::exp(dx.template head<3>());
   state_.q_nb = (dq * state_.q_nb).normalized();
-  state_.acc_lp_n = dq.rotate(state_.acc_lp_n);  // keep the low-pass in the corrected frame
+  state_.acc_lp_n.rotate(dq);  // keep the low-pass in the corrected frame
   if (params_.estimate_bias) state_.bias_b += dx.template tail<3>();
   const Mat6 IKH = Mat6::Identity() - K * H;
   const Mat6 p = IKH * state_.P * IKH.transpose() + K * R * K.transpose();
@@ -239,9 +255,14 @@ template <typename T>
 void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags) {
   const Vec3<T> f_n = state_.q_nb.rotate(acc_b);
   Vec3<T> a = f_n;
+  Mat3<T> r_lp = state_.q_nb.toRotationMatrix();
   if (params_.acc_lowpass_tau > T(0)) {
-    state_.acc_lp_n += (T(1) - std::exp(-dt / params_.acc_lowpass_tau)) * (f_n - state_.acc_lp_n);
-    a = state_.acc_lp_n;
+    state_.acc_lp_n.configure(params_.acc_lowpass_tau, dt);
+    a = state_.acc_lp_n.filter(f_n);
+    for (int i = 0; i < 3; ++i) {  // R low-passed alike: the lag of the measurement
+      state_.r_lp[i].configure(params_.acc_lowpass_tau, dt);
+      r_lp.col(i) = state_.r_lp[i].filter(r_lp.col(i));
+    }
   }
   if (!(a.norm() > T(1e-3))) return;
   // Innovation: the rotation (about a horizontal axis) taking the measured up direction onto
@@ -279,6 +300,14 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
       params_.bias_from_tilt ? Eigen::Matrix<T, 3, 2>(horizontal_b * K.template bottomRows<3>())
                              : Eigen::Matrix<T, 3, 2>::Zero();
   apply<2>(K, H, R, y);
+  if (params_.estimate_bias && params_.bias_motion_tau > T(0) && !diag_.rest) {
+    const Vec3<T> dtheta_n = K.template topRows<3>() * y;  // correction applied this step
+    // The correction follows the low-passed specific force, so map it back with R low-passed
+    // alike (a bias error seen through the filter's lag), horizontal components only.
+    const Vec3<T> db =
+        -(r_lp.transpose() * Vec3<T>(dtheta_n.x(), dtheta_n.y(), T(0))) / params_.bias_motion_tau;
+    state_.bias_b = (state_.bias_b + db).cwiseMax(-params_.bias_clip).cwiseMin(params_.bias_clip);
+  }
   flags |= kStatusTiltUpdate;
 }
 

@@ -49,7 +49,8 @@ std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
 /// trial -> group names, from a CSV with columns `trial` and `groups` ('|'-separated), such as
 /// ../shared/data/broad/baselines.csv.
 std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path);
-/// Groups from NAME=REGEX rules: a trial belongs to NAME when its name matches REGEX.
+/// Groups from NAME=PATTERN rules: a trial belongs to NAME when its name matches the glob
+/// PATTERN ('*' any characters, '?' one), e.g. magnets=*magnet*.
 std::map<std::string, std::vector<std::string>> groupsFromPatterns(
     const std::vector<std::string>& trials, const std::vector<std::string>& rules);
 

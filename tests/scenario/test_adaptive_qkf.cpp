@@ -63,18 +63,20 @@ TEST(AdaptiveQkf, MagneticDisturbanceLeavesPitchAndRollAlone) {
 
 TEST(AdaptiveQkf, ConstantGyroBiasIsEstimated) {
   synth::SyntheticConfig c;
-  c.duration_s = 60;
+  c.duration_s = 100;
   const auto traj = restThenRotate(5);
-  const Trace no_bias = run(c, traj, 10);
+  // Converged: 5 s at rest (the bias is measured), then 3 heading time constants of motion
+  // (the heading error gathered before the bias was known decays with tau_mag).
+  const double settle = 5 + 3 * AdaptiveQkfParams<double>().tau_mag;
+  const Trace no_bias = run(c, traj, settle);
   c.gyr_bias = Vec3<double>(deg2rad(1.0), deg2rad(-0.6), deg2rad(0.8)).normalized() * deg2rad(1.0);
-  const Trace bias = run(c, traj, 10);
-  // After convergence (10 s: 5 s at rest, then 5 s of motion) no worse than without a bias
-  // (allowing 10% for the different noise realisation it meets).
-  EXPECT_LE(bias.after.rmse().total, 1.1 * no_bias.after.rmse().total + deg2rad(0.02))
+  const Trace bias = run(c, traj, settle);
+  // No worse than without a bias (2% for the different path the noise takes).
+  EXPECT_LE(bias.after.rmse().total, 1.02 * no_bias.after.rmse().total)
       << rad2deg(bias.after.rmse().total) << " vs " << rad2deg(no_bias.after.rmse().total);
   AdaptiveQkfParams<double> off;
   off.estimate_bias = false;
-  const Trace ignored = run(c, traj, 10, off);
+  const Trace ignored = run(c, traj, settle, off);
   EXPECT_GT(ignored.after.rmse().total, 2 * bias.after.rmse().total);  // the state matters
 }
 

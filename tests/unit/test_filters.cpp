@@ -4,6 +4,7 @@
 #include <random>
 
 #include "azimuth/core/filters.hpp"
+#include "azimuth/core/lowpass.hpp"
 #include "azimuth/run/any_filter.hpp"
 
 using namespace azimuth;
@@ -83,4 +84,20 @@ TEST(Filters, RegistryNamesEveryFilterAndRejectsUnknowns) {
   EXPECT_THROW(run::makeFilter("madgwick", {{"gain", 1.0}}), std::invalid_argument);
   auto m = run::makeFilter("madgwick", {{"beta", 0.3}});
   EXPECT_DOUBLE_EQ(m->parameters().at("beta"), 0.3);
+}
+
+TEST(Lowpass, StartsInSteadyStateAndRejectsFastOscillations) {
+  Butterworth2<double> lp;
+  lp.reset(V(0, 0, -9.81));  // before the coefficients are known
+  lp.configure(3.0, 0.01);
+  EXPECT_TRUE(lp.filter(V(0, 0, -9.81)).isApprox(V(0, 0, -9.81), 1e-12));
+  // A 1 Hz, 2 m/s^2 back-and-forth acceleration is attenuated below 1.5%.
+  double worst = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double a = 2.0 * std::sin(2 * kPi<double> * 0.01 * k);
+    const V y = lp.filter(V(a, 0, -9.81));
+    if (k > 1000) worst = std::max(worst, std::fabs(y.x()));
+  }
+  EXPECT_LT(worst, 0.03);
+  EXPECT_GT(worst, 0.001);
 }

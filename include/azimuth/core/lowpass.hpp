@@ -25,13 +25,18 @@ class Butterworth2 {
     a1_ = T(2) * (k * k - T(1)) * norm;
     a2_ = (T(1) - std::sqrt(T(2)) * k + k * k) * norm;
   }
-  /// Starts in steady state at x (output = x).
+  /// Starts in steady state at x (output = x), with the coefficients in force at the next
+  /// filter() call (they may be configured after the reset, once dt is known).
   void reset(const Vec3<T>& x) {
-    s2_ = (b2_ - a2_) * x;
-    s1_ = (b1_ - a1_) * x + s2_;
     y_ = x;
+    pending_reset_ = true;
   }
   const Vec3<T>& filter(const Vec3<T>& x) {
+    if (pending_reset_) {
+      s2_ = (b2_ - a2_) * y_;
+      s1_ = (b1_ - a1_) * y_ + s2_;
+      pending_reset_ = false;
+    }
     y_ = b0_ * x + s1_;
     s1_ = b1_ * x - a1_ * y_ + s2_;
     s2_ = b2_ * x - a2_ * y_;
@@ -40,6 +45,10 @@ class Butterworth2 {
   /// Rotates the filter's state (input, output and internal states alike), e.g. when the frame
   /// the vectors are expressed in is corrected.
   void rotate(const Quaternion<T>& q) {
+    if (pending_reset_) {
+      y_ = q.rotate(y_);
+      return;
+    }
     s1_ = q.rotate(s1_);
     s2_ = q.rotate(s2_);
     y_ = q.rotate(y_);
@@ -47,6 +56,7 @@ class Butterworth2 {
   const Vec3<T>& output() const { return y_; }
 
  private:
+  bool pending_reset_ = false;
   T tau_ = T(-1), dt_ = T(-1);
   T b0_ = T(1), b1_ = T(0), b2_ = T(0), a1_ = T(0), a2_ = T(0);
   Vec3<T> s1_ = Vec3<T>::Zero(), s2_ = Vec3<T>::Zero(), y_ = Vec3<T>::Zero();

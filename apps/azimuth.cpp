@@ -111,7 +111,7 @@ int runCalibrate(const CalibArgs& a) {
     const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
     std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method),
                 s.raw.size());
-    const auto ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
+    const azimuth::Mat3<double> ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
     std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
     for (int i = 0; i < 3; ++i)
       std::printf("  %c_m: %9.4f %9.4f %9.4f   (direction std %.4f)\n", ax[i], ang(i, 0), ang(i, 1),

@@ -32,6 +32,8 @@ void BM_Update(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Qkf<float>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Qkf<double>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::AdaptiveQkf<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::AdaptiveQkf<double>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Ekf<float>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Ekf<double>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Complementary<float>);

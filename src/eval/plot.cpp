@@ -29,6 +29,7 @@ std::string esc(const std::string& s) {
   return o;
 }
 std::string num(double v) {
+  if (std::fabs(v) < 1e-9) v = 0.0;  // no "-0" tick labels
   char b[32];
   std::snprintf(b, sizeof(b), "%.4g", v);
   return b;

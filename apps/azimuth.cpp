@@ -196,8 +196,9 @@ int runEval(const EvalArgs& a) {
   namespace ev = azimuth::eval;
   std::vector<ev::FilterSpec> specs;
   const std::vector<std::string> names =
-      a.filters.empty() ? std::vector<std::string>{"qkf", "ekf", "cf", "madgwick", "mahony"}
-                        : a.filters;
+      a.filters.empty()
+          ? std::vector<std::string>{"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"}
+          : a.filters;
   for (const auto& f : names) specs.push_back(ev::parseFilterSpec(f));
   const auto files = ev::listRecordings(a.data);
   ev::EvalOptions o;
@@ -307,8 +308,9 @@ int main(int argc, char** argv) {
   EvalArgs ea;
   evalc->add_option("--data", ea.data, "directory of recordings (*.csv, *.csv.gz) with qw..qz")
       ->required();
-  evalc->add_option("--filter", ea.filters,
-                    "filter to score, NAME or NAME:key=value,key=value (repeatable; default: all)");
+  evalc->add_option(
+      "--filter", ea.filters,
+      "filter to score, NAME or NAME:key=value,key=value (repeatable; default: every filter)");
   evalc->add_option("--out", ea.out, "output directory")->capture_default_str();
   evalc->add_option("--baselines", ea.baselines,
                     "CSV of published per-trial figures (<filter>_total_deg, ...) to show beside");

@@ -13,8 +13,9 @@ flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -std=c++17
        -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -I"$root/include" -isystem /usr/include/eigen3)
 arm-none-eabi-g++ "${flags[@]}" -c "$root/src/core/instantiate.cpp" -o "$out/instantiate.o"
 sum_sizes() { local s=0 size; while read -r _ size _; do s=$((s + 16#$size)); done; echo "$s"; }
-for unit in qkf_float_update adaptive_qkf_float_update; do
-  arm-none-eabi-g++ "${flags[@]}" -c "$here/$unit.cpp" -o "$out/$unit.o"
+for filter in Qkf AdaptiveQkf; do
+  unit="${filter}_float_update"
+  arm-none-eabi-g++ "${flags[@]}" -DAZIMUTH_EMBEDDED_FILTER="$filter" -c "$here/filter_update.cpp" -o "$out/$unit.o"
   # Link a freestanding image so that nothing undefined (malloc, exceptions) hides.
   arm-none-eabi-g++ "${flags[@]}" -specs=nano.specs -specs=nosys.specs -Wl,--gc-sections \
     -Wl,-Map,"$out/$unit.map" "$out/$unit.o" "$out/instantiate.o" -o "$out/$unit.elf"

@@ -38,7 +38,7 @@ TEST(Broad, FuseEnuRunsOnEveryRecordingAndScores) {
     io::ImuCsvReader in(file.string());
     ASSERT_TRUE(in.hasMag());
     ASSERT_TRUE(in.hasReference());
-    auto filter = run::makeFilter("qkf");
+    auto filter = run::makeFilter("qkf-paper");
     run::FuseOptions opt;
     opt.frame = NavFrame::kEnu;
     opt.rate_hz = 2000.0 / 7.0;
@@ -72,7 +72,7 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   std::vector<std::string> paths;
   for (const auto& f : files) paths.push_back(f.string());
   std::vector<eval::FilterSpec> specs;
-  for (const char* n : {"qkf", "ekf", "cf", "madgwick", "mahony"})
+  for (const char* n : {"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"})
     specs.push_back(eval::parseFilterSpec(n));
   eval::EvalOptions o;
   o.rate_hz = 2000.0 / 7.0;
@@ -89,5 +89,8 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   EXPECT_NEAR(rad2deg(mean["madgwick"].total), rad2deg(mean["madgwick*"].total), 0.5);
   EXPECT_NEAR(rad2deg(mean["mahony"].total), rad2deg(mean["mahony*"].total), 0.5);
   // The paper's ranking: its q-KF beats the EKF (whose magnetometer also tilts it).
-  EXPECT_LT(mean["qkf"].total, mean["ekf"].total);
+  EXPECT_LT(mean["qkf-paper"].total, mean["ekf"].total);
+  // The adaptive q-KF (issue 7) far ahead of the paper's: measured 2.58 vs 6.87 deg.
+  EXPECT_LT(mean["qkf"].total, 0.5 * mean["qkf-paper"].total);
+  EXPECT_LT(rad2deg(mean["qkf"].inclination), 0.8);
 }

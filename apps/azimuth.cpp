@@ -158,16 +158,18 @@ int runCalibrate(const CalibArgs& a) {
     doc = cb::withAccelerometer(doc, c);
   } else {
     const auto cols = requireCols(csv, "gyr");
+    // Without rate_dps / axis columns the session is segmented automatically (default order).
     const int rc = csv.findColumn({"rate_dps"}), ac = csv.findColumn({"axis"});
-    if (rc < 0) throw azimuth::io::InputError(csv.path(), 1, "rate_dps", "missing column");
-    if (ac < 0) throw azimuth::io::InputError(csv.path(), 1, "axis", "missing column");
+    if ((rc < 0) != (ac < 0))
+      throw azimuth::io::InputError(csv.path(), 1, rc < 0 ? "rate_dps" : "axis",
+                                    "missing column (rate_dps and axis go together)");
     cb::GyroSession s;
     while (csv.next()) {
       const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
       if (!r.allFinite()) continue;
       s.raw.push_back(r);
-      s.rate_dps.push_back(csv.number(rc));
-      s.axis.push_back(csv.fields()[static_cast<size_t>(ac)]);
+      s.rate_dps.push_back(rc >= 0 ? csv.number(rc) : std::nan(""));
+      s.axis.push_back(ac >= 0 ? csv.fields()[static_cast<size_t>(ac)] : "");
     }
     const auto c = cb::calibrateGyro(s);
     std::printf("gyroscope, %zu constant-rate runs; K of eq. 17 (eq. 14 layout, deg/s per LSB):\n",

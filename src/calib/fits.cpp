@@ -202,8 +202,57 @@ AccelCalibration calibrateAccel(const AccelSession& s, const AccelOptions& o) {
   return c;
 }
 
-GyroCalibration calibrateGyro(const GyroSession& s, const GyroOptions& o) {
+std::vector<std::pair<std::string, double>> GyroOptions::defaultGyroOrder() {
+  std::vector<std::pair<std::string, double>> v;
+  for (const char* a : {"x", "y", "z"})
+    for (double r : {20.0, -20.0, 100.0, -100.0, 300.0, -300.0}) v.emplace_back(a, r);
+  return v;
+}
+
+namespace {
+// Labels a gyro session without rate_dps / axis columns: its steady intervals are rest (the
+// largest group of intervals with one common mean) or constant-rate runs, assigned in order.
+GyroSession labelGyroSession(const GyroSession& s, const GyroOptions& o) {
+  const std::string what = "gyroscope calibration (automatic segmentation)";
+  const auto segs = findSteadySegments(s.raw, 10, o.min_samples);
+  if (segs.empty()) throw CalibrationError(what + ": no steady intervals found");
+  double noise = 1e300;  // spread of the raw output within a steady interval
+  for (const auto& g : segs) {
+    V var = V::Zero();
+    for (std::size_t i = g.begin; i < g.end; ++i) var += (s.raw[i] - g.mean).cwiseAbs2();
+    noise = std::min(noise, std::sqrt(var.maxCoeff() / static_cast<double>(g.end - g.begin)));
+  }
+  const double tol = 10.0 * std::max(noise, 0.5);
+  std::size_t best = 0, best_count = 0;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    std::size_t n = 0;
+    for (const auto& g : segs) n += (g.mean - segs[i].mean).norm() < tol ? 1 : 0;
+    if (n > best_count) best = i, best_count = n;
+  }
+  std::vector<const Segment*> runs;
+  for (const auto& g : segs)
+    if ((g.mean - segs[best].mean).norm() >= tol) runs.push_back(&g);
+  if (runs.size() != o.order.size())
+    throw CalibrationError(what + ": found " + std::to_string(runs.size()) +
+                           " constant-rate intervals, expected " + std::to_string(o.order.size()) +
+                           " (label the rows with rate_dps and axis columns, or give the order)");
+  GyroSession out = s;
+  out.rate_dps.assign(s.raw.size(), std::nan(""));
+  out.axis.assign(s.raw.size(), "");
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    for (std::size_t i = runs[k]->begin; i < runs[k]->end; ++i) {
+      out.axis[i] = o.order[k].first;
+      out.rate_dps[i] = o.order[k].second;
+    }
+  return out;
+}
+}  // namespace
+
+GyroCalibration calibrateGyro(const GyroSession& input, const GyroOptions& o) {
   const std::string what = "gyroscope calibration";
+  const bool labelled = std::any_of(input.rate_dps.begin(), input.rate_dps.end(),
+                                    [](double r) { return std::isfinite(r); });
+  const GyroSession s = labelled ? input : labelGyroSession(input, o);
   struct Run {
     std::string axis;
     double rate = 0;

@@ -171,6 +171,13 @@ TEST(Calibration, GyroscopeThreePositionsSixRatesRecoversEq17) {
       const V w = deg2rad(200.0) * V::Random();
       EXPECT_LT(rad2deg((c.fit.model.apply(s.gyr.raw(w)) - w).norm()), 0.05) << seed;
     }
+    // Without labels: automatic segmentation into rest and constant-rate runs, in the default
+    // order, gives the same K.
+    g.rate_dps.assign(g.rate_dps.size(), std::nan(""));
+    g.axis.assign(g.axis.size(), "");
+    const auto c2 = calib::calibrateGyro(g);
+    EXPECT_EQ(c2.runs, 18u);
+    EXPECT_LT((c2.fit_dps.K - c.fit_dps.K).norm(), 1e-3 * c.fit_dps.K.norm()) << seed;
   }
 }
 

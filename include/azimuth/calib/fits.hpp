@@ -73,6 +73,10 @@ struct GyroSession {
 struct GyroOptions {
   std::size_t min_samples = 50;
   double saturation_lsb = 32767;
+  /// For sessions without rate_dps / axis labels: the constant-rate runs in recording order,
+  /// as (axis, rate [deg/s]); default: x, y, z each at +20, -20, +100, -100, +300, -300.
+  std::vector<std::pair<std::string, double>> order = defaultGyroOrder();
+  static std::vector<std::pair<std::string, double>> defaultGyroOrder();
 };
 struct GyroCalibration {
   LinearFit fit;      ///< w_b [rad/s] = M raw + o

@@ -38,10 +38,11 @@ struct AdaptiveQkfParams {
   /// so that the tilt follows the low-passed gravity direction (measured on BROAD: 0.3 s 2.71,
   /// 3 s 2.99 deg total RMSE).
   T tau_acc = T(0.3);
-  /// Time constant [s] of the heading correction: long enough to average the magnetometer's
-  /// orientation-dependent residual errors, short enough against the gyro's drift once the bias
-  /// is estimated (BROAD: 9 s 2.71, 15 s 2.58 deg).
-  T tau_mag = T(15);
+  /// Time constant [s] of the heading correction. At high dip the horizontal field is small
+  /// (15 uT at 69 deg), so the magnetometer's orientation-dependent residual errors reach a few
+  /// degrees of heading; with the bias estimated (residual ~0.02 deg/s) the gyro drifts < 0.5 deg
+  /// in 25 s, so averaging that long wins (BROAD: 9 s 2.71, 15 s 2.58, 25 s 2.50 deg).
+  T tau_mag = T(25);
   T declination = T(0);  ///< [rad], east positive
 
   // --- 1. Gyro bias ---

@@ -28,7 +28,9 @@ constexpr const char* kStatusHelp =
     "  64 mag unusable (no horizontal field)       128 tilt fused\n"
     "  256 heading fused                           512 bad dt (no prediction)\n"
     "  1024 heading unknown (no magnetometer fused yet)\n"
-    "  2048 numerical error (innovation covariance not positive definite: not fused)";
+    "  2048 numerical error (innovation covariance not positive definite: not fused)\n"
+    "  adaptive q-KF only: 4096 rest (bias measured)   8192 accelerometer down-weighted > 10x\n"
+    "  16384 magnetometer rejected (field disturbed)   32768 new magnetic field accepted";
 
 std::string filterHelp() {
   std::string s = "filters and their parameters (--param name=value):\n";

@@ -1,5 +1,6 @@
 #include "azimuth/run/any_filter.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <functional>
 #include <stdexcept>

@@ -14,11 +14,13 @@
 //            = the horizontal rotation that aligns it, H = [I_2 0 | 0], R_t (see below);
 //   heading: the field rotated into n with the filter's own tilt has azimuth = declination;
 //            innovation = the rotation about the vertical that aligns it, H = [0 0 1 | 0];
-//            its gain is confined to heading (and to the bias about the vertical) so that the
-//            magnetometer cannot tilt the estimate;
+//            its gain is confined to heading (no tilt, no bias) so that the magnetometer
+//            cannot tilt the estimate;
 //   rest:    at detected rest the gyro measures the bias: z = w, H = [0 | I], R = N_g^2 / dt.
 // R_t and R_h are set per step as N_g^2 tau^2 / dt, the variance at which the steady-state
-// correction with the gyro noise alone has the time constant tau (tau_acc, tau_mag).
+// correction with the gyro noise alone has the time constant tau (tau_acc, tau_mag). The tilt
+// gain is also confined: gravity carries no heading information. During motion the bias is
+// refined by integral action on the tilt correction (bias_motion_tau).
 #pragma once
 
 #include "azimuth/core/filter_common.hpp"
@@ -179,14 +181,12 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
   bool heading_known = false;
   initialAttitude(acc_b, mag_b, use_mag, params_.declination, T(0.02), state_.q_nb, heading_known);
   state_.heading_initialised = heading_known;
-  const T st = params_.gyr_noise_density;  // any small value: the first updates dominate
-  const T s_tilt = T(0.05);                // [rad] first-sample tilt uncertainty
+  const T s_tilt = T(0.05);  // [rad] first-sample tilt uncertainty
   const T s_head = heading_known ? T(0.1) : T(10);
   state_.P.setZero();
   state_.P.diagonal() << s_tilt * s_tilt, s_tilt * s_tilt, s_head * s_head, T(0), T(0), T(0);
   const T sb = params_.estimate_bias ? params_.bias_sigma_init : T(0);
   state_.P.template bottomRightCorner<3, 3>() = (sb * sb) * Mat3<T>::Identity();
-  (void)st;
   state_.bias_b.setZero();
   state_.acc_lp_n.reset(state_.q_nb.rotate(acc_b));
   const Mat3<T> R0 = state_.q_nb.toRotationMatrix();

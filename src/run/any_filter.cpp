@@ -106,6 +106,8 @@ std::vector<Binding<AdaptiveQkfParams<double>>> bindings<AdaptiveQkf<double>>() 
                  &P::mag_innovation_gate),
       bind<P>("mag_clean_time", "after a disturbance the field must be clean this long [s]",
               &P::mag_clean_time),
+      bind<P>("mag_current_tau", "low-pass of the current norm and dip before the test [s]",
+              &P::mag_current_tau),
   };
 }
 

@@ -91,6 +91,11 @@ struct AdaptiveQkfParams {
   T mag_innovation_gate = deg2rad(T(15));
   /// After a disturbance the field must be clean this long before it is used again [s].
   T mag_clean_time = T(1.0);
+  /// The current norm and dip are low-passed this long before they are tested [s], so that
+  /// transients of fast motion (sample timing, the tilt's own transients) are not taken for a
+  /// disturbance; a magnet's field lasts far longer (BROAD: 0 s 2.50, 0.3-1 s 2.31-2.35 deg;
+  /// on the fast-translation trial 15 the field was rejected for 60 s without it).
+  T mag_current_tau = T(0.5);
 };
 
 template <typename T>
@@ -110,8 +115,9 @@ struct AdaptiveQkfState {
   T mag_norm = T(0), mag_dip = T(0);
   bool mag_ref_known = false;
   T mag_reject_time = T(0);
-  T mag_clean = T(0);          ///< time since the field last looked disturbed [s]
-  bool mag_gate_open = false;  ///< innovation gate suspended while converging to a new field
+  T mag_clean = T(0);                 ///< time since the field last looked disturbed [s]
+  bool mag_gate_open = false;         ///< innovation gate suspended while converging to a new field
+  T cur_norm = T(0), cur_dip = T(0);  ///< low-passed norm and dip of the current field
   T cand_norm = T(0), cand_dip = T(0), cand_time = T(0);
 };
 
@@ -317,8 +323,20 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
                                          std::uint32_t& flags) {
   // Norm and dip of the field (dip with the filter's own tilt).
   const Vec3<T> h_n = state_.q_nb.rotate(mag_b);
-  const T norm = h_n.norm();
-  const T dip = std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y()));
+  const T raw_norm = h_n.norm();
+  const T raw_dip = std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y()));
+  if (!state_.mag_ref_known) {
+    state_.cur_norm = raw_norm;
+    state_.cur_dip = raw_dip;
+  } else if (params_.mag_current_tau > T(0)) {
+    const T k = T(1) - std::exp(-dt / params_.mag_current_tau);
+    state_.cur_norm += k * (raw_norm - state_.cur_norm);
+    state_.cur_dip += k * (raw_dip - state_.cur_dip);
+  } else {
+    state_.cur_norm = raw_norm;
+    state_.cur_dip = raw_dip;
+  }
+  const T norm = state_.cur_norm, dip = state_.cur_dip;
   diag_.mag_norm = norm;
   diag_.mag_dip = dip;
   if (!state_.mag_ref_known) {

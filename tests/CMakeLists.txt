@@ -3,7 +3,7 @@ include(GoogleTest)
 
 add_library(azimuth_test_support STATIC support/synthetic.cpp)
 target_include_directories(azimuth_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(azimuth_test_support PUBLIC azimuth_core)
+target_link_libraries(azimuth_test_support PUBLIC azimuth_sim azimuth_core)
 target_compile_options(azimuth_test_support PRIVATE ${AZIMUTH_WARNINGS})
 
 # One executable per kind of test; ctest labels them by kind.

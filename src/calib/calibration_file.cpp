@@ -40,14 +40,13 @@ json parseOrNew(const std::string& doc) {
   return j;
 }
 
-json linearSection(const LinearFit& f, const std::string& unit) {
-  return {{"M", mat(f.model.M)},
-          {"o", vec(f.model.o)},
-          {"K_eq14", k4x3(f.K)},
-          {"K_std", k4x3(f.K_std)},
-          {"residual_rms", f.residual_rms},
-          {"residual_unit", unit},
-          {"equations", f.equations}};
+// The part every linear model's section shares: formula, units, M and o, the fit's K and residual.
+json linearSection(const LinearFit& f, const std::string& formula, const std::string& unit) {
+  return {{"formula", formula},     {"unit", unit},
+          {"raw_unit", "LSB"},      {"M", mat(f.model.M)},
+          {"o", vec(f.model.o)},    {"K_eq14", k4x3(f.K)},
+          {"K_std", k4x3(f.K_std)}, {"residual_rms", f.residual_rms},
+          {"residual_unit", unit},  {"equations", f.equations}};
 }
 
 // Validating readers: each names the field it could not read.
@@ -122,10 +121,7 @@ std::string withMagnetometer(const std::string& doc, const MagCalibration& c) {
 
 std::string withAccelerometer(const std::string& doc, const AccelCalibration& c) {
   json j = parseOrNew(doc);
-  json s = linearSection(c.fit, "m/s^2");
-  s["formula"] = "f_b [m/s^2, specific force] = M raw + o (eq. 8)";
-  s["unit"] = "m/s^2";
-  s["raw_unit"] = "LSB";
+  json s = linearSection(c.fit, "f_b [m/s^2, specific force] = M raw + o (eq. 8)", "m/s^2");
   json pos = json::array();
   for (const auto& p : c.positions)
     pos.push_back({{"position", p.name},
@@ -140,10 +136,7 @@ std::string withAccelerometer(const std::string& doc, const AccelCalibration& c)
 
 std::string withGyroscope(const std::string& doc, const GyroCalibration& c) {
   json j = parseOrNew(doc);
-  json s = linearSection(c.fit, "rad/s");
-  s["formula"] = "w_b [rad/s] = M raw + o (eq. 12)";
-  s["unit"] = "rad/s";
-  s["raw_unit"] = "LSB";
+  json s = linearSection(c.fit, "w_b [rad/s] = M raw + o (eq. 12)", "rad/s");
   s["K_eq17_deg_s"] = k4x3(c.fit_dps.K);
   s["runs"] = c.runs;
   j["gyroscope"] = s;

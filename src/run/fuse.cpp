@@ -35,7 +35,9 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
       const Quaternion<double> q_ned = filter.quaternion();
       row.q_nb = nedToFrame(q_ned, options.frame);
       row.euler = eulerFromQuat(row.q_nb);
-      row.heading = wrapTwoPi(eulerFromQuat(q_ned).yaw);
+      const double yaw_ned =
+          options.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
+      row.heading = wrapTwoPi(yaw_ned);
     }
     row.gyr_bias_b = filter.gyroBias();
     if (row.status & kStatusGyrMissing) ++sum.gyr_missing;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "azimuth/sim/simulator.hpp"
+
 namespace azimuth::synth {
 
 EulerTrajectory staticAttitude(double yaw_deg, double pitch_deg, double roll_deg) {
@@ -18,41 +20,44 @@ EulerTrajectory smoothRotation(double pitch_amp_deg, double roll_amp_deg, double
   };
 }
 
+namespace {
+sim::EarthField fieldOf(const SyntheticConfig& c) {
+  sim::EarthField f;
+  f.magnitude_uT = c.field_uT;
+  f.dip_deg = c.dip_deg;
+  f.declination_deg = c.declination_deg;
+  return f;
+}
+}  // namespace
+
 Vec3<double> earthField(const SyntheticConfig& c) {
-  const double dip = deg2rad(c.dip_deg), dec = deg2rad(c.declination_deg);
-  const double hh = c.field_uT * std::cos(dip);
-  return Vec3<double>(hh * std::cos(dec), hh * std::sin(dec), c.field_uT * std::sin(dip));
+  return fieldOf(c).ned();
 }
 
 std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const SyntheticConfig& c) {
-  std::mt19937_64 rng(c.seed);
-  std::normal_distribution<double> n01(0.0, 1.0);
-  auto noise = [&](double s) { return Vec3<double>(s * n01(rng), s * n01(rng), s * n01(rng)); };
-  const double dt = 1.0 / c.rate_hz;
-  const auto n = static_cast<long>(std::llround(c.duration_s * c.rate_hz));
-  const Vec3<double> h_n = earthField(c);
-  const Vec3<double> f_n(0, 0, -kStandardGravity<double>);
-  std::vector<SyntheticSample> out;
-  out.reserve(static_cast<size_t>(n));
-  Quaternion<double> q_prev = quatFromEuler(traj(0.0));
-  for (long k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    SyntheticSample s;
-    s.t = t;
-    s.q_nb = quatFromEuler(traj(t));
-    // Sample 0 has no preceding interval; it gets the mean rate of the next one.
-    s.gyr_b = k == 0 ? (s.q_nb.conjugate() * quatFromEuler(traj(dt))).log() / dt
-                     : (q_prev.conjugate() * s.q_nb).log() / dt;
-    q_prev = s.q_nb;
-    const Quaternion<double> q_bn = s.q_nb.conjugate();
-    s.gyr_b += c.gyr_bias + noise(c.gyr_noise);
+  // The library simulator with ideal error models: its SI readings are these samples.
+  sim::SensorConfig s = sim::SensorConfig::ideal();
+  s.noise = true;
+  s.rate_hz = c.rate_hz;
+  s.gyr_noise = c.gyr_noise;
+  s.acc_noise = c.acc_noise;
+  s.mag_noise = c.mag_noise;
+  s.gyr_bias = c.gyr_bias;
+  s.seed = c.seed;
+  const sim::Trajectory pose = [&traj, &c](double t) {
     const bool accel = t >= c.accel_start_s && t < c.accel_end_s;
-    const bool disturbed = t >= c.disturbance_start_s && t < c.disturbance_end_s;
-    s.acc_b = q_bn.rotate(accel ? Vec3<double>(f_n + c.accel_n) : f_n) + noise(c.acc_noise);
-    s.mag_b =
-        q_bn.rotate(disturbed ? Vec3<double>(h_n + c.mag_disturbance_n) : h_n) + noise(c.mag_noise);
-    out.push_back(s);
-  }
+    return sim::Pose{quatFromEuler(traj(t)), accel ? c.accel_n : Vec3<double>::Zero()};
+  };
+  const sim::FieldDisturbance disturbance = [&c](double t) {
+    return t >= c.disturbance_start_s && t < c.disturbance_end_s ? c.mag_disturbance_n
+                                                                 : Vec3<double>::Zero();
+  };
+  // The same number of samples as before: round(duration * rate), the first at t = 0.
+  const double duration =
+      static_cast<double>(std::llround(c.duration_s * c.rate_hz) - 1) / c.rate_hz;
+  std::vector<SyntheticSample> out;
+  for (const auto& x : sim::simulate(pose, duration, s, fieldOf(c), disturbance))
+    out.push_back({x.t, x.gyr_b, x.acc_b, x.mag_b, x.q_nb});
   return out;
 }
 

@@ -1,9 +1,8 @@
-// Test support: analytic attitude trajectories and ideal-plus-noise IMU samples with exact
-// ground truth (NED, q_nb). Not part of the library: the simulator proper lives in azimuth::sim.
+// Test support: Euler-angle trajectories and ideal-plus-noise IMU samples in SI with exact ground
+// truth (NED, q_nb), a thin layer over azimuth::sim with identity error models.
 #pragma once
 
 #include <functional>
-#include <random>
 #include <vector>
 
 #include "azimuth/core/euler.hpp"
@@ -46,9 +45,9 @@ EulerTrajectory smoothRotation(double pitch_amp_deg = 40, double roll_amp_deg = 
 /// Earth field in NED [uT].
 Vec3<double> earthField(const SyntheticConfig& c);
 
-/// Samples of the trajectory. The gyro sample k is the mean rate over [t_{k-1}, t_k]
-/// (the rotation vector of q(t_{k-1})^-1 q(t_k) over dt), so exact integration reproduces
-/// the trajectory; acc = specific force of a non-translating body; mag = earth field.
+/// Samples of the trajectory (sim::simulate): the gyro sample k is the mean rate over
+/// [t_{k-1}, t_k], so exact integration reproduces the trajectory; acc = specific force (plus the
+/// configured linear acceleration); mag = earth field (plus the configured disturbance).
 std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const SyntheticConfig& c);
 
 }  // namespace azimuth::synth

@@ -53,12 +53,10 @@ class Complementary : public FilterBase<Complementary<T>, T, ComplementaryParams
     if (!state_.initialised) {
       if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, T(0.02), state_.q_nb,
                            state_.heading_known)) {
-        diag_.flags = flags | kStatusNotInitialised;
-        return diag_.flags;
+        return this->finish(flags | kStatusNotInitialised);
       }
       state_.initialised = true;
-      diag_.flags = flags | kStatusInitialised;
-      return diag_.flags;
+      return this->finish(flags | kStatusInitialised);
     }
     Quaternion<T>& q = state_.q_nb;
     if (use.gyr && !(flags & kStatusBadDt)) q = (q * Quaternion<T>::exp(gyr_b * dt)).normalized();
@@ -85,8 +83,7 @@ class Complementary : public FilterBase<Complementary<T>, T, ComplementaryParams
       }
     }
     if (!state_.heading_known) flags |= kStatusHeadingUnknown;
-    diag_.flags = flags;
-    return flags;
+    return this->finish(flags);
   }
 
   const Quaternion<T>& quaternion() const { return state_.q_nb; }

@@ -119,8 +119,7 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
     bool heading_known = false;
     if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, T(0.02), state_.q_nb,
                          heading_known)) {
-      diag_.flags = flags | kStatusNotInitialised;
-      return diag_.flags;
+      return this->finish(flags | kStatusNotInitialised);
     }
     const T st2 = (params_.acc_noise / acc_b.norm()) * (params_.acc_noise / acc_b.norm());
     const T sh2 = heading_known ? T(4) * st2 : params_.initial_heading_variance;
@@ -163,8 +162,7 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
               kStatusNumericalError;
   }
   if (!state_.field_known) flags |= kStatusHeadingUnknown;
-  diag_.flags = flags;
-  return flags;
+  return this->finish(flags);
 }
 
 extern template class Ekf<float>;

@@ -167,16 +167,25 @@ class FilterBase {
   const Derived& self() const { return static_cast<const Derived&>(*this); }
 };
 
-/// Start-up of the filters whose reference field lies in the magnetic north-down plane
-/// (Madgwick, Mahony): attitude from the sample, expressed relative to magnetic north.
-template <typename T>
-bool initialiseMagnetic(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag, T declination,
-                        Quaternion<T>& q_magnetic_b) {
-  bool heading_known = false;
-  if (!initialAttitude(acc_b, mag_b, use_mag, declination, T(0.02), q_magnetic_b, heading_known))
-    return false;
-  q_magnetic_b = Quaternion<T>::exp(Vec3<T>(T(0), T(0), -declination)) * q_magnetic_b;
-  return true;
+/// Start of an update of the filters whose field reference lies in the magnetic north-down plane
+/// (Madgwick, Mahony): the first usable sample initialises the attitude, expressed relative to
+/// magnetic north. Returns true when the update ends here (initialised now, not possible yet, or
+/// a bad dt), with `flags` completed.
+template <typename T, typename State>
+bool magneticStartUp(State& state, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                     const SampleUse<T>& use, T declination, std::uint32_t& flags) {
+  if (!state.initialised) {
+    bool heading_known = false;
+    if (!initialAttitude(acc_b, mag_b, use.mag, declination, T(0.02), state.q_nb, heading_known)) {
+      flags |= kStatusNotInitialised;
+      return true;
+    }
+    state.q_nb = Quaternion<T>::exp(Vec3<T>(T(0), T(0), -declination)) * state.q_nb;
+    state.initialised = true;
+    flags |= kStatusInitialised;
+    return true;
+  }
+  return (flags & kStatusBadDt) != 0;
 }
 
 }  // namespace azimuth

@@ -64,18 +64,9 @@ class Madgwick : public FilterBase<Madgwick<T>, T, MadgwickParams<T>, MadgwickSt
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
     const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
     std::uint32_t flags = use.flags;
+    if (magneticStartUp(state_, acc_b, mag_b, use, params_.declination, flags))
+      return this->finish(flags);
     const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
-    if (!state_.initialised) {
-      if (!initialiseMagnetic(acc_b, mag_b, use_mag, params_.declination, state_.q_nb))
-        return this->finish(flags | kStatusNotInitialised);
-      state_.initialised = true;
-      diag_.flags = flags | kStatusInitialised;
-      return diag_.flags;
-    }
-    if (flags & kStatusBadDt) {
-      diag_.flags = flags;
-      return flags;
-    }
     Quaternion<T>& q = state_.q_nb;
     const Vec3<T> w = use.gyr ? gyr_b : Vec3<T>::Zero();
     Vec4<T> qdot = T(0.5) * (q * Quaternion<T>(T(0), w.x(), w.y(), w.z())).wxyz();
@@ -90,8 +81,7 @@ class Madgwick : public FilterBase<Madgwick<T>, T, MadgwickParams<T>, MadgwickSt
       flags |= kStatusTiltUpdate | (use_mag ? std::uint32_t{kStatusHeadingUpdate} : 0u);
     }
     q = Quaternion<T>::fromWxyz(q.wxyz() + qdot * dt).normalized();
-    diag_.flags = flags;
-    return flags;
+    return this->finish(flags);
   }
 
   /// q_nb in the declination-corrected (true north) frame when a declination is set.

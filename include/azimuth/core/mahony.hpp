@@ -45,18 +45,9 @@ class Mahony
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
     const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
     std::uint32_t flags = use.flags;
+    if (magneticStartUp(state_, acc_b, mag_b, use, params_.declination, flags))
+      return this->finish(flags);
     const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
-    if (!state_.initialised) {
-      if (!initialiseMagnetic(acc_b, mag_b, use_mag, params_.declination, state_.q_nb))
-        return this->finish(flags | kStatusNotInitialised);
-      state_.initialised = true;
-      diag_.flags = flags | kStatusInitialised;
-      return diag_.flags;
-    }
-    if (flags & kStatusBadDt) {
-      diag_.flags = flags;
-      return flags;
-    }
     Quaternion<T>& q = state_.q_nb;
     Vec3<T> w = use.gyr ? gyr_b : Vec3<T>::Zero();
     Vec3<T> e = Vec3<T>::Zero();
@@ -76,8 +67,7 @@ class Mahony
     diag_.error = e;
     w += params_.kp * e + state_.integral;
     q = (q * Quaternion<T>::exp(w * dt)).normalized();
-    diag_.flags = flags;
-    return flags;
+    return this->finish(flags);
   }
 
   Quaternion<T> quaternion() const {

@@ -274,8 +274,7 @@ std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
     flags |= correct(acc_b, mag_b);
     if (!state_.heading_initialised) flags |= kStatusHeadingUnknown;
   }
-  diag_.flags = flags;
-  return flags;
+  return this->finish(flags);
 }
 
 extern template class Qkf<float>;

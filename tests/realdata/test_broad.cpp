@@ -90,7 +90,10 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   EXPECT_NEAR(rad2deg(mean["mahony"].total), rad2deg(mean["mahony*"].total), 0.5);
   // The paper's ranking: its q-KF beats the EKF (whose magnetometer also tilts it).
   EXPECT_LT(mean["qkf-paper"].total, mean["ekf"].total);
-  // The adaptive q-KF (issue 7) far ahead of the paper's: measured 2.31 vs 6.87 deg.
+  // The adaptive q-KF (issue 7) far ahead of the paper's (measured 2.01 vs 6.87 deg) and ahead of
+  // the best published filter, VQF (2.36 total, 2.21 heading), on total and heading.
   EXPECT_LT(mean["qkf"].total, 0.5 * mean["qkf-paper"].total);
+  EXPECT_LT(mean["qkf"].total, mean["vqf*"].total);
+  EXPECT_LT(mean["qkf"].heading, mean["vqf*"].heading);
   EXPECT_LT(rad2deg(mean["qkf"].inclination), 0.8);
 }

@@ -35,15 +35,22 @@ struct AdaptiveQkfParams {
   /// Gyro white-noise density [rad/s/sqrt(Hz)]; 0.007 deg/s/sqrt(Hz) is a typical MEMS gyro
   /// (BROAD's sensor measures 0.005-0.0075 at rest).
   T gyr_noise_density = deg2rad(T(0.007));
+  /// Growth of the gyro noise density with the rate [1/sqrt(Hz)]: N(w) = sqrt(N_g^2 + (c |w|)^2).
+  /// Scale-factor and axis errors, and their change with rate and temperature, make the
+  /// attitude uncertainty grow with rotation; after fast turns the heading then trusts the
+  /// magnetometer more. 1.8e-4 /sqrt(Hz) is 0.3 % of the rate per sample at 286 Hz, the size of
+  /// a factory-calibrated MEMS gyro's scale error; on BROAD a gyro-only heading drifts 0.06-0.14 %
+  /// of the angle turned (BROAD: 0 2.14, 1.0e-4 2.05, 1.8e-4 2.01, 3.0e-4 2.02 deg total RMSE).
+  T gyr_rate_noise = T(1.8e-4);
   /// Time constant [s] of the tilt update itself. The smoothing against linear accelerations is
   /// done by the 3 s low-pass (acc_lowpass_tau) before it; this only has to be short against it,
-  /// so that the tilt follows the low-passed gravity direction (measured on BROAD: 0.3 s 2.71,
-  /// 3 s 2.99 deg total RMSE).
+  /// so that the tilt follows the low-passed gravity direction (measured on BROAD: 0.3 s 2.01,
+  /// 3 s 2.06 deg total RMSE).
   T tau_acc = T(0.3);
   /// Time constant [s] of the heading correction. At high dip the horizontal field is small
   /// (15 uT at 69 deg), so the magnetometer's orientation-dependent residual errors reach a few
   /// degrees of heading; with the bias estimated (residual ~0.02 deg/s) the gyro drifts < 0.5 deg
-  /// in 25 s, so averaging that long wins (BROAD: 9 s 2.71, 15 s 2.58, 25 s 2.50 deg).
+  /// in 25 s, so averaging that long wins (BROAD: 9 s 2.36, 15 s 2.14, 25 s 2.01, 40 s 2.03 deg).
   T tau_mag = T(25);
   T declination = T(0);  ///< [rad], east positive
 
@@ -87,8 +94,17 @@ struct AdaptiveQkfParams {
   T mag_new_field_time = T(20);               ///< [s] a steady new field is accepted after this
   T mag_new_field_min_rate = deg2rad(T(20));  ///< [rad/s] ... counted only while turning
   T mag_reject_max_time = T(60);              ///< [s] longest rejection before re-learning
-  /// Heading innovations beyond this are outliers (a disturbance that kept norm and dip) [rad].
-  T mag_innovation_gate = deg2rad(T(15));
+  /// Heading innovations, low-passed with mag_current_tau, beyond this are a disturbance that
+  /// kept the norm and dip (a magnet beside the path) [rad]. Low-passed, so that the noise of
+  /// single samples in fast motion is not taken for one (BROAD fast rotation 08: 4.7 deg total
+  /// with a per-sample gate of 15 deg, 3.8 with this; all trials: 10 deg 2.01, 15-20 deg 2.05).
+  T mag_innovation_gate = deg2rad(T(10));
+  /// Magnetometer noise per sample and axis [uT] (0 = off): heading innovations are weighted
+  /// robustly (Cauchy), R_h * (1 + y^2 / (s_h^2 + P_hh)) with s_h = mag_noise / |h_horizontal|,
+  /// the heading noise of one sample. Orientation-dependent field errors and residual
+  /// disturbances then pull the heading less than in proportion. 0.7 uT is BROAD's measured
+  /// noise at rest (0.66-0.70 per axis); BROAD: off 2.57, 0.5 2.05, 0.7 2.01, 1.0 2.08 deg.
+  T mag_noise = T(0.7);
   /// After a disturbance the field must be clean this long before it is used again [s].
   T mag_clean_time = T(1.0);
   /// The current norm and dip are low-passed this long before they are tested [s], so that
@@ -119,6 +135,8 @@ struct AdaptiveQkfState {
   bool mag_gate_open = false;         ///< innovation gate suspended while converging to a new field
   T cur_norm = T(0), cur_dip = T(0);  ///< low-passed norm and dip of the current field
   T cand_norm = T(0), cand_dip = T(0), cand_time = T(0);
+  T innovation_lp = T(0);  ///< low-passed heading innovation [rad]
+  bool innovation_lp_valid = false;
 };
 
 template <typename T>
@@ -213,7 +231,8 @@ void AdaptiveQkf<T>::predict(const Vec3<T>& w_b, T dt) {
   P = F * P * F.transpose();
   const T ng = params_.gyr_noise_density,
           nb = params_.estimate_bias ? params_.bias_random_walk : T(0);
-  P.diagonal().template head<3>().array() += ng * ng * dt;
+  const T nw = params_.gyr_rate_noise * (w_b - state_.bias_b).norm();
+  P.diagonal().template head<3>().array() += (ng * ng + nw * nw) * dt;
   P.diagonal().template tail<3>().array() += nb * nb * dt;
 }
 
@@ -403,6 +422,14 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& fl
   // Innovation: rotation about the vertical that brings the field's azimuth to the declination.
   const T y = -wrapPi(std::atan2(h_n.y(), h_n.x()) - params_.declination);
   diag_.heading_innovation = y;
+  if (!state_.innovation_lp_valid || !(params_.mag_current_tau > T(0))) {
+    state_.innovation_lp = y;
+    state_.innovation_lp_valid = true;
+  } else {
+    const T k = T(1) - std::exp(-dt / params_.mag_current_tau);
+    state_.innovation_lp = wrapPi(state_.innovation_lp + k * wrapPi(y - state_.innovation_lp));
+  }
+  const T y_test = state_.innovation_lp;
   if (!state_.heading_initialised) {
     state_.q_nb = (Quaternion<T>::exp(Vec3<T>(T(0), T(0), y)) * state_.q_nb).normalized();
     state_.P(2, 2) = T(0.01);
@@ -411,7 +438,7 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& fl
     return;
   }
   if (params_.mag_rejection && !state_.mag_gate_open &&
-      std::fabs(y) > params_.mag_innovation_gate) {
+      std::fabs(y_test) > params_.mag_innovation_gate) {
     // An outlier: treat as a disturbance (the rejection clock runs; a steady departure is
     // eventually accepted as a new field by magneticDisturbance()).
     state_.mag_clean = T(0);
@@ -425,10 +452,14 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& fl
     state_.mag_reject_time = T(0);
     state_.mag_gate_open = true;
   }
-  if (std::fabs(y) <= params_.mag_innovation_gate) state_.mag_gate_open = false;
+  if (std::fabs(y_test) <= params_.mag_innovation_gate) state_.mag_gate_open = false;
   Eigen::Matrix<T, 1, 6> H = Eigen::Matrix<T, 1, 6>::Zero();
   H(0, 2) = T(1);
-  const T r = measurementVariance(params_.tau_mag, dt);
+  T r = measurementVariance(params_.tau_mag, dt);
+  if (params_.mag_noise > T(0)) {
+    const T sh = params_.mag_noise / std::hypot(h_n.x(), h_n.y());
+    r *= T(1) + y * y / (sh * sh + state_.P(2, 2));
+  }
   const T s = state_.P(2, 2) + r;
   Vec6 k = state_.P.col(2) / s;
   // Confine the magnetometer to heading: it corrects neither the tilt nor the bias (a bias
@@ -470,6 +501,7 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
     if (magneticDisturbance(mag_b, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
       diag_.mag_rejected = true;
       flags |= kStatusMagRejected;
+      state_.innovation_lp_valid = false;
     } else {
       headingUpdate(mag_b, dt, flags);
     }

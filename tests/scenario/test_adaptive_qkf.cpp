@@ -80,21 +80,41 @@ TEST(AdaptiveQkf, ConstantGyroBiasIsEstimated) {
   EXPECT_GT(ignored.after.rmse().total, 2 * bias.after.rmse().total);  // the state matters
 }
 
-// Goal of issue 7 NOT met yet: measured 4.1 deg heading and 6.3 deg inclination error (the
-// 3 s low-pass follows a 10 s acceleration). Disabled until the acceleration handling is
-// redesigned; run it with --gtest_also_run_disabled_tests.
-TEST(AdaptiveQkf, DISABLED_SustainedAccelerationLeavesTheHeading) {
-  synth::SyntheticConfig c;
-  c.duration_s = 60;
-  const auto traj = restThenRotate(5);
-  c.accel_n = Vec3<double>(1.0, 0.5, 0.0);  // 1.1 m/s^2 horizontal for 10 s (a vehicle)
-  c.accel_start_s = 25;
-  c.accel_end_s = 35;
-  const Trace tr = run(c, traj, 10);
-  double max_heading = 0;
-  for (size_t k = static_cast<size_t>(25 * c.rate_hz); k < static_cast<size_t>(40 * c.rate_hz); ++k)
-    max_heading = std::max(max_heading, tr.errors[k].heading);
-  std::printf("max heading error during sustained acceleration: %.3f deg, inclination %.3f deg\n",
-              rad2deg(max_heading), rad2deg(tr.after.max().inclination));
-  EXPECT_LT(rad2deg(max_heading), 0.5);
+// A sustained acceleration (a vehicle speeding up, a centripetal turn) passes the 3 s low-pass;
+// the hold detects the tilt corrections it causes and keeps the tilt, and with it the heading, on
+// the gyro. Issue 7's goal, heading within 0.5 deg, is asserted for 1.1 m/s^2 over 10 s (measured
+// 0.31 deg, 5.6 without the hold). For 2 m/s^2 over 15 s the gyro alone carries the tilt for 15 s
+// and its residual bias tilts it 0.5 deg, which the magnetometer turns into heading: measured
+// 0.53 deg (18.6 without the hold), asserted below 1 deg. The hold must also end (inclination
+// recovers) once the acceleration stops.
+TEST(AdaptiveQkf, SustainedAccelerationLeavesTheHeading) {
+  struct Case {
+    Vec3<double> accel_n;
+    double start, end, max_heading_deg;
+  };
+  for (const Case& k : {Case{Vec3<double>(1.0, 0.5, 0.0), 25, 35, 0.5},
+                        Case{Vec3<double>(-0.6, -1.9, 0.0), 25, 40, 1.0}}) {
+    synth::SyntheticConfig c;
+    c.duration_s = 70;
+    c.accel_n = k.accel_n;
+    c.accel_start_s = k.start;
+    c.accel_end_s = k.end;
+    const Trace tr = run(c, restThenRotate(5), 10);
+    AdaptiveQkfParams<double> off;
+    off.acc_hold = false;
+    const Trace unheld = run(c, restThenRotate(5), 10, off);
+    double max_heading = 0, max_heading_unheld = 0, late_inclination = 0;
+    for (size_t i = static_cast<size_t>(k.start * c.rate_hz); i < tr.errors.size(); ++i) {
+      max_heading = std::max(max_heading, tr.errors[i].heading);
+      max_heading_unheld = std::max(max_heading_unheld, unheld.errors[i].heading);
+      if (static_cast<double>(i) / c.rate_hz > k.end + 15)
+        late_inclination = std::max(late_inclination, tr.errors[i].inclination);
+    }
+    std::printf("%.1f m/s^2 for %.0f s: max heading error %.3f deg (%.3f without the hold)\n",
+                k.accel_n.norm(), k.end - k.start, rad2deg(max_heading),
+                rad2deg(max_heading_unheld));
+    EXPECT_LT(rad2deg(max_heading), k.max_heading_deg);
+    EXPECT_GT(max_heading_unheld, 3 * max_heading);  // the hold is what does it
+    EXPECT_LT(rad2deg(late_inclination), 0.5);       // and it ends
+  }
 }

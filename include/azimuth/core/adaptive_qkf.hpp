@@ -85,6 +85,26 @@ struct AdaptiveQkfParams {
   /// R_t is multiplied by 1 + (||a| - g| / acc_norm_scale)^2 + (tilt innovation / scale)^2.
   T acc_norm_scale = T(2.0);                  ///< [m/s^2]
   T tilt_innovation_scale = deg2rad(T(5.0));  ///< [rad]
+  /// Sustained acceleration (the low-pass cannot average it out: a vehicle speeding up, a
+  /// centripetal turn): with the bias known, the gyro carries the tilt for many seconds, so a
+  /// tilt correction that keeps coming at more than the gyro can err is acceleration. The
+  /// correction rate (low-passed over acc_hold_tau) is compared with acc_hold_rate +
+  /// acc_hold_rate_fraction * |w|; beyond it the corrections of the last acc_lowpass_tau (and
+  /// the bias the integral action drew from them) are undone and the tilt update is held (gyro
+  /// only) until the specific force, low-passed over acc_hold_tau, points up again (within
+  /// acc_release of the held vertical): at least acc_hold_min_time, at most acc_hold_max_time.
+  /// The 3 s low-pass then restarts from the held vertical, and the heading update, whose tilt
+  /// compensation rests on the held tilt, is down-weighted (x100) during the hold and eased back
+  /// over acc_lowpass_tau. On BROAD the 1 s correction rate stays below 0.62 deg/s + 0.3 % of
+  /// |w| in all 20 trials (one hold of 2.3 s, in the slow-translation trial 11; BROAD figures
+  /// unchanged); acc_hold_rate 0.6 deg/s gives 2.04, 0.4 deg/s 2.23 deg total RMSE.
+  bool acc_hold = true;
+  T acc_hold_tau = T(0.5);              ///< [s]
+  T acc_hold_rate = deg2rad(T(0.8));    ///< [rad/s]
+  T acc_hold_rate_fraction = T(0.003);  ///< [-] of |w|
+  T acc_release = deg2rad(T(1.0));      ///< [rad]
+  T acc_hold_min_time = T(2);           ///< [s]
+  T acc_hold_max_time = T(30);          ///< [s]
 
   // --- 3. Magnetic disturbance ---
   bool mag_rejection = true;
@@ -136,6 +156,15 @@ struct AdaptiveQkfState {
   T cur_norm = T(0), cur_dip = T(0);  ///< low-passed norm and dip of the current field
   T cand_norm = T(0), cand_dip = T(0), cand_time = T(0);
   T innovation_lp = T(0);  ///< low-passed heading innovation [rad]
+  // Sustained-acceleration hold.
+  Vec3<T> tilt_rate_n = Vec3<T>::Zero();  ///< low-passed tilt correction rate [rad/s]
+  Vec3<T> tilt_sum_n = Vec3<T>::Zero();   ///< tilt corrections of the last acc_lowpass_tau [rad]
+  Vec3<T> bias_sum_b = Vec3<T>::Zero();   ///< integral-action bias steps of the same span [rad/s]
+  Vec3<T> acc_fast_n = Vec3<T>::Zero();   ///< specific force low-passed over acc_hold_tau [m/s^2]
+  T hold_gyr_lp = T(0);                   ///< low-passed |w - b| [rad/s]
+  bool acc_holding = false, acc_hold_armed = true;
+  T acc_hold_time = T(0);
+  T acc_settle_time = T(0);  ///< after a hold: time left until the low-pass has new data [s]
   bool innovation_lp_valid = false;
 };
 
@@ -153,7 +182,7 @@ struct AdaptiveQkfDiagnostics {
 
 enum AdaptiveStatusFlag : std::uint32_t {
   kStatusRest = 1u << 12,         ///< rest detected: bias measured
-  kStatusAccRejected = 1u << 13,  ///< accelerometer down-weighted > 10x (acceleration)
+  kStatusAccRejected = 1u << 13,  ///< accelerometer down-weighted > 10x or held (acceleration)
   kStatusMagRejected = 1u << 14,  ///< magnetometer rejected (field norm or dip changed)
   kStatusMagNewField = 1u << 15,  ///< a new magnetic field was accepted as reference
 };
@@ -213,6 +242,7 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
   state_.P.template bottomRightCorner<3, 3>() = (sb * sb) * Mat3<T>::Identity();
   state_.bias_b.setZero();
   state_.acc_lp_n.reset(state_.q_nb.rotate(acc_b));
+  state_.acc_fast_n = state_.q_nb.rotate(acc_b);
   const Mat3<T> R0 = state_.q_nb.toRotationMatrix();
   for (int i = 0; i < 3; ++i) state_.r_lp[i].reset(R0.col(i));
   state_.rest_gyr_lp.setZero();
@@ -231,7 +261,9 @@ void AdaptiveQkf<T>::predict(const Vec3<T>& w_b, T dt) {
   P = F * P * F.transpose();
   const T ng = params_.gyr_noise_density,
           nb = params_.estimate_bias ? params_.bias_random_walk : T(0);
-  const T nw = params_.gyr_rate_noise * (w_b - state_.bias_b).norm();
+  const T w = (w_b - state_.bias_b).norm();
+  state_.hold_gyr_lp += (T(1) - std::exp(-dt / params_.acc_hold_tau)) * (w - state_.hold_gyr_lp);
+  const T nw = params_.gyr_rate_noise * w;
   P.diagonal().template head<3>().array() += (ng * ng + nw * nw) * dt;
   P.diagonal().template tail<3>().array() += nb * nb * dt;
 }
@@ -243,7 +275,8 @@ void AdaptiveQkf<T>::apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<
   const Vec6 dx = K * y;
   const Quaternion<T> dq = Quaternion<T>::exp(dx.template head<3>());
   state_.q_nb = (dq * state_.q_nb).normalized();
-  state_.acc_lp_n.rotate(dq);  // keep the low-pass in the corrected frame
+  state_.acc_lp_n.rotate(dq);  // keep the low-passes in the corrected frame
+  state_.acc_fast_n = dq.rotate(state_.acc_fast_n);
   if (params_.estimate_bias) state_.bias_b += dx.template tail<3>();
   const Mat6 IKH = Mat6::Identity() - K * H;
   const Mat6 p = IKH * state_.P * IKH.transpose() + K * R * K.transpose();
@@ -293,8 +326,11 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
   if (!(a.norm() > T(1e-3))) return;
   // Innovation: the rotation (about a horizontal axis) taking the measured up direction onto
   // the navigation up axis (0, 0, -1).
-  const Vec3<T> c = shortestArc(Vec3<T>(a / a.norm()), Vec3<T>(T(0), T(0), T(-1))).log();
-  const Eigen::Matrix<T, 2, 1> y(c.x(), c.y());
+  auto innovation = [&a]() {
+    const Vec3<T> c = shortestArc(Vec3<T>(a / a.norm()), Vec3<T>(T(0), T(0), T(-1))).log();
+    return Eigen::Matrix<T, 2, 1>(c.x(), c.y());
+  };
+  Eigen::Matrix<T, 2, 1> y = innovation();
   T inflation = T(1);
   if (params_.acc_adaptation) {
     const T dn = (acc_b.norm() - kStandardGravity<T>) / params_.acc_norm_scale;
@@ -302,6 +338,53 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
     inflation += dn * dn + di * di;
   }
   diag_.tilt_innovation = y.norm();
+  if (params_.acc_hold) {
+    state_.acc_fast_n += (T(1) - std::exp(-dt / params_.acc_hold_tau)) * (f_n - state_.acc_fast_n);
+    state_.acc_settle_time = std::max(T(0), state_.acc_settle_time - dt);
+    if (state_.acc_holding) {
+      state_.acc_hold_time += dt;
+      const T n_fast = state_.acc_fast_n.norm();
+      const T y_fast =
+          n_fast > T(1e-3)
+              ? std::acos(std::min(T(1), std::max(T(-1), -state_.acc_fast_n.z() / n_fast)))
+              : kPi<T>;
+      if ((state_.acc_hold_time >= params_.acc_hold_min_time && y_fast < params_.acc_release) ||
+          state_.acc_hold_time >= params_.acc_hold_max_time) {
+        state_.acc_holding = false;
+        state_.acc_hold_armed = false;  // re-armed once the catch-up correction has passed
+        state_.acc_settle_time = params_.acc_lowpass_tau;
+        if (y_fast < params_.acc_release) {
+          // The acceleration is over: restart the low-pass from the held estimate's vertical
+          // instead of letting its memory of the acceleration tilt the estimate now.
+          a = Vec3<T>(T(0), T(0), -state_.acc_fast_n.norm());
+          state_.acc_lp_n.reset(a);
+          const Mat3<T> R0 = state_.q_nb.toRotationMatrix();
+          for (int i = 0; i < 3; ++i) state_.r_lp[i].reset(R0.col(i));
+          y = innovation();
+        }
+      }
+    } else {
+      const T limit = params_.acc_hold_rate + params_.acc_hold_rate_fraction * state_.hold_gyr_lp;
+      const T rate = state_.tilt_rate_n.norm();
+      if (!state_.acc_hold_armed && rate < T(0.5) * limit) state_.acc_hold_armed = true;
+      if (state_.acc_hold_armed && rate > limit) {
+        state_.acc_holding = true;
+        state_.acc_hold_time = T(0);
+        // Undo what the low-pass has let in: the tilt corrections of its own time span.
+        const Quaternion<T> dq = Quaternion<T>::exp(Vec3<T>(-state_.tilt_sum_n));
+        state_.q_nb = (dq * state_.q_nb).normalized();
+        state_.acc_lp_n.rotate(dq);
+        state_.acc_fast_n = dq.rotate(state_.acc_fast_n);
+        a = dq.rotate(a);
+        state_.bias_b -= state_.bias_sum_b;  // and what the integral action learnt from it
+        state_.tilt_sum_n.setZero();
+        state_.bias_sum_b.setZero();
+        state_.tilt_rate_n.setZero();
+        y = innovation();
+      }
+    }
+    if (state_.acc_holding) inflation *= T(1e6);
+  }
   diag_.acc_weight = T(1) / inflation;
   diag_.acc_rejected = inflation > T(10);
   if (diag_.acc_rejected) flags |= kStatusAccRejected;
@@ -326,13 +409,23 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
       params_.bias_from_tilt ? Eigen::Matrix<T, 3, 2>(horizontal_b * K.template bottomRows<3>())
                              : Eigen::Matrix<T, 3, 2>::Zero();
   apply<2>(K, H, R, y);
+  const Vec3<T> dtheta_n = K.template topRows<3>() * y;  // correction applied this step
+  if (params_.acc_hold) {
+    const T k = T(1) - std::exp(-dt / params_.acc_hold_tau);
+    state_.tilt_rate_n += k * (dtheta_n / dt - state_.tilt_rate_n);
+    const T tau_sum = params_.acc_lowpass_tau > T(0) ? params_.acc_lowpass_tau : params_.tau_acc;
+    const T decay = std::exp(-dt / tau_sum);
+    state_.tilt_sum_n = state_.tilt_sum_n * decay + dtheta_n;
+    state_.bias_sum_b *= decay;  // this step's integral action is added below
+  }
   if (params_.estimate_bias && params_.bias_motion_tau > T(0) && !diag_.rest) {
-    const Vec3<T> dtheta_n = K.template topRows<3>() * y;  // correction applied this step
     // The correction follows the low-passed specific force, so map it back with R low-passed
     // alike (a bias error seen through the filter's lag), horizontal components only.
     const Vec3<T> db =
         -(r_lp.transpose() * Vec3<T>(dtheta_n.x(), dtheta_n.y(), T(0))) / params_.bias_motion_tau;
-    state_.bias_b = (state_.bias_b + db).cwiseMax(-params_.bias_clip).cwiseMin(params_.bias_clip);
+    const Vec3<T> b = (state_.bias_b + db).cwiseMax(-params_.bias_clip).cwiseMin(params_.bias_clip);
+    state_.bias_sum_b += b - state_.bias_b;
+    state_.bias_b = b;
   }
   flags |= kStatusTiltUpdate;
 }
@@ -459,6 +552,15 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& fl
   if (params_.mag_noise > T(0)) {
     const T sh = params_.mag_noise / std::hypot(h_n.x(), h_n.y());
     r *= T(1) + y * y / (sh * sh + state_.P(2, 2));
+  }
+  // While the tilt is held (sustained acceleration), and until the low-pass has new data after
+  // it, the tilt rests on the gyro alone, and through the tilt compensation its error enters the
+  // field's azimuth: lean on the gyro for heading too.
+  // (x100 while held, easing back to x1 over the settling time).
+  if (state_.acc_holding) {
+    r *= T(100);
+  } else if (state_.acc_settle_time > T(0) && params_.acc_lowpass_tau > T(0)) {
+    r *= std::pow(T(100), state_.acc_settle_time / params_.acc_lowpass_tau);
   }
   const T s = state_.P(2, 2) + r;
   Vec6 k = state_.P.col(2) / s;

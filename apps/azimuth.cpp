@@ -29,8 +29,10 @@ constexpr const char* kStatusHelp =
     "  256 heading fused                           512 bad dt (no prediction)\n"
     "  1024 heading unknown (no magnetometer fused yet)\n"
     "  2048 numerical error (innovation covariance not positive definite: not fused)\n"
-    "  adaptive q-KF only: 4096 rest (bias measured)   8192 accelerometer down-weighted > 10x or held\n"
-    "  16384 magnetometer rejected (field disturbed)   32768 new magnetic field accepted";
+    "  adaptive q-KF only: 4096 rest (bias measured)   8192 accelerometer down-weighted > 10x or "
+    "held\n"
+    "  16384 magnetometer rejected (field disturbed)   32768 new magnetic field accepted\n"
+    "  65536 hard-iron offset subtracted (a magnet attached to the sensor)";
 
 std::string filterHelp() {
   std::string s = "filters and their parameters (--param name=value):\n";

@@ -122,6 +122,13 @@ std::vector<Binding<AdaptiveQkfParams<double>>> bindings<AdaptiveQkf<double>>() 
               &P::mag_noise),
       bind<P>("mag_clean_time", "after a disturbance the field must be clean this long [s]",
               &P::mag_clean_time),
+      bindFlag<P>("hard_iron", "estimate and subtract a magnet attached to the sensor",
+                  &P::hard_iron),
+      bind<P>("hard_iron_tau", "memory of the hard-iron sphere fit [s]", &P::hard_iron_tau),
+      bind<P>("hard_iron_max_sigma", "the fit is used when its offset sigma is below [uT]",
+              &P::hard_iron_max_sigma),
+      bind<P>("hard_iron_max_residual", "... and its residual below [uT]",
+              &P::hard_iron_max_residual),
       bind<P>("mag_current_tau", "low-pass of the current norm and dip before the test [s]",
               &P::mag_current_tau),
   };

@@ -90,10 +90,16 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   EXPECT_NEAR(rad2deg(mean["mahony"].total), rad2deg(mean["mahony*"].total), 0.5);
   // The paper's ranking: its q-KF beats the EKF (whose magnetometer also tilts it).
   EXPECT_LT(mean["qkf-paper"].total, mean["ekf"].total);
-  // The adaptive q-KF (issue 7) far ahead of the paper's (measured 2.01 vs 6.87 deg) and ahead of
+  // The adaptive q-KF (issue 7) far ahead of the paper's (measured 1.84 vs 6.87 deg) and ahead of
   // the best published filter, VQF (2.36 total, 2.21 heading), on total and heading.
   EXPECT_LT(mean["qkf"].total, 0.5 * mean["qkf-paper"].total);
   EXPECT_LT(mean["qkf"].total, mean["vqf*"].total);
   EXPECT_LT(mean["qkf"].heading, mean["vqf*"].heading);
+  // No recording more than 1 deg worse than VQF's (measured: at most 0.47 deg, trial 08).
+  const auto& vqf = baselines.at("vqf");
+  for (const auto& r : results) {
+    if (r.filter != "qkf" || !vqf.count(r.trial)) continue;
+    EXPECT_LT(rad2deg(r.rmse.total), vqf.at(r.trial).total + 1.0) << r.trial;  // [deg]
+  }
   EXPECT_LT(rad2deg(mean["qkf"].inclination), 0.8);
 }

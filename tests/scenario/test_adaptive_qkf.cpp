@@ -61,6 +61,57 @@ TEST(AdaptiveQkf, MagneticDisturbanceLeavesPitchAndRollAlone) {
   EXPECT_LT(rad2deg(disturbed.after.max().heading), 3.0);
 }
 
+// A magnet fixed to the sensor (hard iron, 25 uT in the body frame) for 40 s while it turns:
+// the online sphere fit finds the offset, the corrected field passes the disturbance test, and
+// the heading keeps following the magnetometer instead of drifting on the gyro.
+TEST(AdaptiveQkf, AttachedMagnetIsEstimatedAndSubtracted) {
+  synth::SyntheticConfig c;
+  c.duration_s = 80;
+  c.mag_offset_b = Vec3<double>(12, -18, 12);
+  c.disturbance_start_s = 20;
+  c.disturbance_end_s = 60;
+  // Hand-held turning (the offset is observable only while the sensor turns).
+  const auto rot = synth::smoothRotation(40, 50, 30);
+  const auto traj = [rot](double t) { return t < 5 ? rot(0.0) : rot(t - 5); };
+  // A bias change after the rest phase (3 deg per minute about z): only the magnetometer can
+  // catch the heading drift it causes.
+  const Vec3<double> bias_change(0, 0, deg2rad(0.05));
+  AdaptiveQkfParams<double> p;
+  AdaptiveQkf<double> f(p);
+  AdaptiveQkfParams<double> p_off;
+  p_off.hard_iron = false;
+  AdaptiveQkf<double> off(p_off);
+  const auto samples = synth::simulate(traj, c);
+  eval::ErrorStats with, without;
+  int used = 0, n = 0;
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const auto& s = samples[k];
+    const double dt = k == 0 ? 0.0 : 1.0 / c.rate_hz;
+    const Vec3<double> g = s.gyr_b + (s.t > 6 ? bias_change : Vec3<double>::Zero());
+    const std::uint32_t flags = f.update(g, s.acc_b, s.mag_b, dt);
+    off.update(g, s.acc_b, s.mag_b, dt);
+    if (s.t > 30 && s.t < 60) {
+      with.add(eval::orientationError(f.quaternion(), s.q_nb));
+      without.add(eval::orientationError(off.quaternion(), s.q_nb));
+      used += (flags & kStatusHardIron) && !(flags & kStatusMagRejected);
+      ++n;
+    }
+    if (s.t > 50 && s.t < 60) {
+      EXPECT_LT((f.diagnostics().mag_offset_b - c.mag_offset_b).norm(), 1.0) << s.t;
+    }
+    if (s.t > 70) {
+      EXPECT_LT(f.diagnostics().mag_offset_b.norm(), 1e-9) << s.t;  // the magnet is gone
+    }
+  }
+  std::printf(
+      "attached magnet: heading rmse %.3f deg with the estimate, %.3f without; corrected "
+      "field used %.0f%% of 30-60 s\n",
+      rad2deg(with.rmse().heading), rad2deg(without.rmse().heading), 100.0 * used / n);
+  EXPECT_GT(used, n / 2);
+  EXPECT_LT(rad2deg(with.rmse().heading), 1.0);
+  EXPECT_LT(2 * with.rmse().heading, without.rmse().heading);
+}
+
 TEST(AdaptiveQkf, ConstantGyroBiasIsEstimated) {
   synth::SyntheticConfig c;
   c.duration_s = 100;

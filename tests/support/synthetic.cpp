@@ -56,8 +56,11 @@ std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const Synthet
   const double duration =
       static_cast<double>(std::llround(c.duration_s * c.rate_hz) - 1) / c.rate_hz;
   std::vector<SyntheticSample> out;
-  for (const auto& x : sim::simulate(pose, duration, s, fieldOf(c), disturbance))
-    out.push_back({x.t, x.gyr_b, x.acc_b, x.mag_b, x.q_nb});
+  for (const auto& x : sim::simulate(pose, duration, s, fieldOf(c), disturbance)) {
+    const bool attached = x.t >= c.disturbance_start_s && x.t < c.disturbance_end_s;
+    out.push_back({x.t, x.gyr_b, x.acc_b,
+                   attached ? Vec3<double>(x.mag_b + c.mag_offset_b) : x.mag_b, x.q_nb});
+  }
   return out;
 }
 

@@ -22,6 +22,8 @@ struct SyntheticConfig {
   unsigned seed = 1;
   /// Extra field [uT, NED] added between disturbance_start_s and disturbance_end_s.
   Vec3<double> mag_disturbance_n = Vec3<double>::Zero();
+  /// Extra field [uT, body frame] in the same interval: a magnet attached to the sensor.
+  Vec3<double> mag_offset_b = Vec3<double>::Zero();
   double disturbance_start_s = 0, disturbance_end_s = 0;
   /// Linear acceleration [m/s^2, NED] of the body between accel_start_s and accel_end_s.
   Vec3<double> accel_n = Vec3<double>::Zero();

@@ -17,6 +17,8 @@
 //            its gain is confined to heading (no tilt, no bias) so that the magnetometer
 //            cannot tilt the estimate;
 //   rest:    at detected rest the gyro measures the bias: z = w, H = [0 | I], R = N_g^2 / dt.
+// Before the heading update a magnet attached to the sensor is estimated (sphere fit,
+// hard_iron.hpp) and subtracted; a sustained acceleration holds the tilt update (acc_hold).
 // R_t and R_h are set per step as N_g^2 tau^2 / dt, the variance at which the steady-state
 // correction with the gyro noise alone has the time constant tau (tau_acc, tau_mag). The tilt
 // gain is also confined: gravity carries no heading information. During motion the bias is
@@ -24,6 +26,7 @@
 #pragma once
 
 #include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/hard_iron.hpp"
 #include "azimuth/core/linalg.hpp"
 #include "azimuth/core/lowpass.hpp"
 
@@ -132,6 +135,16 @@ struct AdaptiveQkfParams {
   /// disturbance; a magnet's field lasts far longer (BROAD: 0 s 2.50, 0.3-1 s 2.31-2.35 deg;
   /// on the fast-translation trial 15 the field was rejected for 60 s without it).
   T mag_current_tau = T(0.5);
+  /// A magnet attached to the sensor (hard iron) is estimated while the body turns
+  /// (HardIronEstimator, memory hard_iron_tau) and subtracted once the fit is trustworthy: offset
+  /// sigma below hard_iron_max_sigma, the sphere's radius within mag_norm_threshold / 2 of the
+  /// learnt norm (the earth's field has not changed), and its residual below
+  /// hard_iron_max_residual. The disturbance test and the heading update then see the corrected
+  /// field, and an attached magnet is no longer a disturbance.
+  bool hard_iron = true;
+  T hard_iron_tau = T(5);           ///< [s]
+  T hard_iron_max_sigma = T(0.5);   ///< [uT]
+  T hard_iron_max_residual = T(2);  ///< [uT]
 };
 
 template <typename T>
@@ -165,6 +178,12 @@ struct AdaptiveQkfState {
   bool acc_holding = false, acc_hold_armed = true;
   T acc_hold_time = T(0);
   T acc_settle_time = T(0);  ///< after a hold: time left until the low-pass has new data [s]
+  // Hard iron.
+  HardIronEstimator<T> hard_iron;
+  Vec3<T> mag_offset_b = Vec3<T>::Zero();  ///< offset in use, subtracted from the field [uT]
+  Eigen::Matrix<T, 2, 1> hi_raw_lp = Eigen::Matrix<T, 2, 1>::Zero();   ///< raw norm [uT], dip [rad]
+  Eigen::Matrix<T, 2, 1> hi_used_lp = Eigen::Matrix<T, 2, 1>::Zero();  ///< corrected, alike
+  T hi_raw_clean_time = T(0);  ///< time since the raw field last failed the test [s]
   bool innovation_lp_valid = false;
 };
 
@@ -173,10 +192,11 @@ struct AdaptiveQkfDiagnostics {
   bool rest = false;
   bool acc_rejected = false;  ///< tilt weight reduced more than 10x by the disturbance handling
   bool mag_rejected = false;
-  T tilt_innovation = T(0);           ///< [rad]
-  T heading_innovation = T(0);        ///< [rad]
-  T acc_weight = T(1);                ///< 1 / inflation factor of R_t
-  T mag_norm = T(0), mag_dip = T(0);  ///< the current sample's [uT], [rad]
+  T tilt_innovation = T(0);                ///< [rad]
+  T heading_innovation = T(0);             ///< [rad]
+  T acc_weight = T(1);                     ///< 1 / inflation factor of R_t
+  T mag_norm = T(0), mag_dip = T(0);       ///< the current sample's [uT], [rad]
+  Vec3<T> mag_offset_b = Vec3<T>::Zero();  ///< hard-iron offset subtracted [uT]
   std::uint32_t flags = 0;
 };
 
@@ -185,6 +205,7 @@ enum AdaptiveStatusFlag : std::uint32_t {
   kStatusAccRejected = 1u << 13,  ///< accelerometer down-weighted > 10x or held (acceleration)
   kStatusMagRejected = 1u << 14,  ///< magnetometer rejected (field norm or dip changed)
   kStatusMagNewField = 1u << 15,  ///< a new magnetic field was accepted as reference
+  kStatusHardIron = 1u << 16,     ///< a hard-iron offset (a magnet on the sensor) is subtracted
 };
 
 template <typename T>
@@ -216,6 +237,7 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   void restUpdate(const Vec3<T>& gyr_b, T dt);
   void tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags);
   void headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
+  Vec3<T> correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
   bool magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gyr_b, T dt, std::uint32_t& flags);
   /// Applies dx = K y (K: 6xN) with the Joseph-form covariance update.
   template <int N>
@@ -456,6 +478,8 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
     state_.mag_dip = dip;
     state_.cand_norm = norm;
     state_.cand_dip = dip;
+    state_.hi_raw_lp << norm, dip;
+    state_.hi_used_lp = state_.hi_raw_lp;
     state_.mag_ref_known = true;
     return false;
   }
@@ -503,6 +527,48 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
     return false;
   }
   return true;
+}
+
+template <typename T>
+Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_t& flags) {
+  if (!params_.hard_iron) return mag_b;
+  state_.hard_iron.update(mag_b, params_.hard_iron_tau, dt);
+  if (!state_.mag_ref_known) return mag_b;
+  // Norm and dip of the raw and of the corrected field, low-passed like the disturbance test's.
+  const T k =
+      params_.mag_current_tau > T(0) ? T(1) - std::exp(-dt / params_.mag_current_tau) : T(1);
+  auto track = [&](const Vec3<T>& m, Eigen::Matrix<T, 2, 1>& lp) {
+    const Vec3<T> h_n = state_.q_nb.rotate(m);
+    const Eigen::Matrix<T, 2, 1> nd(h_n.norm(), std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y())));
+    lp += k * (nd - lp);
+    return std::fabs(lp(0) - state_.mag_norm) > params_.mag_norm_threshold * state_.mag_norm ||
+           std::fabs(lp(1) - state_.mag_dip) > params_.mag_dip_threshold;
+  };
+  const bool raw_disturbed = track(mag_b, state_.hi_raw_lp);
+  // A magnet has just come after a clean spell longer than the fit's memory: fit the samples
+  // since then only (a field flickering in and out of the test keeps its fit).
+  if (raw_disturbed && state_.hi_raw_clean_time > params_.hard_iron_tau &&
+      state_.mag_offset_b.isZero())
+    state_.hard_iron.reset();
+  state_.hi_raw_clean_time = raw_disturbed ? T(0) : state_.hi_raw_clean_time + dt;
+  const bool used_disturbed = track(Vec3<T>(mag_b - state_.mag_offset_b), state_.hi_used_lp);
+  const HardIronFit<T> f = state_.hard_iron.fit();
+  const bool fit_ok =
+      f.offset_sigma < params_.hard_iron_max_sigma &&
+      f.residual_rms < params_.hard_iron_max_residual &&
+      std::fabs(f.radius - state_.mag_norm) < T(0.5) * params_.mag_norm_threshold * state_.mag_norm;
+  const bool in_use = !state_.mag_offset_b.isZero();
+  if (in_use && used_disturbed && !raw_disturbed) {
+    state_.mag_offset_b.setZero();  // the magnet is gone
+    state_.hi_used_lp = state_.hi_raw_lp;
+  } else if (fit_ok && (in_use || raw_disturbed)) {
+    // A magnet on the sensor (the raw field fails the test, the sphere fits the earth's field),
+    // or the offset in use, followed as the fit refines.
+    state_.mag_offset_b = f.offset_b;
+  }
+  diag_.mag_offset_b = state_.mag_offset_b;
+  if (!state_.mag_offset_b.isZero()) flags |= kStatusHardIron;
+  return mag_b - state_.mag_offset_b;
 }
 
 template <typename T>
@@ -600,12 +666,13 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
     tiltUpdate(acc_b, dt, flags);
   }
   if (step && use.mag && use.acc) {
-    if (magneticDisturbance(mag_b, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
+    const Vec3<T> m_b = correctHardIron(mag_b, dt, flags);
+    if (magneticDisturbance(m_b, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
       diag_.mag_rejected = true;
       flags |= kStatusMagRejected;
       state_.innovation_lp_valid = false;
     } else {
-      headingUpdate(mag_b, dt, flags);
+      headingUpdate(m_b, dt, flags);
     }
   }
   if (!state_.heading_initialised) flags |= kStatusHeadingUnknown;

@@ -1,0 +1,84 @@
+// The online hard-iron sphere fit against samples with a known offset: recovery while turning,
+// what it says at rest, the same in float, and forgetting of an offset that changed.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "azimuth/core/hard_iron.hpp"
+#include "azimuth/core/quaternion.hpp"
+
+using namespace azimuth;
+
+namespace {
+// Field samples of a sensor turning about a tumbling axis: m_b = R(t)^T h_n + b_b + noise.
+template <typename T>
+HardIronFit<T> fitTurning(HardIronEstimator<T>& est, const Vec3<double>& h_n,
+                          const Vec3<double>& b_b, double seconds, double rate_dps, unsigned seed,
+                          double t0 = 0) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, 0.5);  // uT per axis
+  const double dt = 0.01;
+  for (double t = t0; t < t0 + seconds; t += dt) {
+    const Vec3<double> axis(std::sin(0.31 * t), std::cos(0.17 * t), 0.5);
+    const auto q = Quaternion<double>::exp(axis.normalized() * deg2rad(rate_dps) * t);
+    const Vec3<double> m =
+        q.conjugate().rotate(h_n) + b_b + Vec3<double>(noise(rng), noise(rng), noise(rng));
+    est.update(m.cast<T>(), T(5), T(dt));
+  }
+  return est.fit();
+}
+const Vec3<double> kField(20, -3, 40);  // NED [uT]: 44.8 uT, dip 63 deg
+}  // namespace
+
+TEST(HardIron, RecoversTheOffsetAndTheFieldWhileTurning) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    std::mt19937 rng(100 + seed);
+    std::uniform_real_distribution<double> u(-30, 30);
+    const Vec3<double> b(u(rng), u(rng), u(rng));
+    HardIronEstimator<double> est;
+    const auto f = fitTurning(est, kField, b, 20, 60, seed);
+    EXPECT_LT((f.offset_b - b).norm(), 0.3) << b.transpose();
+    EXPECT_NEAR(f.radius, kField.norm(), 0.3);
+    EXPECT_LT(f.offset_sigma, 0.2);
+    EXPECT_NEAR(f.residual_rms, 0.5, 0.25);  // the radial part of the noise
+    // The reported sigma is honest: the error is within a few sigma.
+    EXPECT_LT((f.offset_b - b).norm(), 5 * f.offset_sigma + 0.05);
+  }
+}
+
+TEST(HardIron, FloatAgreesWithDouble) {
+  const Vec3<double> b(8, -20, 15);
+  HardIronEstimator<double> d;
+  HardIronEstimator<float> s;
+  const auto fd = fitTurning(d, kField, b, 30, 60, 7);
+  const auto fs = fitTurning(s, kField, b, 30, 60, 7);
+  EXPECT_LT((fs.offset_b.cast<double>() - fd.offset_b).norm(), 0.05);
+  EXPECT_NEAR(static_cast<double>(fs.radius), fd.radius, 0.05);
+}
+
+// At rest the samples are a noise cloud about one point, and the best sphere is a small one
+// around it: the fit says so (radius near the noise, not the earth's field), which is how the
+// filter, comparing the radius with the learnt field norm, rejects it.
+TEST(HardIron, AtRestTheFitIsTheNoiseCloudNotTheField) {
+  HardIronEstimator<double> est;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.5);
+  for (int k = 0; k < 6000; ++k)  // 60 s still: one direction only
+    est.update(Vec3<double>(kField + Vec3<double>(noise(rng), noise(rng), noise(rng))), 5, 0.01);
+  const auto f = est.fit();
+  EXPECT_TRUE(f.offset_b.allFinite());
+  EXPECT_LT(f.radius, 5.0);
+  EXPECT_LT((f.offset_b - kField).norm(), 2.0);
+}
+
+TEST(HardIron, ForgetsAnOffsetThatChanged) {
+  HardIronEstimator<double> est;
+  fitTurning(est, kField, Vec3<double>(10, 0, 0), 20, 60, 11);
+  // Without a reset the memory (tau 5 s) lets the old offset fade: after 30 s, e^-6 of it.
+  const Vec3<double> b2(-5, 12, 3);
+  const auto f = fitTurning(est, kField, b2, 30, 60, 12, 20);
+  EXPECT_LT((f.offset_b - b2).norm(), 0.3);
+  // And reset() starts afresh.
+  est.reset();
+  EXPECT_GT(est.fit().offset_sigma, 1e6);
+}

@@ -134,9 +134,9 @@ TEST(AdaptiveQkf, ConstantGyroBiasIsEstimated) {
 // A sustained acceleration (a vehicle speeding up, a centripetal turn) passes the 3 s low-pass;
 // the hold detects the tilt corrections it causes and keeps the tilt, and with it the heading, on
 // the gyro. Issue 7's goal, heading within 0.5 deg, is asserted for 1.1 m/s^2 over 10 s (measured
-// 0.31 deg, 5.6 without the hold). For 2 m/s^2 over 15 s the gyro alone carries the tilt for 15 s
-// and its residual bias tilts it 0.5 deg, which the magnetometer turns into heading: measured
-// 0.53 deg (18.6 without the hold), asserted below 1 deg. The hold must also end (inclination
+// 0.40 deg, 5.6 without the hold). For 2 m/s^2 over 15 s the gyro alone carries the tilt for 15 s
+// and its residual bias tilts it 0.5 deg, which becomes heading: measured 0.64 deg (18.6 without
+// the hold), asserted below 1 deg. The hold must also end (inclination
 // recovers) once the acceleration stops.
 TEST(AdaptiveQkf, SustainedAccelerationLeavesTheHeading) {
   struct Case {

@@ -92,17 +92,19 @@ struct AdaptiveQkfParams {
   /// centripetal turn): with the bias known, the gyro carries the tilt for many seconds, so a
   /// tilt correction that keeps coming at more than the gyro can err is acceleration. The
   /// correction rate (low-passed over acc_hold_tau) is compared with acc_hold_rate +
-  /// acc_hold_rate_fraction * |w|; beyond it the corrections of the last acc_lowpass_tau (and
+  /// acc_hold_rate_fraction * |w|; beyond it the corrections of the last 2 acc_lowpass_tau (and
   /// the bias the integral action drew from them) are undone and the tilt update is held (gyro
-  /// only) until the specific force, low-passed over acc_hold_tau, points up again (within
-  /// acc_release of the held vertical): at least acc_hold_min_time, at most acc_hold_max_time.
-  /// The 3 s low-pass then restarts from the held vertical, and the heading update, whose tilt
+  /// only) until either the 3 s low-passed specific force agrees with the held vertical again
+  /// (a false alarm) or the specific force low-passed over acc_hold_tau does (the acceleration
+  /// is over: the 3 s low-pass restarts from the held vertical), each within acc_release; at
+  /// least acc_hold_min_time, at most acc_hold_max_time. The heading update, whose tilt
   /// compensation rests on the held tilt, is down-weighted (x100) during the hold and eased back
   /// over acc_lowpass_tau. On BROAD the 1 s correction rate stays below 0.62 deg/s + 0.3 % of
-  /// |w| in all 20 trials (one hold of 2.3 s, in the slow-translation trial 11; BROAD figures
-  /// unchanged); acc_hold_rate 0.6 deg/s gives 2.04, 0.4 deg/s 2.23 deg total RMSE.
+  /// |w| in all 20 trials: no hold there, and none that changes the figures for
+  /// acc_lowpass_tau 2-4 s either, where a faster rate filter (0.5 s) raised false alarms
+  /// (2.22 against 1.84 deg total at 2 s).
   bool acc_hold = true;
-  T acc_hold_tau = T(0.5);              ///< [s]
+  T acc_hold_tau = T(1);                ///< [s]
   T acc_hold_rate = deg2rad(T(0.8));    ///< [rad/s]
   T acc_hold_rate_fraction = T(0.003);  ///< [-] of |w|
   T acc_release = deg2rad(T(1.0));      ///< [rad]
@@ -171,7 +173,7 @@ struct AdaptiveQkfState {
   T innovation_lp = T(0);  ///< low-passed heading innovation [rad]
   // Sustained-acceleration hold.
   Vec3<T> tilt_rate_n = Vec3<T>::Zero();  ///< low-passed tilt correction rate [rad/s]
-  Vec3<T> tilt_sum_n = Vec3<T>::Zero();   ///< tilt corrections of the last acc_lowpass_tau [rad]
+  Vec3<T> tilt_sum_n = Vec3<T>::Zero();   ///< tilt corrections of the last 2 acc_lowpass_tau [rad]
   Vec3<T> bias_sum_b = Vec3<T>::Zero();   ///< integral-action bias steps of the same span [rad/s]
   Vec3<T> acc_fast_n = Vec3<T>::Zero();   ///< specific force low-passed over acc_hold_tau [m/s^2]
   T hold_gyr_lp = T(0);                   ///< low-passed |w - b| [rad/s]
@@ -370,12 +372,13 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
           n_fast > T(1e-3)
               ? std::acos(std::min(T(1), std::max(T(-1), -state_.acc_fast_n.z() / n_fast)))
               : kPi<T>;
-      if ((state_.acc_hold_time >= params_.acc_hold_min_time && y_fast < params_.acc_release) ||
-          state_.acc_hold_time >= params_.acc_hold_max_time) {
+      const bool settled = state_.acc_hold_time >= params_.acc_hold_min_time &&
+                           (y_fast < params_.acc_release || y.norm() < params_.acc_release);
+      if (settled || state_.acc_hold_time >= params_.acc_hold_max_time) {
         state_.acc_holding = false;
         state_.acc_hold_armed = false;  // re-armed once the catch-up correction has passed
         state_.acc_settle_time = params_.acc_lowpass_tau;
-        if (y_fast < params_.acc_release) {
+        if (y_fast < params_.acc_release && !(y.norm() < params_.acc_release)) {
           // The acceleration is over: restart the low-pass from the held estimate's vertical
           // instead of letting its memory of the acceleration tilt the estimate now.
           a = Vec3<T>(T(0), T(0), -state_.acc_fast_n.norm());
@@ -435,7 +438,8 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
   if (params_.acc_hold) {
     const T k = T(1) - std::exp(-dt / params_.acc_hold_tau);
     state_.tilt_rate_n += k * (dtheta_n / dt - state_.tilt_rate_n);
-    const T tau_sum = params_.acc_lowpass_tau > T(0) ? params_.acc_lowpass_tau : params_.tau_acc;
+    const T tau_sum =
+        T(2) * (params_.acc_lowpass_tau > T(0) ? params_.acc_lowpass_tau : params_.tau_acc);
     const T decay = std::exp(-dt / tau_sum);
     state_.tilt_sum_n = state_.tilt_sum_n * decay + dtheta_n;
     state_.bias_sum_b *= decay;  // this step's integral action is added below

@@ -195,7 +195,7 @@ struct EvalArgs {
   std::string data, out = "eval-output", baselines, groups_file, mask, ref_frame = "enu";
   std::vector<std::string> filters, group_rules;
   double rate = 0;
-  unsigned jobs = 0;
+  unsigned jobs = 0, imu_lag = 0;
 };
 
 int runEval(const EvalArgs& a) {
@@ -212,6 +212,7 @@ int runEval(const EvalArgs& a) {
   o.rate_hz = a.rate;
   o.mask_column = a.mask;
   o.jobs = a.jobs;
+  o.imu_lag = a.imu_lag;
   o.progress = true;
   const auto results = ev::evaluate(files, specs, o);
   ev::Baselines baselines;
@@ -330,6 +331,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   evalc->add_option("--rate", ea.rate, "sample rate [Hz]: dt = 1/rate")->check(CLI::PositiveNumber);
   evalc->add_option("--jobs", ea.jobs, "worker threads (default: the machine's cores)");
+  evalc
+      ->add_option("--imu-lag", ea.imu_lag,
+                   "the IMU rows lag the reference by this many rows: score row k's estimate "
+                   "against row k-N's reference (default 0, as published figures are)")
+      ->capture_default_str();
   evalc->footer(filterHelp());
 
   // ---- filters ----

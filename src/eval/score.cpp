@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
@@ -77,9 +78,18 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
   r.filter = spec.label;
   ErrorStats stats;
   std::vector<double> t, tot, head, inc;
+  struct Ref {
+    Quaternion<double> q;
+    bool scored;
+  };
+  std::deque<Ref> refs;  // the last imu_lag + 1 rows' references
   const auto sum = run::fuseStream(in, *filter, fo, [&](const run::FusedRow& row) {
-    if (!row.in->movement || !row.in->has_ref || !row.q_nb.allFinite()) return;
-    const OrientationError e = orientationError(row.q_nb, row.in->q_ref);
+    refs.push_back({row.in->q_ref, row.in->movement && row.in->has_ref});
+    if (refs.size() > o.imu_lag + 1) refs.pop_front();
+    if (refs.size() < o.imu_lag + 1) return;  // no reference row that far back yet
+    const Ref& ref = refs.front();
+    if (!ref.scored || !row.q_nb.allFinite()) return;
+    const OrientationError e = orientationError(row.q_nb, ref.q);
     stats.add(e);
     t.push_back(row.in->t);
     tot.push_back(e.total);

@@ -91,6 +91,36 @@ TEST(Eval, MaskColumnSelectsTheScoredSamples) {
   EXPECT_THROW(eval::evaluateTrial(p.string(), eval::parseFilterSpec("qkf"), o), std::exception);
 }
 
+// --imu-lag N: row k's estimate is scored against row k-N's reference; the first N rows have
+// none. A static, level recording heading north whose reference heading is i degrees at row i.
+TEST(Eval, ImuLagScoresAgainstAnEarlierReferenceRow) {
+  const fs::path dir = fs::temp_directory_path() / "azimuth_eval_test";
+  fs::create_directories(dir);
+  const fs::path p = dir / "lag.csv";
+  {
+    std::ofstream f(p);
+    f.precision(15);
+    f << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
+    for (int i = 0; i < 20; ++i) {
+      const Q ref = nedToFrame(Q::exp(V(0, 0, deg2rad(static_cast<double>(i)))), NavFrame::kEnu);
+      f << 0.01 * i << ",0,0,0,0,0,-9.81,20,0,40," << ref.w << "," << ref.x << "," << ref.y << ","
+        << ref.z << ",1\n";
+    }
+  }
+  auto rms = [](int n) {  // rms of 0, 1, ..., n - 1 [deg]
+    double s = 0;
+    for (int j = 0; j < n; ++j) s += j * j;
+    return std::sqrt(s / n);
+  };
+  eval::EvalOptions o;
+  for (unsigned lag : {0u, 3u}) {
+    o.imu_lag = lag;
+    const auto r = eval::evaluateTrial(p.string(), eval::parseFilterSpec("qkf"), o);
+    EXPECT_EQ(r.scored, 20u - lag);
+    EXPECT_NEAR(rad2deg(r.rmse.heading), rms(20 - static_cast<int>(lag)), 1e-3) << lag;
+  }
+}
+
 TEST(Eval, GroupsBaselinesAndReportFiles) {
   const fs::path a = writeTrial("ga", Q::exp(V(0, 0, deg2rad(2.0))), NavFrame::kEnu);
   const fs::path b = writeTrial("gb", Q::exp(V(0, 0, deg2rad(4.0))), NavFrame::kEnu);

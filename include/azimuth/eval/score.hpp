@@ -27,6 +27,10 @@ struct EvalOptions {
   std::size_t plot_points = 1500;       ///< error samples kept per trial for plots
   unsigned jobs = 0;                    ///< worker threads; 0 = the machine's cores
   bool progress = false;                ///< progress line on standard error
+  /// The IMU rows lag the reference by this many rows: the estimate of row k is scored against
+  /// the reference (and mask) of row k - imu_lag. 0 (the default) is how published figures are
+  /// computed; a measured synchronisation offset is a property of the recording, not the filter.
+  unsigned imu_lag = 0;
 };
 
 struct TrialResult {

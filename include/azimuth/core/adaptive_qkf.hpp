@@ -43,17 +43,18 @@ struct AdaptiveQkfParams {
   /// attitude uncertainty grow with rotation; after fast turns the heading then trusts the
   /// magnetometer more. 1.8e-4 /sqrt(Hz) is 0.3 % of the rate per sample at 286 Hz, the size of
   /// a factory-calibrated MEMS gyro's scale error; on BROAD a gyro-only heading drifts 0.06-0.14 %
-  /// of the angle turned (BROAD: 0 2.14, 1.0e-4 2.05, 1.8e-4 2.01, 3.0e-4 2.02 deg total RMSE).
+  /// of the angle turned (BROAD, every other default on:
+  /// 0 1.96, 1.0e-4 1.89, 1.8e-4 1.84, 3.0e-4 1.86 deg total RMSE).
   T gyr_rate_noise = T(1.8e-4);
   /// Time constant [s] of the tilt update itself. The smoothing against linear accelerations is
   /// done by the 3 s low-pass (acc_lowpass_tau) before it; this only has to be short against it,
-  /// so that the tilt follows the low-passed gravity direction (measured on BROAD: 0.3 s 2.01,
-  /// 3 s 2.06 deg total RMSE).
+  /// so that the tilt follows the low-passed gravity direction (measured on BROAD: 0.3 s 1.84,
+  /// 3 s 1.89 deg total RMSE).
   T tau_acc = T(0.3);
   /// Time constant [s] of the heading correction. At high dip the horizontal field is small
   /// (15 uT at 69 deg), so the magnetometer's orientation-dependent residual errors reach a few
   /// degrees of heading; with the bias estimated (residual ~0.02 deg/s) the gyro drifts < 0.5 deg
-  /// in 25 s, so averaging that long wins (BROAD: 9 s 2.36, 15 s 2.14, 25 s 2.01, 40 s 2.03 deg).
+  /// in 25 s, so averaging that long wins (BROAD: 9 s 2.19, 15 s 1.99, 25 s 1.84, 40 s 1.83 deg).
   T tau_mag = T(25);
   T declination = T(0);  ///< [rad], east positive
 
@@ -64,10 +65,10 @@ struct AdaptiveQkfParams {
   /// Bias random walk [rad/s/sqrt(s)]: 0.1 deg/s of drift over 100 s.
   T bias_random_walk = deg2rad(T(0.01));
   /// Learn the bias from the tilt corrections during motion too (not only at rest). Off by
-  /// default: on BROAD it let linear accelerations into the bias (3.37 vs 16.5 deg total RMSE).
+  /// default: on BROAD it lets linear accelerations into the bias (1.84 vs 7.41 deg total RMSE).
   bool bias_from_tilt = false;
   /// Integral action during motion [s] (0 = off): the tilt correction rate, in the body frame,
-  /// is integrated into the bias with this time constant (BROAD: off 2.91, 10 s 2.71 deg). A bias
+  /// is integrated into the bias with this time constant (BROAD: off 1.89, 10 s 1.84 deg). A bias
   /// error d_b drifts the estimate at -R(q) d_b; in steady state the tilt update cancels it, so its
   /// correction rate c_n gives d_b = -R(q)^T c_n.
   T bias_motion_tau = T(10);
@@ -122,20 +123,20 @@ struct AdaptiveQkfParams {
   /// Heading innovations, low-passed with mag_current_tau, beyond this are a disturbance that
   /// kept the norm and dip (a magnet beside the path) [rad]. Low-passed, so that the noise of
   /// single samples in fast motion is not taken for one (BROAD fast rotation 08: 4.7 deg total
-  /// with a per-sample gate of 15 deg, 3.8 with this; all trials: 10 deg 2.01, 15-20 deg 2.05).
+  /// with a per-sample gate of 15 deg, 3.8 with this; all trials: 10 deg 1.84, 15-20 deg 1.90).
   T mag_innovation_gate = deg2rad(T(10));
   /// Magnetometer noise per sample and axis [uT] (0 = off): heading innovations are weighted
   /// robustly (Cauchy), R_h * (1 + y^2 / (s_h^2 + P_hh)) with s_h = mag_noise / |h_horizontal|,
   /// the heading noise of one sample. Orientation-dependent field errors and residual
   /// disturbances then pull the heading less than in proportion. 0.7 uT is BROAD's measured
-  /// noise at rest (0.66-0.70 per axis); BROAD: off 2.57, 0.5 2.05, 0.7 2.01, 1.0 2.08 deg.
+  /// noise at rest (0.66-0.70 per axis); BROAD: off 2.38, 0.5 1.84, 0.7 1.84, 1.0 1.96 deg.
   T mag_noise = T(0.7);
   /// After a disturbance the field must be clean this long before it is used again [s].
   T mag_clean_time = T(1.0);
   /// The current norm and dip are low-passed this long before they are tested [s], so that
   /// transients of fast motion (sample timing, the tilt's own transients) are not taken for a
-  /// disturbance; a magnet's field lasts far longer (BROAD: 0 s 2.50, 0.3-1 s 2.31-2.35 deg;
-  /// on the fast-translation trial 15 the field was rejected for 60 s without it).
+  /// disturbance; a magnet's field lasts far longer (BROAD: 0 s 3.24, 0.3 s 1.92, 0.5 s 1.84,
+  /// 1 s 1.88 deg; on the fast-translation trial 15 the field was rejected for 60 s without it).
   T mag_current_tau = T(0.5);
   /// A magnet attached to the sensor (hard iron) is estimated while the body turns
   /// (HardIronEstimator, memory hard_iron_tau) and subtracted once the fit is trustworthy: offset
@@ -395,7 +396,7 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
       if (state_.acc_hold_armed && rate > limit) {
         state_.acc_holding = true;
         state_.acc_hold_time = T(0);
-        // Undo what the low-pass has let in: the tilt corrections of its own time span.
+        // Undo what the low-pass has let in: the tilt corrections of twice its time span.
         const Quaternion<T> dq = Quaternion<T>::exp(Vec3<T>(-state_.tilt_sum_n));
         state_.q_nb = (dq * state_.q_nb).normalized();
         state_.acc_lp_n.rotate(dq);

@@ -241,6 +241,8 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   void tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags);
   void headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
   Vec3<T> correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
+  // Smoothing gains, recomputed only when dt or a time constant changes.
+  CachedExp<T> exp_hold_, exp_rest_, exp_sum_, exp_current_, exp_ref_;
   bool magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gyr_b, T dt, std::uint32_t& flags);
   /// Applies dx = K y (K: 6xN) with the Joseph-form covariance update.
   template <int N>
@@ -287,7 +289,7 @@ void AdaptiveQkf<T>::predict(const Vec3<T>& w_b, T dt) {
   const T ng = params_.gyr_noise_density,
           nb = params_.estimate_bias ? params_.bias_random_walk : T(0);
   const T w = (w_b - state_.bias_b).norm();
-  state_.hold_gyr_lp += (T(1) - std::exp(-dt / params_.acc_hold_tau)) * (w - state_.hold_gyr_lp);
+  state_.hold_gyr_lp += (T(1) - exp_hold_(-dt / params_.acc_hold_tau)) * (w - state_.hold_gyr_lp);
   const T nw = params_.gyr_rate_noise * w;
   P.diagonal().template head<3>().array() += (ng * ng + nw * nw) * dt;
   P.diagonal().template tail<3>().array() += nb * nb * dt;
@@ -310,7 +312,7 @@ void AdaptiveQkf<T>::apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<
 
 template <typename T>
 bool AdaptiveQkf<T>::detectRest(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, T dt) {
-  const T k = T(1) - std::exp(-dt / params_.rest_filter_tau);
+  const T k = T(1) - exp_rest_(-dt / params_.rest_filter_tau);
   state_.rest_gyr_lp += k * (gyr_b - state_.rest_gyr_lp);
   state_.rest_acc_lp += k * (acc_b - state_.rest_acc_lp);
   // The gyro test uses the bias-corrected rate so that a large bias does not hide rest.
@@ -364,7 +366,7 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
   }
   diag_.tilt_innovation = y.norm();
   if (params_.acc_hold) {
-    state_.acc_fast_n += (T(1) - std::exp(-dt / params_.acc_hold_tau)) * (f_n - state_.acc_fast_n);
+    state_.acc_fast_n += (T(1) - exp_hold_(-dt / params_.acc_hold_tau)) * (f_n - state_.acc_fast_n);
     state_.acc_settle_time = std::max(T(0), state_.acc_settle_time - dt);
     if (state_.acc_holding) {
       state_.acc_hold_time += dt;
@@ -437,11 +439,11 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
   apply<2>(K, H, R, y);
   const Vec3<T> dtheta_n = K.template topRows<3>() * y;  // correction applied this step
   if (params_.acc_hold) {
-    const T k = T(1) - std::exp(-dt / params_.acc_hold_tau);
+    const T k = T(1) - exp_hold_(-dt / params_.acc_hold_tau);
     state_.tilt_rate_n += k * (dtheta_n / dt - state_.tilt_rate_n);
     const T tau_sum =
         T(2) * (params_.acc_lowpass_tau > T(0) ? params_.acc_lowpass_tau : params_.tau_acc);
-    const T decay = std::exp(-dt / tau_sum);
+    const T decay = exp_sum_(-dt / tau_sum);
     state_.tilt_sum_n = state_.tilt_sum_n * decay + dtheta_n;
     state_.bias_sum_b *= decay;  // this step's integral action is added below
   }
@@ -468,7 +470,7 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
     state_.cur_norm = raw_norm;
     state_.cur_dip = raw_dip;
   } else if (params_.mag_current_tau > T(0)) {
-    const T k = T(1) - std::exp(-dt / params_.mag_current_tau);
+    const T k = T(1) - exp_current_(-dt / params_.mag_current_tau);
     state_.cur_norm += k * (raw_norm - state_.cur_norm);
     state_.cur_dip += k * (raw_dip - state_.cur_dip);
   } else {
@@ -493,7 +495,7 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
            std::fabs(dip - d_ref) > params_.mag_dip_threshold;
   };
   const bool disturbed = params_.mag_rejection && departs(state_.mag_norm, state_.mag_dip);
-  const T k_ref = T(1) - std::exp(-dt / params_.mag_ref_tau);
+  const T k_ref = T(1) - exp_ref_(-dt / params_.mag_ref_tau);
   if (!disturbed) {
     state_.mag_clean += dt;
     if (state_.mag_clean >= params_.mag_clean_time || !params_.mag_rejection) {
@@ -541,7 +543,7 @@ Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_
   if (!state_.mag_ref_known) return mag_b;
   // Norm and dip of the raw and of the corrected field, low-passed like the disturbance test's.
   const T k =
-      params_.mag_current_tau > T(0) ? T(1) - std::exp(-dt / params_.mag_current_tau) : T(1);
+      params_.mag_current_tau > T(0) ? T(1) - exp_current_(-dt / params_.mag_current_tau) : T(1);
   auto track = [&](const Vec3<T>& m, Eigen::Matrix<T, 2, 1>& lp) {
     const Vec3<T> h_n = state_.q_nb.rotate(m);
     const Eigen::Matrix<T, 2, 1> nd(h_n.norm(), std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y())));
@@ -590,7 +592,7 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& fl
     state_.innovation_lp = y;
     state_.innovation_lp_valid = true;
   } else {
-    const T k = T(1) - std::exp(-dt / params_.mag_current_tau);
+    const T k = T(1) - exp_current_(-dt / params_.mag_current_tau);
     state_.innovation_lp = wrapPi(state_.innovation_lp + k * wrapPi(y - state_.innovation_lp));
   }
   const T y_test = state_.innovation_lp;

@@ -44,7 +44,7 @@ class HardIronEstimator {
     phi(2) = T(2) * m.z();
     phi(3) = T(1);
     const T y = m.squaredNorm();
-    const T lambda = std::exp(-dt / tau);
+    const T lambda = exp_lambda_(-dt / tau);
     const Vec4 Pphi = P_ * phi;
     const T denom = lambda + phi.dot(Pphi);
     if (!(denom > T(0))) return;
@@ -63,7 +63,7 @@ class HardIronEstimator {
     }
     P_ = P;
     // The residual's own memory is shorter, so that it tells how well the current sphere fits.
-    res2_ += (T(1) - std::exp(-dt / (kResidualMemory * tau))) * (e * e - res2_);
+    res2_ += (T(1) - exp_res_(-dt / (kResidualMemory * tau))) * (e * e - res2_);
     samples_ = std::min(samples_ + dt, tau);
     if (!P_.allFinite() || !theta_.allFinite() || !std::isfinite(res2_)) reset();
   }
@@ -95,6 +95,7 @@ class HardIronEstimator {
   Mat4 P_;
   T res2_ = kRes2Init;
   T samples_ = T(0);  ///< time fitted, up to tau [s]
+  CachedExp<T> exp_lambda_, exp_res_;
 };
 
 }  // namespace azimuth

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>  // cross()
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace azimuth {
 
@@ -64,5 +65,23 @@ Mat3<T> skew(const Vec3<T>& a) {
   s << T(0), -a.z(), a.y(), a.z(), T(0), -a.x(), -a.y(), a.x(), T(0);
   return s;
 }
+
+/// exp(x), recomputed only when x changes: the smoothing gains 1 - exp(-dt / tau) of a filter
+/// running at a fixed rate cost one exp per gain instead of one per sample.
+template <typename T>
+class CachedExp {
+ public:
+  T operator()(T x) {
+    if (!(x == x_)) {
+      x_ = x;
+      y_ = std::exp(x);
+    }
+    return y_;
+  }
+
+ private:
+  T x_ = std::numeric_limits<T>::quiet_NaN();
+  T y_ = T(0);
+};
 
 }  // namespace azimuth

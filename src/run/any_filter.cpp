@@ -1,6 +1,7 @@
 #include "azimuth/run/any_filter.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <stdexcept>
@@ -40,6 +41,27 @@ Binding<P> bindPropagation(Propagation P::*field) {
           }};
 }
 
+// Values a parameter may take: finite always; a declination or a switch any finite value; a
+// time constant or a noise (unless its help says 0 = off) positive; anything else non-negative.
+void checkDomain(const std::string& filter, const ParamInfo& info, double v) {
+  const std::string& n = info.name;
+  const bool off_allowed = info.help.find("0 = off") != std::string::npos;
+  const bool any = n == "declination_deg" || n == "first_order" ||
+                   info.help.find("(1 on, 0 off)") != std::string::npos;
+  const bool positive =
+      !off_allowed && (n.find("tau") != std::string::npos || n.find("noise") != std::string::npos);
+  std::string why;
+  if (!std::isfinite(v))
+    why = "a finite number";
+  else if (!any && positive && !(v > 0))
+    why = "> 0";
+  else if (!any && !(v >= 0))
+    why = ">= 0";
+  if (!why.empty())
+    throw std::invalid_argument("filter '" + filter + "': parameter '" + n + "' must be " + why +
+                                " (got " + std::to_string(v) + "; " + info.help + ")");
+}
+
 // The parameters each filter exposes, in SI units unless the name says otherwise.
 template <typename F>
 std::vector<Binding<typename F::Params>> bindings();
@@ -67,7 +89,7 @@ std::vector<Binding<AdaptiveQkfParams<double>>> bindings<AdaptiveQkf<double>>() 
   return {
       bindDeg<P>("gyr_noise_density_deg", "gyro noise density [deg/s/sqrt(Hz)]",
                  &P::gyr_noise_density),
-      bind<P>("gyr_rate_noise", "growth of the gyro noise density with |w| [1/sqrt(Hz)]",
+      bind<P>("gyr_rate_noise", "growth of the gyro noise density with |w| [1/sqrt(Hz)] (0 = off)",
               &P::gyr_rate_noise),
       bind<P>("tau_acc", "time constant of the tilt correction [s]", &P::tau_acc),
       bind<P>("tau_mag", "time constant of the heading correction [s]", &P::tau_mag),
@@ -129,7 +151,8 @@ std::vector<Binding<AdaptiveQkfParams<double>>> bindings<AdaptiveQkf<double>>() 
               &P::hard_iron_max_sigma),
       bind<P>("hard_iron_max_residual", "... and its residual below [uT]",
               &P::hard_iron_max_residual),
-      bind<P>("mag_current_tau", "low-pass of the current norm and dip before the test [s]",
+      bind<P>("mag_current_tau",
+              "low-pass of the current norm and dip before the test [s] (0 = off)",
               &P::mag_current_tau),
   };
 }
@@ -228,6 +251,7 @@ Entry entry(const std::string& name, const std::string& description) {
                 throw std::invalid_argument("filter '" + name + "' has no parameter '" + key +
                                             "' (parameters: " + known + ")");
               }
+              checkDomain(name, it->info, value);
               it->set(p, value);
             }
             return std::make_unique<Adapter<F>>(name, p);

@@ -129,6 +129,17 @@ TEST(Cli, WrongFieldCountAndMissingFileAreErrors) {
   r = runCli("fuse " + in.string() + " --param bogus=1");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.out.find("no parameter 'bogus'"), std::string::npos) << r.out;
+  // Values outside a parameter's domain are refused, naming it (a time constant must be > 0, a
+  // threshold >= 0; 0 where the help says "0 = off").
+  r = runCli("fuse " + in.string() + " --param tau_mag=-1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("parameter 'tau_mag' must be > 0"), std::string::npos) << r.out;
+  r = runCli("fuse " + in.string() + " --param mag_norm_threshold=-0.1");
+  EXPECT_NE(r.out.find("parameter 'mag_norm_threshold' must be >= 0"), std::string::npos) << r.out;
+  r = runCli("fuse " + in.string() + " --filter madgwick --param beta=nan");
+  EXPECT_NE(r.out.find("must be a finite number"), std::string::npos) << r.out;
+  r = runCli("fuse " + in.string() + " --param acc_lowpass_tau=0 --param declination_deg=-5");
+  EXPECT_EQ(r.out.find("must be"), std::string::npos) << r.out;  // both allowed
 }
 
 TEST(Cli, NanSamplesAreFlaggedNotDropped) {

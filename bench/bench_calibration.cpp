@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "azimuth/calib/fits.hpp"
+#include "azimuth/sim/sessions.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 namespace {
@@ -20,11 +21,7 @@ void BM_MagFit(benchmark::State& state) {
       method == calib::MagMethod::kErrorSeparation ? "mag-turntable" : "mag-free-rotation",
       sim::SensorConfig::paper(), {});
   const auto xs = first(sc.samples, 10000);
-  calib::MagSession s;
-  for (const auto& x : xs) {
-    s.raw.push_back(x.mag_raw);
-    s.platform_deg.push_back(x.platform_deg);
-  }
+  const calib::MagSession s = sim::magSession(xs);
   for (auto _ : state) benchmark::DoNotOptimize(calib::calibrateMag(s, method));
   state.SetLabel(calib::magMethodName(method));
   state.counters["samples"] = static_cast<double>(s.raw.size());
@@ -46,12 +43,7 @@ BENCHMARK(BM_AccelSixPosition)->Unit(benchmark::kMillisecond);
 void BM_GyroRates(benchmark::State& state) {
   const auto xs =
       first(sim::runScenario("gyro-rates", sim::SensorConfig::paper(), {}).samples, 10000);
-  calib::GyroSession s;
-  for (const auto& x : xs) {
-    s.raw.push_back(x.gyr_raw);
-    s.rate_dps.push_back(x.rate_dps);
-    s.axis.push_back(x.axis);
-  }
+  const calib::GyroSession s = sim::gyroSession(xs);
   for (auto _ : state) benchmark::DoNotOptimize(calib::calibrateGyro(s));
   state.counters["samples"] = static_cast<double>(s.raw.size());
 }

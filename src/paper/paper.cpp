@@ -12,6 +12,7 @@
 #include "azimuth/core/attitude.hpp"
 #include "azimuth/eval/plot.hpp"
 #include "azimuth/run/any_filter.hpp"
+#include "azimuth/sim/sessions.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 namespace azimuth::paper_report {
@@ -34,16 +35,6 @@ struct Report {
     html << s << "\n";
   }
 };
-
-// Mean of the samples held at a position (movement == 0) of a simulated session.
-calib::MagSession magSession(const std::vector<sim::Sample>& xs) {
-  calib::MagSession m;
-  for (const auto& x : xs) {
-    m.raw.push_back(x.mag_raw);
-    m.platform_deg.push_back(x.platform_deg);
-  }
-  return m;
-}
 
 // Table 4 / Fig. 2: heading by eqs. 1-2 from the calibrated magnetometer, with the tilt of the
 // calibrated accelerometer (eqs. 9-10), each held 1 s (averaged), over 24 headings.
@@ -101,11 +92,11 @@ int run(const Options& o, std::ostream& os) {
 
   // ---- Section 3: calibration ----
   const auto mag_sc = sim::runScenario("mag-turntable", sensors, field);
-  const auto session = magSession(mag_sc.samples);
+  const auto session = sim::magSession(mag_sc.samples);
   const auto sep = calib::calibrateMag(session, calib::MagMethod::kErrorSeparation);
   // The platform-free methods get their own session: free rotation through all directions.
   const auto free_session =
-      magSession(sim::runScenario("mag-free-rotation", sensors, field).samples);
+      sim::magSession(sim::runScenario("mag-free-rotation", sensors, field).samples);
   const auto ell = calib::calibrateMag(free_session, calib::MagMethod::kEllipsoid);
   const auto tra = calib::calibrateMag(free_session, calib::MagMethod::kTraditional);
   const MagErrorModel<double> truth = paper::magnetometer();
@@ -162,12 +153,7 @@ int run(const Options& o, std::ostream& os) {
   }
 
   const auto acc_sc = sim::runScenario("accel-six-position", sensors, field);
-  calib::AccelSession as;
-  for (const auto& x : acc_sc.samples) {
-    as.raw.push_back(x.acc_raw);
-    as.position.push_back(x.position);
-  }
-  const auto acc = calib::calibrateAccel(as);
+  const auto acc = calib::calibrateAccel(sim::accelSession(acc_sc.samples));
   // Back to the paper's units: A^b = diag(1, -1, -1) f_b / g.
   const Mat3<double> S =
       Mat3<double>(Vec3<double>(1.0, -1.0, -1.0).asDiagonal()) / kStandardGravity<double>;
@@ -189,13 +175,7 @@ int run(const Options& o, std::ostream& os) {
          f("%.4f", acc.norm_spread) + " m/s^2 over the six positions");
 
   const auto gyr_sc = sim::runScenario("gyro-rates", sensors, field);
-  calib::GyroSession gs;
-  for (const auto& x : gyr_sc.samples) {
-    gs.raw.push_back(x.gyr_raw);
-    gs.rate_dps.push_back(x.rate_dps);
-    gs.axis.push_back(x.axis);
-  }
-  const auto gyr = calib::calibrateGyro(gs);
+  const auto gyr = calib::calibrateGyro(sim::gyroSession(gyr_sc.samples));
   const auto e17 = paper::gyroscopeEq17();
   r.line("");
   r.line(

@@ -6,6 +6,7 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/core/attitude.hpp"
+#include "azimuth/sim/sessions.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 using namespace azimuth;
@@ -17,13 +18,7 @@ sim::EarthField field() {
 }  // 50 uT, dip 60 deg
 
 calib::MagSession magSession(const sim::SensorConfig& s) {
-  const auto sc = sim::runScenario("mag-turntable", s, field());
-  calib::MagSession m;
-  for (const auto& x : sc.samples) {
-    m.raw.push_back(x.mag_raw);
-    m.platform_deg.push_back(x.platform_deg);
-  }
-  return m;
+  return sim::magSession(sim::runScenario("mag-turntable", s, field()).samples);
 }
 
 // Heading by eqs. 1-2 with the true tilt, from the calibrated field, against the truth [rad].
@@ -124,11 +119,7 @@ TEST(Calibration, AccelerometerSixPositionRecoversTable3) {
   for (unsigned seed : {1u, 5u}) {
     const sim::SensorConfig s = seed == 1 ? sim::SensorConfig::paper(field()) : randomSensor(seed);
     const auto sc = sim::runScenario("accel-six-position", s, field());
-    calib::AccelSession a;
-    for (const auto& x : sc.samples) {
-      a.raw.push_back(x.acc_raw);
-      a.position.push_back(x.position);
-    }
+    calib::AccelSession a = sim::accelSession(sc.samples);
     const auto c = calib::calibrateAccel(a);
     // Six averaged positions determine the 12 coefficients exactly up to the averaged noise
     // (0.01 m/s^2 / sqrt(200) per axis) and quantisation: model outputs agree within 0.005 m/s^2
@@ -149,12 +140,7 @@ TEST(Calibration, GyroscopeThreePositionsSixRatesRecoversEq17) {
   for (unsigned seed : {1u, 7u}) {
     const sim::SensorConfig s = seed == 1 ? sim::SensorConfig::paper(field()) : randomSensor(seed);
     const auto sc = sim::runScenario("gyro-rates", s, field());
-    calib::GyroSession g;
-    for (const auto& x : sc.samples) {
-      g.raw.push_back(x.gyr_raw);
-      g.rate_dps.push_back(x.rate_dps);
-      g.axis.push_back(x.axis);
-    }
+    calib::GyroSession g = sim::gyroSession(sc.samples);
     const auto c = calib::calibrateGyro(g);
     EXPECT_EQ(c.runs, 18u);
     const auto truth = s.seed == 1 ? paper::gyroscopeEq17() : LinearSensorModel<double>{};
@@ -263,12 +249,7 @@ TEST(Calibration, FileRoundTripAndInvalidFilesNameTheField) {
   const auto mag = calib::calibrateMag(magSession(s), calib::MagMethod::kErrorSeparation);
   std::string doc = calib::withMagnetometer("", mag);
   const auto sc = sim::runScenario("accel-six-position", s, field());
-  calib::AccelSession a;
-  for (const auto& x : sc.samples) {
-    a.raw.push_back(x.acc_raw);
-    a.position.push_back(x.position);
-  }
-  doc = calib::withAccelerometer(doc, calib::calibrateAccel(a));
+  doc = calib::withAccelerometer(doc, calib::calibrateAccel(sim::accelSession(sc.samples)));
   const auto c = calib::parseCalibration(doc, "cal.json");
   EXPECT_TRUE(c.has_mag && c.has_acc && !c.has_gyr);
   EXPECT_TRUE(c.mag.M.isApprox(mag.linear.M, 1e-12));

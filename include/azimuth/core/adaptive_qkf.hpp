@@ -239,11 +239,16 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   bool detectRest(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, T dt);
   void restUpdate(const Vec3<T>& gyr_b, T dt);
   void tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags);
-  void headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
+  void headingUpdate(const Vec3<T>& h_n, T dt, std::uint32_t& flags);
   Vec3<T> correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
   // Smoothing gains, recomputed only when dt or a time constant changes.
   CachedExp<T> exp_hold_, exp_rest_, exp_sum_, exp_current_, exp_ref_;
-  bool magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gyr_b, T dt, std::uint32_t& flags);
+  bool magneticDisturbance(const Vec3<T>& h_n, const Vec3<T>& gyr_b, T dt, std::uint32_t& flags);
+  /// Whether a low-passed norm [uT] and dip [rad] depart from a reference by the thresholds.
+  bool departs(T norm, T dip, T norm_ref, T dip_ref) const {
+    return std::fabs(norm - norm_ref) > params_.mag_norm_threshold * norm_ref ||
+           std::fabs(dip - dip_ref) > params_.mag_dip_threshold;
+  }
   /// Applies dx = K y (K: 6xN) with the Joseph-form covariance update.
   template <int N>
   void apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<T, N, 6>& H,
@@ -289,7 +294,8 @@ void AdaptiveQkf<T>::predict(const Vec3<T>& w_b, T dt) {
   const T ng = params_.gyr_noise_density,
           nb = params_.estimate_bias ? params_.bias_random_walk : T(0);
   const T w = (w_b - state_.bias_b).norm();
-  state_.hold_gyr_lp += (T(1) - exp_hold_(-dt / params_.acc_hold_tau)) * (w - state_.hold_gyr_lp);
+  if (params_.acc_hold)
+    state_.hold_gyr_lp += (T(1) - exp_hold_(-dt / params_.acc_hold_tau)) * (w - state_.hold_gyr_lp);
   const T nw = params_.gyr_rate_noise * w;
   P.diagonal().template head<3>().array() += (ng * ng + nw * nw) * dt;
   P.diagonal().template tail<3>().array() += nb * nb * dt;
@@ -460,10 +466,9 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
 }
 
 template <typename T>
-bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gyr_b, T dt,
+bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& h_n, const Vec3<T>& gyr_b, T dt,
                                          std::uint32_t& flags) {
-  // Norm and dip of the field (dip with the filter's own tilt).
-  const Vec3<T> h_n = state_.q_nb.rotate(mag_b);
+  // Norm and dip of the field h_n (in n with the filter's own tilt).
   const T raw_norm = h_n.norm();
   const T raw_dip = std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y()));
   if (!state_.mag_ref_known) {
@@ -490,11 +495,8 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
     state_.mag_ref_known = true;
     return false;
   }
-  auto departs = [&](T n_ref, T d_ref) {
-    return std::fabs(norm - n_ref) > params_.mag_norm_threshold * n_ref ||
-           std::fabs(dip - d_ref) > params_.mag_dip_threshold;
-  };
-  const bool disturbed = params_.mag_rejection && departs(state_.mag_norm, state_.mag_dip);
+  const bool disturbed =
+      params_.mag_rejection && departs(norm, dip, state_.mag_norm, state_.mag_dip);
   const T k_ref = T(1) - exp_ref_(-dt / params_.mag_ref_tau);
   if (!disturbed) {
     state_.mag_clean += dt;
@@ -513,7 +515,7 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& mag_b, const Vec3<T>& gy
   // (a steady field seen from many directions is the environment, not a passing magnet), or
   // after the longest rejection.
   state_.mag_reject_time += dt;
-  if (departs(state_.cand_norm, state_.cand_dip)) {
+  if (departs(norm, dip, state_.cand_norm, state_.cand_dip)) {
     state_.cand_norm = norm;
     state_.cand_dip = dip;
     state_.cand_time = T(0);
@@ -548,8 +550,7 @@ Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_
     const Vec3<T> h_n = state_.q_nb.rotate(m);
     const Eigen::Matrix<T, 2, 1> nd(h_n.norm(), std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y())));
     lp += k * (nd - lp);
-    return std::fabs(lp(0) - state_.mag_norm) > params_.mag_norm_threshold * state_.mag_norm ||
-           std::fabs(lp(1) - state_.mag_dip) > params_.mag_dip_threshold;
+    return departs(lp(0), lp(1), state_.mag_norm, state_.mag_dip);
   };
   const bool raw_disturbed = track(mag_b, state_.hi_raw_lp);
   // A magnet has just come after a clean spell longer than the fit's memory: fit the samples
@@ -579,9 +580,9 @@ Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_
 }
 
 template <typename T>
-void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& flags) {
-  const Vec3<T> h_n = state_.q_nb.rotate(mag_b);
-  if (!(std::hypot(h_n.x(), h_n.y()) > T(0.02) * h_n.norm())) {
+void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& h_n, T dt, std::uint32_t& flags) {
+  const T horizontal = std::hypot(h_n.x(), h_n.y());
+  if (!(horizontal > T(0.02) * h_n.norm())) {
     flags |= kStatusMagUnusable;
     return;
   }
@@ -623,7 +624,7 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& mag_b, T dt, std::uint32_t& fl
   H(0, 2) = T(1);
   T r = measurementVariance(params_.tau_mag, dt);
   if (params_.mag_noise > T(0)) {
-    const T sh = params_.mag_noise / std::hypot(h_n.x(), h_n.y());
+    const T sh = params_.mag_noise / horizontal;
     r *= T(1) + y * y / (sh * sh + state_.P(2, 2));
   }
   // While the tilt is held (sustained acceleration), and until the low-pass has new data after
@@ -655,7 +656,7 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
   if (!state_.initialised) {
     if (!use.acc) return this->finish(flags | kStatusNotInitialised);
     initialise(acc_b, mag_b, use.mag);
-    if (use.mag) magneticDisturbance(mag_b, gyr_b, T(0), flags);
+    if (use.mag) magneticDisturbance(state_.q_nb.rotate(mag_b), gyr_b, T(0), flags);
     return this->finish(flags | kStatusInitialised |
                         (state_.heading_initialised ? 0u : std::uint32_t{kStatusHeadingUnknown}));
   }
@@ -673,13 +674,14 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
     tiltUpdate(acc_b, dt, flags);
   }
   if (step && use.mag && use.acc) {
-    const Vec3<T> m_b = correctHardIron(mag_b, dt, flags);
-    if (magneticDisturbance(m_b, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
+    // The field in n, with the filter's tilt, once for the disturbance test and the update.
+    const Vec3<T> h_n = state_.q_nb.rotate(correctHardIron(mag_b, dt, flags));
+    if (magneticDisturbance(h_n, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
       diag_.mag_rejected = true;
       flags |= kStatusMagRejected;
       state_.innovation_lp_valid = false;
     } else {
-      headingUpdate(m_b, dt, flags);
+      headingUpdate(h_n, dt, flags);
     }
   }
   if (!state_.heading_initialised) flags |= kStatusHeadingUnknown;

@@ -285,12 +285,17 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
 
 template <typename T>
 void AdaptiveQkf<T>::predict(const Vec3<T>& w_b, T dt) {
-  const Mat3<T> R = state_.q_nb.toRotationMatrix();
+  const Mat3<T> A = state_.q_nb.toRotationMatrix() * dt;
   state_.q_nb = (state_.q_nb * Quaternion<T>::exp((w_b - state_.bias_b) * dt)).normalized();
-  Mat6 F = Mat6::Identity();
-  F.template topRightCorner<3, 3>() = -R * dt;
+  // P <- F P F^T with F = [[I, -A], [0, I]], A = R dt, written out by blocks (P22 is unchanged):
+  // M = P12 - A P22, P11 <- P11 - P12 A^T - A M^T, P12 <- M, P21 <- M^T.
   Mat6& P = state_.P;
-  P = F * P * F.transpose();
+  const Mat3<T> M = P.template topRightCorner<3, 3>() - A * P.template bottomRightCorner<3, 3>();
+  const Mat3<T> P11 = P.template topLeftCorner<3, 3>() -
+                      P.template topRightCorner<3, 3>() * A.transpose() - A * M.transpose();
+  P.template topLeftCorner<3, 3>() = T(0.5) * (P11 + P11.transpose());
+  P.template topRightCorner<3, 3>() = M;
+  P.template bottomLeftCorner<3, 3>() = M.transpose();
   const T ng = params_.gyr_noise_density,
           nb = params_.estimate_bias ? params_.bias_random_walk : T(0);
   const T w = (w_b - state_.bias_b).norm();
@@ -311,8 +316,12 @@ void AdaptiveQkf<T>::apply(const Eigen::Matrix<T, 6, N>& K, const Eigen::Matrix<
   state_.acc_lp_n.rotate(dq);  // keep the low-passes in the corrected frame
   state_.acc_fast_n = dq.rotate(state_.acc_fast_n);
   if (params_.estimate_bias) state_.bias_b += dx.template tail<3>();
-  const Mat6 IKH = Mat6::Identity() - K * H;
-  const Mat6 p = IKH * state_.P * IKH.transpose() + K * R * K.transpose();
+  // Joseph form (I - K H) P (I - K H)^T + K R K^T, valid for the confined (non-optimal) gains,
+  // expanded: P - K (H P) - (H P)^T K^T + K (H P H^T + R) K^T.
+  const Eigen::Matrix<T, N, 6> HP = H * state_.P;
+  const Eigen::Matrix<T, N, N> S = HP * H.transpose() + R;
+  const Eigen::Matrix<T, 6, 6> KHP = K * HP;
+  const Mat6 p = state_.P - KHP - KHP.transpose() + K * S * K.transpose();
   state_.P = T(0.5) * (p + p.transpose());
 }
 

@@ -195,7 +195,7 @@ struct EvalArgs {
   std::string data, out = "eval-output", baselines, groups_file, mask, ref_frame = "enu";
   std::vector<std::string> filters, group_rules;
   double rate = 0;
-  unsigned jobs = 0, imu_lag = 0;
+  unsigned jobs = 0, imu_lag = 0, late_reference = 0;
 };
 
 int runEval(const EvalArgs& a) {
@@ -214,7 +214,17 @@ int runEval(const EvalArgs& a) {
   o.jobs = a.jobs;
   o.imu_lag = a.imu_lag;
   o.progress = true;
-  const auto results = ev::evaluate(files, specs, o);
+  auto results = ev::evaluate(files, specs, o);
+  if (a.late_reference > 0) {
+    // After each trial's filters, the reference itself, N rows late.
+    std::vector<ev::TrialResult> merged;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      for (std::size_t j = 0; j < specs.size(); ++j)
+        merged.push_back(std::move(results[i * specs.size() + j]));
+      merged.push_back(ev::scoreDelayedReference(files[i], a.late_reference, o));
+    }
+    results = std::move(merged);
+  }
   ev::Baselines baselines;
   if (!a.baselines.empty()) baselines = ev::loadBaselines(a.baselines);
   std::map<std::string, std::vector<std::string>> groups;
@@ -335,6 +345,11 @@ int main(int argc, char** argv) {
       ->add_option("--imu-lag", ea.imu_lag,
                    "the IMU rows lag the reference by this many rows: score row k's estimate "
                    "against row k-N's reference (default 0, as published figures are)")
+      ->capture_default_str();
+  evalc
+      ->add_option("--late-reference", ea.late_reference,
+                   "also score the reference itself N rows late: the error floor that a "
+                   "synchronisation offset of N rows sets for every filter (0 = off)")
       ->capture_default_str();
   evalc->footer(filterHelp());
 

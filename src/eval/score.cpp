@@ -65,6 +65,33 @@ std::vector<std::string> listRecordings(const std::string& dir) {
   return out;
 }
 
+namespace {
+
+/// Fills r's RMSE, maximum and decimated error series from per-row errors: the maximum of each
+/// plot bin, so that spikes stay visible.
+void summarise(const std::vector<double>& t, const std::vector<OrientationError>& e,
+               const EvalOptions& o, TrialResult& r) {
+  ErrorStats stats;
+  for (const auto& x : e) stats.add(x);
+  r.scored = stats.count();
+  r.rmse = stats.rmse();
+  r.max = stats.max();
+  const std::size_t n = t.size(), bins = std::max<std::size_t>(1, o.plot_points);
+  const std::size_t step = std::max<std::size_t>(1, (n + bins - 1) / bins);
+  for (std::size_t i = 0; i < n; i += step) {
+    const std::size_t j = std::min(n, i + step);
+    std::size_t k = i;
+    for (std::size_t m = i; m < j; ++m)
+      if (e[m].total > e[k].total) k = m;
+    r.t.push_back(t[k]);
+    r.total.push_back(e[k].total);
+    r.heading.push_back(e[k].heading);
+    r.inclination.push_back(e[k].inclination);
+  }
+}
+
+}  // namespace
+
 TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const EvalOptions& o) {
   io::ImuCsvReader in(file, o.mask_column);
   if (!in.hasReference())
@@ -76,8 +103,8 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
   TrialResult r;
   r.trial = trialName(file);
   r.filter = spec.label;
-  ErrorStats stats;
-  std::vector<double> t, tot, head, inc;
+  std::vector<double> t;
+  std::vector<OrientationError> errors;
   struct Ref {
     Quaternion<double> q;
     bool scored;
@@ -89,31 +116,41 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
     if (refs.size() < o.imu_lag + 1) return;  // no reference row that far back yet
     const Ref& ref = refs.front();
     if (!ref.scored || !row.q_nb.allFinite()) return;
-    const OrientationError e = orientationError(row.q_nb, ref.q);
-    stats.add(e);
     t.push_back(row.in->t);
-    tot.push_back(e.total);
-    head.push_back(e.heading);
-    inc.push_back(e.inclination);
+    errors.push_back(orientationError(row.q_nb, ref.q));
   });
   r.rows = static_cast<std::size_t>(sum.rows);
-  r.scored = stats.count();
-  r.rmse = stats.rmse();
-  r.max = stats.max();
-  // Decimate for plots: the maximum of each bin, so spikes stay visible.
-  const std::size_t n = t.size(), bins = std::max<std::size_t>(1, o.plot_points);
-  const std::size_t step = std::max<std::size_t>(1, (n + bins - 1) / bins);
-  for (std::size_t i = 0; i < n; i += step) {
-    const std::size_t j = std::min(n, i + step);
-    std::size_t k = i;
-    for (std::size_t m = i; m < j; ++m)
-      if (tot[m] > tot[k]) k = m;
-    r.t.push_back(t[k]);
-    r.total.push_back(tot[k]);
-    r.heading.push_back(head[k]);
-    r.inclination.push_back(inc[k]);
-  }
+  summarise(t, errors, o, r);
   return r;
+}
+
+TrialResult scoreDelayedReference(const std::string& file, unsigned delay, const EvalOptions& o) {
+  io::ImuCsvReader in(file, o.mask_column);
+  if (!in.hasReference())
+    throw io::InputError(file, 1, "qw", "no reference columns (qw, qx, qy, qz) to score against");
+  TrialResult r;
+  r.trial = trialName(file);
+  r.filter = delayedReferenceLabel(delay);
+  std::vector<double> t;
+  std::vector<OrientationError> errors;
+  std::deque<io::ImuSample> rows;  // the last delay + 1 rows
+  io::ImuSample s;
+  while (in.next(s)) {
+    ++r.rows;
+    rows.push_back(s);
+    if (rows.size() > delay + 1) rows.pop_front();
+    if (rows.size() < delay + 1) continue;
+    const io::ImuSample& late = rows.front();  // what the late estimator outputs at this row
+    if (!(s.movement && s.has_ref && late.has_ref)) continue;
+    t.push_back(s.t);
+    errors.push_back(orientationError(late.q_ref, s.q_ref));
+  }
+  summarise(t, errors, o, r);
+  return r;
+}
+
+std::string delayedReferenceLabel(unsigned delay) {
+  return "reference, " + std::to_string(delay) + (delay == 1 ? " row late" : " rows late");
 }
 
 std::vector<TrialResult> evaluate(const std::vector<std::string>& files,

@@ -188,6 +188,13 @@ TEST(Cli, EvalWritesResultsForADirectory) {
   EXPECT_TRUE(fs::exists(out / "results.csv"));
   EXPECT_TRUE(fs::exists(out / "results.json"));
   EXPECT_NE(r.out.find("madgwick:beta=0.05"), std::string::npos) << r.out;
+  // The reference itself, one row late: a static reference, so no error.
+  const Result late = runCli("eval --data " + dir.string() +
+                             " --filter qkf --late-reference 1 --out " + out.string());
+  ASSERT_EQ(late.code, 0) << late.out;
+  EXPECT_NE(late.out.find("reference, 1 row late                       0.00    0.00    0.00"),
+            std::string::npos)
+      << late.out;
   const Result bad = runCli("eval --data " + dir.string() + " --filter 'qkf:nope=1'");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.out.find("no parameter 'nope'"), std::string::npos) << bad.out;

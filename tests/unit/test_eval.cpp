@@ -121,6 +121,31 @@ TEST(Eval, ImuLagScoresAgainstAnEarlierReferenceRow) {
   }
 }
 
+// The reference scored against itself N rows late: with a reference heading of i degrees at
+// row i, every scored row is N degrees off, and the first N rows have no late reference.
+TEST(Eval, DelayedReferenceScoresTheReferenceAgainstItselfLate) {
+  const fs::path dir = fs::temp_directory_path() / "azimuth_eval_test";
+  fs::create_directories(dir);
+  const fs::path p = dir / "late.csv";
+  {
+    std::ofstream f(p);
+    f.precision(15);
+    f << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
+    for (int i = 0; i < 20; ++i) {
+      const Q ref = nedToFrame(Q::exp(V(0, 0, deg2rad(static_cast<double>(i)))), NavFrame::kEnu);
+      f << 0.01 * i << ",0,0,0,0,0,-9.81,20,0,40," << ref.w << "," << ref.x << "," << ref.y << ","
+        << ref.z << "," << (i == 10 ? 0 : 1) << "\n";
+    }
+  }
+  const auto r = eval::scoreDelayedReference(p.string(), 2, {});
+  EXPECT_EQ(r.rows, 20u);
+  EXPECT_EQ(r.scored, 17u);  // rows 2..19 without row 10 (movement = 0)
+  EXPECT_NEAR(rad2deg(r.rmse.heading), 2, 1e-9);
+  EXPECT_NEAR(rad2deg(r.rmse.inclination), 0, 1e-6);
+  EXPECT_EQ(r.filter, "reference, 2 rows late");
+  EXPECT_NEAR(eval::scoreDelayedReference(p.string(), 0, {}).rmse.total, 0.0, 1e-6);
+}
+
 TEST(Eval, GroupsBaselinesAndReportFiles) {
   const fs::path a = writeTrial("ga", Q::exp(V(0, 0, deg2rad(2.0))), NavFrame::kEnu);
   const fs::path b = writeTrial("gb", Q::exp(V(0, 0, deg2rad(4.0))), NavFrame::kEnu);

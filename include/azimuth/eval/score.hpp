@@ -46,6 +46,13 @@ std::string trialName(const std::string& path);
 std::vector<std::string> listRecordings(const std::string& dir);
 
 TrialResult evaluateTrial(const std::string& file, const FilterSpec& filter, const EvalOptions& o);
+/// The reference itself, `delay` rows late, scored like a filter's output (rows where the row
+/// is scored and the late reference is valid): the error floor of an estimator that is exact
+/// but `delay` rows late, i.e. what a synchronisation offset of that many rows costs every
+/// filter. Labelled delayedReferenceLabel(delay).
+TrialResult scoreDelayedReference(const std::string& file, unsigned delay, const EvalOptions& o);
+std::string delayedReferenceLabel(unsigned delay);
+
 /// Every filter on every file, in parallel; results ordered by file, then filter.
 std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
                                   const std::vector<FilterSpec>& filters, const EvalOptions& o);

@@ -91,22 +91,29 @@ TEST(Eval, MaskColumnSelectsTheScoredSamples) {
   EXPECT_THROW(eval::evaluateTrial(p.string(), eval::parseFilterSpec("qkf"), o), std::exception);
 }
 
-// --imu-lag N: row k's estimate is scored against row k-N's reference; the first N rows have
-// none. A static, level recording heading north whose reference heading is i degrees at row i.
-TEST(Eval, ImuLagScoresAgainstAnEarlierReferenceRow) {
+// A static, level recording heading north whose reference heading is i degrees at row i
+// (20 rows); `unscored_row` has movement = 0.
+namespace {
+fs::path writeHeadingRamp(const std::string& name, int unscored_row = -1) {
   const fs::path dir = fs::temp_directory_path() / "azimuth_eval_test";
   fs::create_directories(dir);
-  const fs::path p = dir / "lag.csv";
-  {
-    std::ofstream f(p);
-    f.precision(15);
-    f << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
-    for (int i = 0; i < 20; ++i) {
-      const Q ref = nedToFrame(Q::exp(V(0, 0, deg2rad(static_cast<double>(i)))), NavFrame::kEnu);
-      f << 0.01 * i << ",0,0,0,0,0,-9.81,20,0,40," << ref.w << "," << ref.x << "," << ref.y << ","
-        << ref.z << ",1\n";
-    }
+  const fs::path p = dir / (name + ".csv");
+  std::ofstream f(p);
+  f.precision(15);
+  f << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
+  for (int i = 0; i < 20; ++i) {
+    const Q ref = nedToFrame(Q::exp(V(0, 0, deg2rad(static_cast<double>(i)))), NavFrame::kEnu);
+    f << 0.01 * i << ",0,0,0,0,0,-9.81,20,0,40," << ref.w << "," << ref.x << "," << ref.y << ","
+      << ref.z << "," << (i == unscored_row ? 0 : 1) << "\n";
   }
+  return p;
+}
+}  // namespace
+
+// --imu-lag N: row k's estimate is scored against row k-N's reference; the first N rows have
+// none.
+TEST(Eval, ImuLagScoresAgainstAnEarlierReferenceRow) {
+  const fs::path p = writeHeadingRamp("lag");
   auto rms = [](int n) {  // rms of 0, 1, ..., n - 1 [deg]
     double s = 0;
     for (int j = 0; j < n; ++j) s += j * j;
@@ -121,22 +128,10 @@ TEST(Eval, ImuLagScoresAgainstAnEarlierReferenceRow) {
   }
 }
 
-// The reference scored against itself N rows late: with a reference heading of i degrees at
-// row i, every scored row is N degrees off, and the first N rows have no late reference.
+// The reference scored against itself N rows late: every scored row is N degrees off, and the
+// first N rows have no late reference.
 TEST(Eval, DelayedReferenceScoresTheReferenceAgainstItselfLate) {
-  const fs::path dir = fs::temp_directory_path() / "azimuth_eval_test";
-  fs::create_directories(dir);
-  const fs::path p = dir / "late.csv";
-  {
-    std::ofstream f(p);
-    f.precision(15);
-    f << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
-    for (int i = 0; i < 20; ++i) {
-      const Q ref = nedToFrame(Q::exp(V(0, 0, deg2rad(static_cast<double>(i)))), NavFrame::kEnu);
-      f << 0.01 * i << ",0,0,0,0,0,-9.81,20,0,40," << ref.w << "," << ref.x << "," << ref.y << ","
-        << ref.z << "," << (i == 10 ? 0 : 1) << "\n";
-    }
-  }
+  const fs::path p = writeHeadingRamp("late", 10);
   const auto r = eval::scoreDelayedReference(p.string(), 2, {});
   EXPECT_EQ(r.rows, 20u);
   EXPECT_EQ(r.scored, 17u);  // rows 2..19 without row 10 (movement = 0)

@@ -132,21 +132,21 @@ TEST(AdaptiveQkf, ConstantGyroBiasIsEstimated) {
 }
 
 // A sustained acceleration (a vehicle speeding up, a centripetal turn) passes the 3 s low-pass;
-// the hold detects the tilt corrections it causes and keeps the tilt, and with it the heading, on
-// the gyro. Issue 7's goal, heading within 0.5 deg, is asserted for 1.1 m/s^2 over 10 s (measured
-// 0.40 deg, 5.6 without the hold). For 2 m/s^2 over 15 s the gyro alone carries the tilt for 15 s
-// and its residual bias tilts it 0.5 deg, which becomes heading: measured 0.64 deg (18.6 without
-// the hold), asserted below 1 deg. The hold must also end (inclination
-// recovers) once the acceleration stops.
+// the hold detects the tilt corrections it causes, undoes them and keeps the tilt, and with it the
+// heading, on the gyro. Issue 7's goal, heading within 0.5 deg, for 1.1 m/s^2 over 10 s and
+// 2 m/s^2 over 15 s and 25 s (measured 0.25, 0.29 and 0.32 deg; 5.6, 20.3 and 32.3 without the
+// hold). The hold must also end (inclination recovers) once the acceleration stops. Longer than
+// the longest hold (acc_hold_max_time, 30 s), the acceleration is taken for gravity.
 TEST(AdaptiveQkf, SustainedAccelerationLeavesTheHeading) {
   struct Case {
     Vec3<double> accel_n;
     double start, end, max_heading_deg;
   };
   for (const Case& k : {Case{Vec3<double>(1.0, 0.5, 0.0), 25, 35, 0.5},
-                        Case{Vec3<double>(-0.6, -1.9, 0.0), 25, 40, 1.0}}) {
+                        Case{Vec3<double>(-0.6, -1.9, 0.0), 25, 40, 0.5},
+                        Case{Vec3<double>(-0.6, -1.9, 0.0), 25, 50, 0.5}}) {
     synth::SyntheticConfig c;
-    c.duration_s = 70;
+    c.duration_s = 80;
     c.accel_n = k.accel_n;
     c.accel_start_s = k.start;
     c.accel_end_s = k.end;
@@ -168,4 +168,47 @@ TEST(AdaptiveQkf, SustainedAccelerationLeavesTheHeading) {
     EXPECT_GT(max_heading_unheld, 3 * max_heading);  // the hold is what does it
     EXPECT_LT(rad2deg(late_inclination), 0.5);       // and it ends
   }
+}
+
+// An acceleration longer than the longest hold: at the end of the hold the estimate moves to
+// the low-passed vertical gradually (the low-pass restarts from the held vertical) instead of in
+// one step (P_tilt has grown during the hold, so the gain is near one), and the catch-up is not
+// learnt as gyro bias. Before this was handled the release stepped the inclination by 10 deg and
+// the bias by 0.4 deg/s.
+TEST(AdaptiveQkf, TheLongestHoldEndsWithoutAJump) {
+  synth::SyntheticConfig c;
+  c.duration_s = 80;
+  c.accel_n = Vec3<double>(-0.6, -1.9, 0.0);
+  c.accel_start_s = 25;
+  c.accel_end_s = 65;
+  const AdaptiveQkfParams<double> p;
+  AdaptiveQkf<double> f(p);
+  const auto samples = synth::simulate(restThenRotate(5), c);
+  double hold_start = -1, release = -1, prev_inclination = 0, max_step = 0;
+  Vec3<double> bias_at_release = Vec3<double>::Zero();
+  double max_bias_change = 0;
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const auto& s = samples[k];
+    const bool was_holding = f.state().acc_holding;
+    f.update(s.gyr_b, s.acc_b, s.mag_b, k == 0 ? 0.0 : 1.0 / c.rate_hz);
+    const double inclination = eval::orientationError(f.quaternion(), s.q_nb).inclination;
+    if (!was_holding && f.state().acc_holding && hold_start < 0) hold_start = s.t;
+    if (was_holding && !f.state().acc_holding && release < 0) {
+      release = s.t;
+      bias_at_release = f.bias();
+    }
+    if (release >= 0 && s.t < release + 1)
+      max_step = std::max(max_step, std::fabs(inclination - prev_inclination));
+    if (release >= 0 && s.t < release + 3 * p.acc_lowpass_tau)
+      max_bias_change = std::max(max_bias_change, (f.bias() - bias_at_release).norm());
+    prev_inclination = inclination;
+  }
+  ASSERT_GT(hold_start, 25);
+  EXPECT_NEAR(release - hold_start, p.acc_hold_max_time, 0.02);
+  EXPECT_LT(release, c.accel_end_s);  // released by the longest hold, acceleration still on
+  std::printf(
+      "longest hold released at %.1f s: max inclination step %.3f deg, bias change %.4f deg/s\n",
+      release, rad2deg(max_step), rad2deg(max_bias_change));
+  EXPECT_LT(rad2deg(max_step), 0.1);
+  EXPECT_LT(rad2deg(max_bias_change), 0.01);
 }

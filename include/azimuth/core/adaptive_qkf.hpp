@@ -94,16 +94,19 @@ struct AdaptiveQkfParams {
   /// tilt correction that keeps coming at more than the gyro can err is acceleration. The
   /// correction rate (low-passed over acc_hold_tau) is compared with acc_hold_rate +
   /// acc_hold_rate_fraction * |w|; beyond it the corrections of the last 2 acc_lowpass_tau (and
-  /// the bias the integral action drew from them) are undone and the tilt update is held (gyro
-  /// only) until either the 3 s low-passed specific force agrees with the held vertical again
-  /// (a false alarm) or the specific force low-passed over acc_hold_tau does (the acceleration
-  /// is over: the 3 s low-pass restarts from the held vertical), each within acc_release; at
-  /// least acc_hold_min_time, at most acc_hold_max_time. The heading update, whose tilt
-  /// compensation rests on the held tilt, is down-weighted (x100) during the hold and eased back
-  /// over acc_lowpass_tau. On BROAD the 1 s correction rate stays below 0.62 deg/s + 0.3 % of
-  /// |w| in all 20 trials: no hold there, and none that changes the figures for
-  /// acc_lowpass_tau 2-4 s either, where a faster rate filter (0.5 s) raised false alarms
-  /// (2.22 against 1.84 deg total at 2 s).
+  /// the bias the integral action drew from them) are undone and the tilt update is held (zero
+  /// gain: the gyro only) until either the 3 s low-passed specific force agrees with the held
+  /// vertical again (a false alarm) or the specific force low-passed over acc_hold_tau does (the
+  /// acceleration is over), each within acc_release; at least acc_hold_min_time, at most
+  /// acc_hold_max_time. Unless the false alarm, the 3 s low-pass then restarts from the held
+  /// vertical (P_tilt has grown during the hold: its memory would tilt the estimate in one
+  /// step), and the catch-up (acc_lowpass_tau, 3x that after the longest hold) neither feeds the
+  /// integral action nor re-arms the hold. Longer than acc_hold_max_time an acceleration is
+  /// taken for gravity. The heading update, whose tilt compensation rests on the held tilt, is
+  /// down-weighted (x100) during the hold and eased back over acc_lowpass_tau. On BROAD the 1 s
+  /// correction rate stays below 0.62 deg/s + 0.3 % of |w| in all 20 trials: no hold there, and
+  /// none at acc_lowpass_tau 2.5 or 4 s; at 2 s false alarms cost 0.02 deg (1.86 against 1.84
+  /// total), and a faster rate filter (0.5 s) raised many more (2.22 at 2 s).
   bool acc_hold = true;
   T acc_hold_tau = T(1);                ///< [s]
   T acc_hold_rate = deg2rad(T(0.8));    ///< [rad/s]
@@ -395,10 +398,13 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
       if (settled || state_.acc_hold_time >= params_.acc_hold_max_time) {
         state_.acc_holding = false;
         state_.acc_hold_armed = false;  // re-armed once the catch-up correction has passed
-        state_.acc_settle_time = params_.acc_lowpass_tau;
-        if (y_fast < params_.acc_release && !(y.norm() < params_.acc_release)) {
-          // The acceleration is over: restart the low-pass from the held estimate's vertical
-          // instead of letting its memory of the acceleration tilt the estimate now.
+        // After the longest hold the acceleration may still be on: the estimate then moves to
+        // the low-pass's vertical, which takes a few of its time constants.
+        state_.acc_settle_time = (settled ? T(1) : T(3)) * params_.acc_lowpass_tau;
+        if (!(y.norm() < params_.acc_release)) {
+          // Released by the fast low-pass (the acceleration is over) or by the longest hold:
+          // restart the low-pass from the held estimate's vertical instead of letting its memory
+          // of the acceleration tilt the estimate in one step (P_tilt has grown during the hold).
           a = Vec3<T>(T(0), T(0), -state_.acc_fast_n.norm());
           state_.acc_lp_n.reset(a);
           const Mat3<T> R0 = state_.q_nb.toRotationMatrix();
@@ -409,7 +415,8 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
     } else {
       const T limit = params_.acc_hold_rate + params_.acc_hold_rate_fraction * state_.hold_gyr_lp;
       const T rate = state_.tilt_rate_n.norm();
-      if (!state_.acc_hold_armed && rate < T(0.5) * limit) state_.acc_hold_armed = true;
+      if (!state_.acc_hold_armed && rate < T(0.5) * limit && !(state_.acc_settle_time > T(0)))
+        state_.acc_hold_armed = true;
       if (state_.acc_hold_armed && rate > limit) {
         state_.acc_holding = true;
         state_.acc_hold_time = T(0);
@@ -445,6 +452,9 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
   // Gravity carries no heading information: confine the gain to tilt and to the bias components
   // that integrate into tilt (those perpendicular to the vertical, seen in the body frame).
   Eigen::Matrix<T, 6, 2> K = Kt.transpose();
+  // Held: no tilt correction at all. An inflated R alone would leak, since the bias random walk
+  // grows P_tilt during the hold (to ~4e-5 rad^2 after 14 s) and the gain with it.
+  if (state_.acc_holding) K.setZero();
   K.row(2).setZero();
   const Vec3<T> up_b = state_.q_nb.conjugate().rotate(Vec3<T>(T(0), T(0), T(1)));
   const Mat3<T> horizontal_b = Mat3<T>::Identity() - up_b * up_b.transpose();
@@ -462,7 +472,10 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
     state_.tilt_sum_n = state_.tilt_sum_n * decay + dtheta_n;
     state_.bias_sum_b *= decay;  // this step's integral action is added below
   }
-  if (params_.estimate_bias && params_.bias_motion_tau > T(0) && !diag_.rest) {
+  // No integral action while the estimate catches up after a hold: that correction is what the
+  // hold kept out, not a bias.
+  if (params_.estimate_bias && params_.bias_motion_tau > T(0) && !diag_.rest &&
+      !(state_.acc_settle_time > T(0))) {
     // The correction follows the low-passed specific force, so map it back with R low-passed
     // alike (a bias error seen through the filter's lag), horizontal components only.
     const Vec3<T> db =
@@ -643,7 +656,7 @@ void AdaptiveQkf<T>::headingUpdate(const Vec3<T>& h_n, T dt, std::uint32_t& flag
   if (state_.acc_holding) {
     r *= T(100);
   } else if (state_.acc_settle_time > T(0) && params_.acc_lowpass_tau > T(0)) {
-    r *= std::pow(T(100), state_.acc_settle_time / params_.acc_lowpass_tau);
+    r *= std::pow(T(100), std::min(T(1), state_.acc_settle_time / params_.acc_lowpass_tau));
   }
   const T s = state_.P(2, 2) + r;
   Vec6 k = state_.P.col(2) / s;

@@ -98,7 +98,7 @@ struct AdaptiveQkfParams {
   /// gain: the gyro only) until either the 3 s low-passed specific force agrees with the held
   /// vertical again (a false alarm) or the specific force low-passed over acc_hold_tau does (the
   /// acceleration is over), each within acc_release; at least acc_hold_min_time, at most
-  /// acc_hold_max_time. Unless the false alarm, the 3 s low-pass then restarts from the held
+  /// acc_hold_max_time. Unless it was a false alarm, the 3 s low-pass then restarts from the held
   /// vertical (P_tilt has grown during the hold: its memory would tilt the estimate in one
   /// step), and the catch-up (acc_lowpass_tau, 3x that after the longest hold) neither feeds the
   /// integral action nor re-arms the hold. Longer than acc_hold_max_time an acceleration is

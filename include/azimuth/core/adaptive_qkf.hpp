@@ -200,7 +200,7 @@ struct AdaptiveQkfDiagnostics {
   bool mag_rejected = false;
   T tilt_innovation = T(0);                ///< [rad]
   T heading_innovation = T(0);             ///< [rad]
-  T acc_weight = T(1);                     ///< 1 / inflation factor of R_t
+  T acc_weight = T(1);                     ///< 1 / inflation factor of R_t; 0 while held
   T mag_norm = T(0), mag_dip = T(0);       ///< the current sample's [uT], [rad]
   Vec3<T> mag_offset_b = Vec3<T>::Zero();  ///< hard-iron offset subtracted [uT]
   std::uint32_t flags = 0;
@@ -243,10 +243,15 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   void restUpdate(const Vec3<T>& gyr_b, T dt);
   void tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags);
   void headingUpdate(const Vec3<T>& h_n, T dt, std::uint32_t& flags);
-  Vec3<T> correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_t& flags);
+  /// The field in n corrected for the hard-iron offset, from mag_b and h_raw_n = q_nb mag_b.
+  Vec3<T> correctHardIron(const Vec3<T>& mag_b, const Vec3<T>& h_raw_n, T dt, std::uint32_t& flags);
   // Smoothing gains, recomputed only when dt or a time constant changes.
   CachedExp<T> exp_hold_, exp_rest_, exp_sum_, exp_current_, exp_ref_;
   bool magneticDisturbance(const Vec3<T>& h_n, const Vec3<T>& gyr_b, T dt, std::uint32_t& flags);
+  /// Norm [uT] and dip [rad] of a field in n.
+  static Eigen::Matrix<T, 2, 1> normDip(const Vec3<T>& h_n) {
+    return Eigen::Matrix<T, 2, 1>(h_n.norm(), std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y())));
+  }
   /// Whether a low-passed norm [uT] and dip [rad] depart from a reference by the thresholds.
   bool departs(T norm, T dip, T norm_ref, T dip_ref) const {
     return std::fabs(norm - norm_ref) > params_.mag_norm_threshold * norm_ref ||
@@ -433,36 +438,38 @@ void AdaptiveQkf<T>::tiltUpdate(const Vec3<T>& acc_b, T dt, std::uint32_t& flags
         y = innovation();
       }
     }
-    if (state_.acc_holding) inflation *= T(1e6);
   }
-  diag_.acc_weight = T(1) / inflation;
-  diag_.acc_rejected = inflation > T(10);
-  if (diag_.acc_rejected) flags |= kStatusAccRejected;
-  Eigen::Matrix<T, 2, 6> H = Eigen::Matrix<T, 2, 6>::Zero();
-  H(0, 0) = T(1);
-  H(1, 1) = T(1);
-  const Eigen::Matrix<T, 2, 2> R =
-      (inflation * measurementVariance(params_.tau_acc, dt)) * Eigen::Matrix<T, 2, 2>::Identity();
-  const Eigen::Matrix<T, 2, 2> S = H * state_.P * H.transpose() + R;
-  Eigen::Matrix<T, 2, 6> Kt = H * state_.P;
-  if (!choleskySolve(S, Kt)) {
-    flags |= kStatusNumericalError;
-    return;
-  }
-  // Gravity carries no heading information: confine the gain to tilt and to the bias components
-  // that integrate into tilt (those perpendicular to the vertical, seen in the body frame).
-  Eigen::Matrix<T, 6, 2> K = Kt.transpose();
-  // Held: no tilt correction at all. An inflated R alone would leak, since the bias random walk
+  // Held: no tilt correction at all. An inflated R would still leak, since the bias random walk
   // grows P_tilt during the hold (to ~4e-5 rad^2 after 14 s) and the gain with it.
-  if (state_.acc_holding) K.setZero();
-  K.row(2).setZero();
-  const Vec3<T> up_b = state_.q_nb.conjugate().rotate(Vec3<T>(T(0), T(0), T(1)));
-  const Mat3<T> horizontal_b = Mat3<T>::Identity() - up_b * up_b.transpose();
-  K.template bottomRows<3>() =
-      params_.bias_from_tilt ? Eigen::Matrix<T, 3, 2>(horizontal_b * K.template bottomRows<3>())
-                             : Eigen::Matrix<T, 3, 2>::Zero();
-  apply<2>(K, H, R, y);
-  const Vec3<T> dtheta_n = K.template topRows<3>() * y;  // correction applied this step
+  const bool held = state_.acc_holding;
+  diag_.acc_weight = held ? T(0) : T(1) / inflation;
+  diag_.acc_rejected = held || inflation > T(10);
+  if (diag_.acc_rejected) flags |= kStatusAccRejected;
+  Vec3<T> dtheta_n = Vec3<T>::Zero();  // correction applied this step
+  if (!held) {
+    Eigen::Matrix<T, 2, 6> H = Eigen::Matrix<T, 2, 6>::Zero();
+    H(0, 0) = T(1);
+    H(1, 1) = T(1);
+    const Eigen::Matrix<T, 2, 2> R =
+        (inflation * measurementVariance(params_.tau_acc, dt)) * Eigen::Matrix<T, 2, 2>::Identity();
+    const Eigen::Matrix<T, 2, 2> S = H * state_.P * H.transpose() + R;
+    Eigen::Matrix<T, 2, 6> Kt = H * state_.P;
+    if (!choleskySolve(S, Kt)) {
+      flags |= kStatusNumericalError;
+      return;
+    }
+    // Gravity carries no heading information: confine the gain to tilt and to the bias
+    // components that integrate into tilt (those perpendicular to the vertical, in the body frame).
+    Eigen::Matrix<T, 6, 2> K = Kt.transpose();
+    K.row(2).setZero();
+    const Vec3<T> up_b = state_.q_nb.conjugate().rotate(Vec3<T>(T(0), T(0), T(1)));
+    const Mat3<T> horizontal_b = Mat3<T>::Identity() - up_b * up_b.transpose();
+    K.template bottomRows<3>() =
+        params_.bias_from_tilt ? Eigen::Matrix<T, 3, 2>(horizontal_b * K.template bottomRows<3>())
+                               : Eigen::Matrix<T, 3, 2>::Zero();
+    apply<2>(K, H, R, y);
+    dtheta_n = K.template topRows<3>() * y;
+  }
   if (params_.acc_hold) {
     const T k = T(1) - exp_hold_(-dt / params_.acc_hold_tau);
     state_.tilt_rate_n += k * (dtheta_n / dt - state_.tilt_rate_n);
@@ -491,8 +498,8 @@ template <typename T>
 bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& h_n, const Vec3<T>& gyr_b, T dt,
                                          std::uint32_t& flags) {
   // Norm and dip of the field h_n (in n with the filter's own tilt).
-  const T raw_norm = h_n.norm();
-  const T raw_dip = std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y()));
+  const Eigen::Matrix<T, 2, 1> raw = normDip(h_n);
+  const T raw_norm = raw(0), raw_dip = raw(1);
   if (!state_.mag_ref_known) {
     state_.cur_norm = raw_norm;
     state_.cur_dip = raw_dip;
@@ -561,27 +568,30 @@ bool AdaptiveQkf<T>::magneticDisturbance(const Vec3<T>& h_n, const Vec3<T>& gyr_
 }
 
 template <typename T>
-Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_t& flags) {
-  if (!params_.hard_iron) return mag_b;
+Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, const Vec3<T>& h_raw_n, T dt,
+                                        std::uint32_t& flags) {
+  if (!params_.hard_iron) return h_raw_n;
   state_.hard_iron.update(mag_b, params_.hard_iron_tau, dt);
-  if (!state_.mag_ref_known) return mag_b;
+  if (!state_.mag_ref_known) return h_raw_n;
   // Norm and dip of the raw and of the corrected field, low-passed like the disturbance test's.
   const T k =
       params_.mag_current_tau > T(0) ? T(1) - exp_current_(-dt / params_.mag_current_tau) : T(1);
-  auto track = [&](const Vec3<T>& m, Eigen::Matrix<T, 2, 1>& lp) {
-    const Vec3<T> h_n = state_.q_nb.rotate(m);
-    const Eigen::Matrix<T, 2, 1> nd(h_n.norm(), std::atan2(h_n.z(), std::hypot(h_n.x(), h_n.y())));
-    lp += k * (nd - lp);
+  auto track = [&](const Vec3<T>& h_n, Eigen::Matrix<T, 2, 1>& lp) {
+    lp += k * (normDip(h_n) - lp);
     return departs(lp(0), lp(1), state_.mag_norm, state_.mag_dip);
   };
-  const bool raw_disturbed = track(mag_b, state_.hi_raw_lp);
+  // The field in n with an offset subtracted (rotation is linear: no second rotation of mag_b).
+  auto corrected = [&](const Vec3<T>& offset_b) {
+    return offset_b.isZero() ? h_raw_n : Vec3<T>(h_raw_n - state_.q_nb.rotate(offset_b));
+  };
+  const bool raw_disturbed = track(h_raw_n, state_.hi_raw_lp);
   // A magnet has just come after a clean spell longer than the fit's memory: fit the samples
   // since then only (a field flickering in and out of the test keeps its fit).
   if (raw_disturbed && state_.hi_raw_clean_time > params_.hard_iron_tau &&
       state_.mag_offset_b.isZero())
     state_.hard_iron.reset();
   state_.hi_raw_clean_time = raw_disturbed ? T(0) : state_.hi_raw_clean_time + dt;
-  const bool used_disturbed = track(Vec3<T>(mag_b - state_.mag_offset_b), state_.hi_used_lp);
+  const bool used_disturbed = track(corrected(state_.mag_offset_b), state_.hi_used_lp);
   const HardIronFit<T> f = state_.hard_iron.fit();
   const bool fit_ok =
       f.offset_sigma < params_.hard_iron_max_sigma &&
@@ -598,7 +608,7 @@ Vec3<T> AdaptiveQkf<T>::correctHardIron(const Vec3<T>& mag_b, T dt, std::uint32_
   }
   diag_.mag_offset_b = state_.mag_offset_b;
   if (!state_.mag_offset_b.isZero()) flags |= kStatusHardIron;
-  return mag_b - state_.mag_offset_b;
+  return corrected(state_.mag_offset_b);
 }
 
 template <typename T>
@@ -697,7 +707,7 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
   }
   if (step && use.mag && use.acc) {
     // The field in n, with the filter's tilt, once for the disturbance test and the update.
-    const Vec3<T> h_n = state_.q_nb.rotate(correctHardIron(mag_b, dt, flags));
+    const Vec3<T> h_n = correctHardIron(mag_b, state_.q_nb.rotate(mag_b), dt, flags);
     if (magneticDisturbance(h_n, use.gyr ? gyr_b : state_.bias_b, dt, flags)) {
       diag_.mag_rejected = true;
       flags |= kStatusMagRejected;

@@ -66,7 +66,7 @@ azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp
 azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp
   PUBLIC azimuth_core azimuth_io)
 # azimuth::sim — simulator of the sensors and the 3-D rotation platform.
-azimuth_host_library(sim SOURCES src/sim/simulator.cpp PUBLIC azimuth_core azimuth_io)
+azimuth_host_library(sim SOURCES src/sim/simulator.cpp src/sim/zoo.cpp PUBLIC azimuth_core azimuth_io)
 # azimuth::calib — calibration fits (magnetometer, accelerometer, gyroscope) and the JSON file.
 azimuth_host_library(calib SOURCES src/calib/fits.cpp src/calib/calibration_file.cpp
   PUBLIC azimuth_core azimuth_io PRIVATE nlohmann_json::nlohmann_json)

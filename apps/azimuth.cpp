@@ -17,6 +17,7 @@
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
 #include "azimuth/sim/simulator.hpp"
+#include "azimuth/sim/zoo.hpp"
 
 namespace {
 
@@ -41,7 +42,7 @@ std::string filterHelp() {
     for (const auto& p : f.params) {
       char buf[64];
       std::snprintf(buf, sizeof(buf), "%g", p.default_value);
-      s += "    " + p.name + " = " + buf + "  " + p.help + "\n";
+      s += "    " + p.name + " = " + buf + " " + (p.unit == "-" ? "" : p.unit) + "  " + p.help + "\n";
     }
   }
   return s;
@@ -299,6 +300,9 @@ int main(int argc, char** argv) {
   // ---- simulate ----
   std::string scen_help = "scenario:";
   for (const auto& [n, d] : azimuth::sim::scenarioList()) scen_help += "\n  " + n + ": " + d;
+  scen_help +=
+      "\n  zoo: the sensor zoo, -o names a directory: one recording per simulated sensor and "
+      "motion (BROAD layout, score with azimuth eval --data DIR) and zoo.csv";
   auto* simc =
       app.add_subcommand("simulate", "simulate sensors and platform: raw readings and truth");
   std::string scenario, raw_out = "raw.csv", truth_out;
@@ -311,6 +315,8 @@ int main(int argc, char** argv) {
                    "truth in the BROAD layout (SI readings, reference in ENU)");
   simc->add_option("--seed", seed, "random seed")->capture_default_str();
   simc->add_option("--duration", duration, "duration [s] of the motion scenarios (0 = default)");
+  int zoo_count = 36;
+  simc->add_option("--count", zoo_count, "zoo: number of members")->capture_default_str();
   simc->footer(scen_help);
 
   // ---- paper ----
@@ -361,6 +367,12 @@ int main(int argc, char** argv) {
     if (*fuse)
       return runFuse(input, output, filter_name, params, frame, rate, six_d, calibration_file);
     if (*calc) return runCalibrate(ca);
+    if (*simc && scenario == "zoo") {
+      const int n = azimuth::sim::writeZoo(raw_out, seed, zoo_count);
+      std::fprintf(stderr, "simulate: zoo of %d recordings (seed %u) -> %s/\n", n, seed,
+                   raw_out.c_str());
+      return 0;
+    }
     if (*simc) {
       const auto sc = azimuth::sim::runScenario(
           scenario,

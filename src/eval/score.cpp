@@ -57,7 +57,7 @@ std::vector<std::string> listRecordings(const std::string& dir) {
     };
     if (e.is_regular_file() && (ends(".csv") || ends(".csv.gz"))) {
       const std::string n = trialName(p);
-      if (n != "baselines") out.push_back(p);
+      if (n != "baselines" && n != "zoo") out.push_back(p);  // metadata, not recordings
     }
   }
   std::sort(out.begin(), out.end());

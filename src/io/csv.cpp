@@ -136,27 +136,70 @@ double CsvReader::number(int col) const {
   return v;
 }
 
+namespace {
+bool endsWith(const std::string& s, const char* suffix) {
+  const std::size_t n = std::strlen(suffix);
+  return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+constexpr std::size_t kWriteBlock = 1 << 16;
+}  // namespace
+
 CsvWriter::CsvWriter(const std::string& path) : path_(path) {
   if (path == "-") {
     f_ = stdout;
+  } else if (endsWith(path, ".gz")) {
+    gz_ = gzopen(path.c_str(), "wb6");
+    owns_ = true;
+    if (!gz_) throw InputError(path, 0, "", std::string("cannot write: ") + std::strerror(errno));
   } else {
     f_ = std::fopen(path.c_str(), "w");
     owns_ = true;
     if (!f_) throw InputError(path, 0, "", std::string("cannot write: ") + std::strerror(errno));
   }
+  buf_.reserve(kWriteBlock + 4096);
 }
 CsvWriter::~CsvWriter() {
-  if (owns_ && f_) std::fclose(f_);
+  try {
+    if (f_ || gz_) close();
+  } catch (...) {
+    // A destructor must not throw; close() reports errors to callers that call it.
+  }
+}
+void CsvWriter::write(const char* data, std::size_t n) {
+  if (gz_) {
+    if (n > 0 && gzwrite(static_cast<gzFile>(gz_), data, static_cast<unsigned>(n)) != static_cast<int>(n))
+      throw InputError(path_, 0, "", "write failed");
+  } else if (f_ && n > 0 && std::fwrite(data, 1, n, f_) != n) {
+    throw InputError(path_, 0, "", std::string("write failed: ") + std::strerror(errno));
+  }
+}
+void CsvWriter::flush() {
+  write(buf_.data(), buf_.size());
+  buf_.clear();
+  if (f_ && std::fflush(f_) != 0)
+    throw InputError(path_, 0, "", std::string("write failed: ") + std::strerror(errno));
 }
 void CsvWriter::close() {
-  if (f_ && std::fflush(f_) != 0) throw InputError(path_, 0, "", "write failed");
-  if (owns_ && f_) {
-    if (std::fclose(f_) != 0) throw InputError(path_, 0, "", "write failed");
+  if (!f_ && !gz_) return;
+  write(buf_.data(), buf_.size());
+  buf_.clear();
+  if (gz_) {
+    const int rc = gzclose(static_cast<gzFile>(gz_));
+    gz_ = nullptr;
+    if (rc != Z_OK) throw InputError(path_, 0, "", "write failed");
+    return;
   }
+  std::FILE* f = f_;
   f_ = nullptr;
+  if (std::fflush(f) != 0) {
+    if (owns_) std::fclose(f);
+    throw InputError(path_, 0, "", std::string("write failed: ") + std::strerror(errno));
+  }
+  if (owns_ && std::fclose(f) != 0)
+    throw InputError(path_, 0, "", std::string("write failed: ") + std::strerror(errno));
 }
 void CsvWriter::separator() {
-  if (row_started_) std::fputc(',', f_);
+  if (row_started_) buf_ += ',';
   row_started_ = true;
 }
 void CsvWriter::writeHeader(const std::vector<std::string>& names) {
@@ -166,22 +209,28 @@ void CsvWriter::writeHeader(const std::vector<std::string>& names) {
 void CsvWriter::field(double v, int digits) {
   separator();
   if (std::isnan(v)) {
-    std::fputs("nan", f_);
-  } else {
-    std::fprintf(f_, "%.*g", digits, v == 0.0 ? 0.0 : v);  // no "-0"
+    buf_ += "nan";
+    return;
   }
+  char tmp[64];
+  const int n = std::snprintf(tmp, sizeof(tmp), "%.*g", digits, v == 0.0 ? 0.0 : v);  // no "-0"
+  buf_.append(tmp, static_cast<std::size_t>(n));
 }
 void CsvWriter::field(long v) {
   separator();
-  std::fprintf(f_, "%ld", v);
+  buf_ += std::to_string(v);
 }
 void CsvWriter::field(const std::string& s) {
   separator();
-  std::fputs(s.c_str(), f_);
+  buf_ += s;
 }
 void CsvWriter::endRow() {
-  std::fputc('\n', f_);
+  buf_ += '\n';
   row_started_ = false;
+  if (buf_.size() >= kWriteBlock) {
+    write(buf_.data(), buf_.size());
+    buf_.clear();
+  }
 }
 
 }  // namespace azimuth::io

@@ -241,7 +241,7 @@ int run(const Options& o, std::ostream& os) {
   const std::vector<std::pair<std::string, std::map<std::string, double>>> filters = {
       {"qkf-paper",
        {{"gyr_noise", sensors.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
-      {"qkf", {{"gyr_noise_density_deg", rad2deg(sensors.gyr_noise) / std::sqrt(sensors.rate_hz)}}},
+      {"qkf", {{"gyr_noise_deg", rad2deg(sensors.gyr_noise) / std::sqrt(sensors.rate_hz)}}},
       {"ekf",
        {{"gyr_noise", sensors.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"cf", {}},

@@ -142,10 +142,7 @@ Trajectory rateTable(const Quaternion<double>& q0, int axis, double rate, double
   };
 }
 
-namespace {
-// Smooth, irregular function of time: a seeded sum of sinusoids with amplitude ~ amp.
-std::function<double(double)> wander(unsigned seed, double amp, double f_lo, double f_hi) {
-  std::mt19937 rng(seed);
+std::function<double(double)> wander(std::mt19937& rng, double amp, double f_lo, double f_hi) {
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<std::array<double, 3>> terms;
   for (int i = 0; i < 5; ++i)
@@ -156,6 +153,12 @@ std::function<double(double)> wander(unsigned seed, double amp, double f_lo, dou
     for (const auto& c : terms) v += c[0] * (std::sin(c[1] * t + c[2]) - std::sin(c[2]));
     return v;
   };
+}
+
+namespace {
+std::function<double(double)> wander(unsigned seed, double amp, double f_lo, double f_hi) {
+  std::mt19937 rng(seed);
+  return sim::wander(rng, amp, f_lo, f_hi);
 }
 }  // namespace
 

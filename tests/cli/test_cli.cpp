@@ -131,11 +131,14 @@ TEST(Cli, WrongFieldCountAndMissingFileAreErrors) {
   EXPECT_NE(r.out.find("no parameter 'bogus'"), std::string::npos) << r.out;
   // Values outside a parameter's domain are refused, naming it (a time constant must be > 0, a
   // threshold >= 0; 0 where the help says "0 = off").
-  r = runCli("fuse " + in.string() + " --param tau_mag=-1");
+  r = runCli("fuse " + in.string() + " --param acc_lowpass_tau=-1");
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.out.find("parameter 'tau_mag' must be > 0"), std::string::npos) << r.out;
-  r = runCli("fuse " + in.string() + " --param mag_norm_threshold=-0.1");
-  EXPECT_NE(r.out.find("parameter 'mag_norm_threshold' must be >= 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("parameter 'acc_lowpass_tau' must be in [0.05, 30] s, or 0 (off)"),
+            std::string::npos)
+      << r.out;
+  r = runCli("fuse " + in.string() + " --param mag_noise=-0.1");
+  EXPECT_NE(r.out.find("parameter 'mag_noise' must be in [1e-06, 1] 1/sqrt(Hz)"), std::string::npos)
+      << r.out;
   r = runCli("fuse " + in.string() + " --filter madgwick --param beta=nan");
   EXPECT_NE(r.out.find("must be a finite number"), std::string::npos) << r.out;
   r = runCli("fuse " + in.string() + " --param acc_lowpass_tau=0 --param declination_deg=-5");

@@ -4,26 +4,29 @@
 
 #include <random>
 
-#include "azimuth/core/hard_iron.hpp"
+#include "azimuth/core/parts/hard_iron.hpp"
 #include "azimuth/core/quaternion.hpp"
 
 using namespace azimuth;
+using parts::HardIronEstimator;
+using parts::HardIronFit;
 
 namespace {
 // Field samples of a sensor turning about a tumbling axis: m_b = R(t)^T h_n + b_b + noise.
 template <typename T>
 HardIronFit<T> fitTurning(HardIronEstimator<T>& est, const Vec3<double>& h_n,
                           const Vec3<double>& b_b, double seconds, double rate_dps, unsigned seed,
-                          double t0 = 0) {
+                          double t0 = 0, double unit = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, 0.5);  // uT per axis
+  est.setScale(T(h_n.norm() * unit));
   const double dt = 0.01;
   for (double t = t0; t < t0 + seconds; t += dt) {
     const Vec3<double> axis(std::sin(0.31 * t), std::cos(0.17 * t), 0.5);
     const auto q = Quaternion<double>::exp(axis.normalized() * deg2rad(rate_dps) * t);
     const Vec3<double> m =
         q.conjugate().rotate(h_n) + b_b + Vec3<double>(noise(rng), noise(rng), noise(rng));
-    est.update(m.cast<T>(), T(5), T(dt));
+    est.update((unit * m).cast<T>(), T(5), T(dt));
   }
   return est.fit();
 }
@@ -46,6 +49,18 @@ TEST(HardIron, RecoversTheOffsetAndTheFieldWhileTurning) {
   }
 }
 
+// Any unit: the same field in nT (x 1000) and in gauss (/ 100) gives the same fit, scaled.
+TEST(HardIron, TheFitIsTheSameInAnyUnit) {
+  const Vec3<double> b(8, -20, 15);
+  HardIronEstimator<double> ut, nt, gauss;
+  const auto fu = fitTurning(ut, kField, b, 20, 60, 5);
+  const auto fn = fitTurning(nt, kField, b, 20, 60, 5, 0, 1000.0);
+  const auto fg = fitTurning(gauss, kField, b, 20, 60, 5, 0, 0.01);
+  EXPECT_LT((fn.offset_b / 1000.0 - fu.offset_b).norm(), 1e-6);
+  EXPECT_LT((fg.offset_b / 0.01 - fu.offset_b).norm(), 1e-6);
+  EXPECT_NEAR(fn.residual_rms / 1000.0, fu.residual_rms, 1e-6);
+}
+
 TEST(HardIron, FloatAgreesWithDouble) {
   const Vec3<double> b(8, -20, 15);
   HardIronEstimator<double> d;
@@ -61,6 +76,7 @@ TEST(HardIron, FloatAgreesWithDouble) {
 // filter, comparing the radius with the learnt field norm, rejects it.
 TEST(HardIron, AtRestTheFitIsTheNoiseCloudNotTheField) {
   HardIronEstimator<double> est;
+  est.setScale(kField.norm());
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0, 0.5);
   for (int k = 0; k < 6000; ++k)  // 60 s still: one direction only

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/params.hpp"
 
 namespace azimuth {
 
@@ -15,6 +16,17 @@ struct ComplementaryParams {
   T tau_acc = T(2.0);    ///< [s] time constant of the tilt correction
   T tau_mag = T(5.0);    ///< [s] time constant of the heading correction
   T declination = T(0);  ///< [rad], east positive
+
+  static const auto& table() {
+    using P = ComplementaryParams;
+    static constexpr ParamTable<P, 3> t{{
+        AZ_PARAM(P, tau_acc, "s", 1e-3, 1e4, false, false, "time constant of the tilt correction"),
+        AZ_PARAM(P, tau_mag, "s", 1e-3, 1e4, false, false,
+                 "time constant of the heading correction"),
+        AZ_DECLINATION(P),
+    }};
+    return t;
+  }
 };
 
 template <typename T>

@@ -12,6 +12,7 @@
 
 #include "azimuth/core/filter_common.hpp"
 #include "azimuth/core/linalg.hpp"
+#include "azimuth/core/params.hpp"
 
 namespace azimuth {
 
@@ -23,6 +24,22 @@ struct EkfParams {
   T declination = T(0);     ///< [rad], east positive
   Propagation propagation = Propagation::kExponential;
   T initial_heading_variance = T(100);  ///< [rad^2] when starting without a magnetometer
+
+  static const auto& table() {
+    using P = EkfParams;
+    static constexpr ParamTable<P, 6> t{{
+        AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false, "gyro white noise per sample"),
+        AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,
+                 "accelerometer noise per sample and axis"),
+        AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,
+                 "magnetometer noise per sample and axis, in the unit of the input"),
+        AZ_DECLINATION(P),
+        AZ_PROPAGATION(P, propagation),
+        AZ_PARAM(P, initial_heading_variance, "rad^2", 1e-3, 1e6, false, true,
+                 "heading variance when starting without a magnetometer"),
+    }};
+    return t;
+  }
 };
 
 template <typename T>

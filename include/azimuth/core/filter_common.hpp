@@ -45,23 +45,46 @@ struct isOrientationFilter<
 template <typename T>
 struct SampleUse {
   bool gyr = false, acc = false, mag = false;
-  std::uint32_t flags = 0;  ///< kStatus{Gyr,Acc,Mag}Missing, kStatusAccUnusable, kStatusBadDt
+  std::uint32_t flags = 0;  ///< kStatus{Gyr,Acc,Mag}Missing, AccUnusable, Implausible, BadDt
 };
 
+/// Shortest and longest dt [s] a filter predicts over: below, zero and subnormal periods (which
+/// would make covariances 0 / 0); above, a gap too long to integrate a gyro reading over.
+template <typename T>
+struct DtLimits {
+  static constexpr T kMin = T(1e-6);
+  static constexpr T kMax = T(5);
+};
+
+/// Validity of one sample: NaN components mark a missing sensor; readings beyond the physically
+/// possible (PlausibleLimits) are refused as implausible; dt = 0 means "no prediction" (the first
+/// sample), any other dt outside [DtLimits::kMin, DtLimits::kMax] or not finite is flagged.
 template <typename T>
 SampleUse<T> checkSample(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
   SampleUse<T> u;
   u.gyr = gyr_b.allFinite();
+  if (u.gyr && !(gyr_b.squaredNorm() <= PlausibleLimits<T>::kMaxGyr * PlausibleLimits<T>::kMaxGyr)) {
+    u.gyr = false;
+    u.flags |= kStatusImplausible;
+  }
   if (!u.gyr) u.flags |= kStatusGyrMissing;
   u.acc = acc_b.allFinite();
+  if (u.acc && !(acc_b.squaredNorm() <= PlausibleLimits<T>::kMaxAcc * PlausibleLimits<T>::kMaxAcc)) {
+    u.acc = false;
+    u.flags |= kStatusImplausible;
+  }
   if (!u.acc) u.flags |= kStatusAccMissing;
   if (u.acc && !(acc_b.norm() > T(1e-3))) {
     u.acc = false;
     u.flags |= kStatusAccUnusable;
   }
-  u.mag = mag_b.allFinite() && mag_b.squaredNorm() > T(0);
+  // |m|^2 must be finite too: a finite field of 1e200 overflows it.
+  const T m2 = mag_b.squaredNorm();
+  u.mag = mag_b.allFinite() && m2 > T(0) && std::isfinite(m2);
   if (!mag_b.allFinite()) u.flags |= kStatusMagMissing;
-  if (!std::isfinite(dt) || dt < T(0)) u.flags |= kStatusBadDt;
+  if (mag_b.allFinite() && !std::isfinite(m2)) u.flags |= kStatusMagMissing | kStatusImplausible;
+  if (!std::isfinite(dt) || dt < T(0) || dt > DtLimits<T>::kMax || (dt > T(0) && dt < DtLimits<T>::kMin))
+    u.flags |= kStatusBadDt;
   return u;
 }
 

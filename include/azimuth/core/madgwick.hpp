@@ -8,6 +8,7 @@
 #pragma once
 
 #include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/params.hpp"
 
 namespace azimuth {
 
@@ -15,6 +16,15 @@ template <typename T>
 struct MadgwickParams {
   T beta = T(0.12);  ///< [rad/s] gradient step gain (BROAD's published trial-agnostic value)
   T declination = T(0);
+
+  static const auto& table() {
+    using P = MadgwickParams;
+    static constexpr ParamTable<P, 2> t{{
+        AZ_PARAM(P, beta, "rad/s", 0, 10, false, false, "gradient step gain"),
+        AZ_DECLINATION(P),
+    }};
+    return t;
+  }
 };
 
 template <typename T>

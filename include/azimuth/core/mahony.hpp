@@ -5,6 +5,7 @@
 #pragma once
 
 #include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/params.hpp"
 
 namespace azimuth {
 
@@ -13,6 +14,16 @@ struct MahonyParams {
   T kp = T(0.74);    ///< [rad/s] proportional gain (BROAD's published value)
   T ki = T(0.0012);  ///< [rad/s^2] integral gain (BROAD's published value)
   T declination = T(0);
+
+  static const auto& table() {
+    using P = MahonyParams;
+    static constexpr ParamTable<P, 3> t{{
+        AZ_PARAM(P, kp, "rad/s", 0, 100, false, false, "proportional gain"),
+        AZ_PARAM(P, ki, "rad/s^2", 0, 10, false, false, "integral gain (gyro-bias estimate)"),
+        AZ_DECLINATION(P),
+    }};
+    return t;
+  }
 };
 
 template <typename T>

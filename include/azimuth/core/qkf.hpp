@@ -18,6 +18,7 @@
 
 #include "azimuth/core/filter_common.hpp"
 #include "azimuth/core/linalg.hpp"
+#include "azimuth/core/params.hpp"
 
 namespace azimuth {
 
@@ -42,6 +43,29 @@ struct QkfParams {
   T min_horizontal_field_ratio = T(0.02);
   /// Rate noise [rad/s per sample] assumed when a gyro sample is missing (zero rate is used).
   T missing_gyr_noise = T(0.5);
+
+  static const auto& table() {
+    using P = QkfParams;
+    static constexpr ParamTable<P, 9> t{{
+        AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false,
+                 "gyro white noise per sample, sigma_g of eq. 26"),
+        AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,
+                 "accelerometer noise per sample and axis"),
+        AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,
+                 "magnetometer noise per sample and axis, in the unit of the input"),
+        AZ_DECLINATION(P),
+        AZ_PROPAGATION(P, propagation),
+        AZ_PARAM(P, radial_variance, "-", 1e-6, 1e3, false, true,
+                 "variance of R along the measured quaternion (R has rank 3 otherwise)"),
+        AZ_PARAM(P, free_heading_variance, "rad^2", 1e-3, 1e6, false, true,
+                 "heading variance of the tilt-only update"),
+        AZ_PARAM(P, min_horizontal_field_ratio, "-", 0, 0.5, false, true,
+                 "fields whose horizontal part is below this fraction of |m| are not fused"),
+        AZ_PARAM(P, missing_gyr_noise, "rad/s", 1e-6, 100, false, true,
+                 "rate noise per sample assumed while the gyro is missing"),
+    }};
+    return t;
+  }
 };
 
 template <typename T>

@@ -32,7 +32,7 @@ struct Quaternion {
   Quaternion inverse() const { return conjugate(); }
   T squaredNorm() const { return w * w + x * x + y * y + z * z; }
   T norm() const { return std::sqrt(squaredNorm()); }
-  Quaternion normalized() const {
+  AZIMUTH_INLINE Quaternion normalized() const {
     const T n = norm();
     return Quaternion(w / n, x / n, y / n, z / n);
   }
@@ -42,13 +42,13 @@ struct Quaternion {
   }
 
   /// Hamilton product (i j = k).
-  Quaternion operator*(const Quaternion& r) const {
+  AZIMUTH_INLINE Quaternion operator*(const Quaternion& r) const {
     return Quaternion(w * r.w - x * r.x - y * r.y - z * r.z, w * r.x + x * r.w + y * r.z - z * r.y,
                       w * r.y - x * r.z + y * r.w + z * r.x, w * r.z + x * r.y - y * r.x + z * r.w);
   }
 
   /// Rotates a vector: returns q * (0, v) * q^-1 for a unit q.
-  Vec3<T> rotate(const Vec3<T>& v) const {
+  AZIMUTH_INLINE Vec3<T> rotate(const Vec3<T>& v) const {
     const Vec3<T> u = vec();
     const Vec3<T> t = T(2) * u.cross(v);
     return v + w * t + u.cross(t);
@@ -56,7 +56,7 @@ struct Quaternion {
   Vec3<T> operator*(const Vec3<T>& v) const { return rotate(v); }
 
   /// Rotation matrix R with R v = rotate(v). The paper's C_n^b of eq. 23 is R(q_nb)^T.
-  Mat3<T> toRotationMatrix() const {
+  AZIMUTH_INLINE Mat3<T> toRotationMatrix() const {
     Mat3<T> r;
     const T ww = w * w, xx = x * x, yy = y * y, zz = z * z;
     r << ww + xx - yy - zz, T(2) * (x * y - w * z), T(2) * (x * z + w * y),  //

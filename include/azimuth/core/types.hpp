@@ -7,6 +7,13 @@
 #include <cstdint>
 #include <limits>
 
+/// Forces inlining of the small functions on a filter's per-sample path (GCC, Clang).
+#if defined(__GNUC__) || defined(__clang__)
+#define AZIMUTH_INLINE inline __attribute__((always_inline))
+#else
+#define AZIMUTH_INLINE inline
+#endif
+
 namespace azimuth {
 
 template <typename T>
@@ -55,6 +62,37 @@ template <typename T>
 T wrapPi(T a) {
   a = wrapTwoPi(a);
   return a > kPi<T> ? a - T(2) * kPi<T> : a;
+}
+
+/// Wraps an angle [rad] in (-3 pi, 3 pi) into (-pi, pi] without a division (the differences and
+/// sums of two wrapped angles); anything else goes through wrapPi.
+template <typename T>
+AZIMUTH_INLINE T wrapPiNear(T a) {
+  if (a > kPi<T>) {
+    a -= T(2) * kPi<T>;
+  } else if (a <= -kPi<T>) {
+    a += T(2) * kPi<T>;
+  }
+  return (a > kPi<T> || a <= -kPi<T>) ? wrapPi(a) : a;
+}
+
+/// atan2(y, x) [rad] to 2e-6 rad without libm: octant reduction and an odd minimax
+/// polynomial for atan on [0, 1]. For innovations and detectors, where a few 1e-6 rad are noise;
+/// std::atan2 where an angle is output.
+template <typename T>
+AZIMUTH_INLINE T fastAtan2(T y, T x) {
+  const T ax = std::fabs(x), ay = std::fabs(y);
+  const T mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
+  if (!(mx > T(0))) return T(0);
+  const T a = mn / mx;
+  const T s = a * a;
+  // atan(a) on [0, 1]: an odd degree-11 minimax polynomial, max error 1.7e-6 rad.
+  T r = ((((T(-0.0117212) * s + T(0.05265332)) * s - T(0.11643287)) * s + T(0.19354346)) * s -
+         T(0.33262347)) * s + T(0.99997726);
+  r *= a;
+  if (ay > ax) r = kPi<T> / T(2) - r;
+  if (x < T(0)) r = kPi<T> - r;
+  return y < T(0) ? -r : r;
 }
 
 /// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b. Note the paper's eq. 21 writes

@@ -59,7 +59,8 @@ class CsvReader {
   long line_ = 0;
 };
 
-/// Writes CSV rows to a file or standard output ("-"), plain text.
+/// Writes CSV rows to a file or standard output ("-"); a path ending in ".gz" is gzip-compressed.
+/// Rows are formatted into a buffer and written in blocks; flush() pushes what is buffered.
 class CsvWriter {
  public:
   explicit CsvWriter(const std::string& path);
@@ -72,14 +73,19 @@ class CsvWriter {
   void field(long v);
   void field(const std::string& s);
   void endRow();
+  /// Writes out what is buffered (after each row when writing to a pipe or terminal).
+  void flush();
   void close();
 
  private:
   void separator();
+  void write(const char* data, std::size_t n);
   std::string path_;
   std::FILE* f_ = nullptr;
+  void* gz_ = nullptr;  // gzFile when compressing
   bool owns_ = false;
   bool row_started_ = false;
+  std::string buf_;
 };
 
 }  // namespace azimuth::io

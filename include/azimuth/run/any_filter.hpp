@@ -31,10 +31,16 @@ class AnyFilter {
   virtual std::map<std::string, double> parameters() const = 0;
 };
 
+/// One parameter, as the core's table describes it (include/azimuth/core/params.hpp).
 struct ParamInfo {
   std::string name;
-  double default_value;
-  std::string help;  ///< meaning and unit
+  std::string unit;  ///< of the value as typed
+  double default_value = 0;
+  double min = 0, max = 0;  ///< allowed range, inclusive
+  bool zero_is_off = false;
+  bool is_switch = false;  ///< 0 or 1
+  bool advanced = false;   ///< not among the parameters a user would normally touch
+  std::string help;        ///< one line
 };
 
 struct FilterInfo {
@@ -45,6 +51,10 @@ struct FilterInfo {
 
 /// The filters available by name.
 std::vector<FilterInfo> availableFilters();
+/// One filter's description; throws std::invalid_argument naming the filters for an unknown name.
+FilterInfo filterInfo(const std::string& name);
+/// "parameter 'x' must be in [a, b] unit (got v; help)".
+std::string rangeMessage(const ParamInfo& p, double value);
 
 /// Creates a filter by name with parameters overridden by `overrides` (name -> value).
 /// Throws std::invalid_argument naming an unknown filter or parameter.

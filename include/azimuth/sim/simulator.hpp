@@ -98,6 +98,9 @@ Trajectory rateTable(const Quaternion<double>& q0, int axis, double rate, double
 /// acceleration of the swing.
 Trajectory handMoved(const std::string& which, double amp_deg, double yaw_deg, double lever_arm_m,
                      unsigned seed);
+/// A smooth, irregular function of time: a sum of five sinusoids drawn from rng, of amplitude about
+/// amp in all, between frequencies f_lo and f_hi [Hz], zero at t = 0.
+std::function<double(double)> wander(std::mt19937& rng, double amp, double f_lo, double f_hi);
 /// General smooth random motion (sums of sinusoids in all three angles), seeded.
 Trajectory smoothRandom(unsigned seed, double amp_deg = 50.0);
 

@@ -7,26 +7,35 @@
 // has turned enough for the offset to be determined. At rest the samples are a noise cloud and
 // the best sphere is a small one around it (radius ~ the noise): a user must compare the radius
 // with the field's known norm (AdaptiveQkf does). reset() when the field changes abruptly, so
-// that the fit does not mix old and new samples. Values are scaled by 1 / 50 uT
-// so that float keeps the precision.
+// that the fit does not mix old and new samples. Values are scaled by the field's norm (setScale)
+// so that float keeps the precision and the fit works in any unit.
 #pragma once
 
 #include "azimuth/core/types.hpp"
 
-namespace azimuth {
+namespace azimuth::parts {
 
 template <typename T>
 struct HardIronFit {
-  Vec3<T> offset_b = Vec3<T>::Zero();  ///< hard-iron offset in the sensor frame [uT]
-  T radius = T(0);                     ///< |h|, the field without the offset [uT]
-  T offset_sigma = T(1e9);             ///< largest 1-sigma of the offset's components [uT]
-  T residual_rms = T(1e9);             ///< rms of |m - b| - radius [uT]
+  Vec3<T> offset_b = Vec3<T>::Zero();  ///< hard-iron offset in the sensor frame [input unit]
+  T radius = T(0);                     ///< |h|, the field without the offset [input unit]
+  T offset_sigma = T(1e30);            ///< largest 1-sigma of the offset's components [input unit]
+  T residual_rms = T(1e30);            ///< rms of |m - b| - radius [input unit]
 };
 
 template <typename T>
 class HardIronEstimator {
  public:
   HardIronEstimator() { reset(); }
+
+  /// Sets the unit scale (the field's norm, in the input unit); a change restarts the fit.
+  void setScale(T s) {
+    if (s > T(0) && std::fabs(s - scale_) > T(0.2) * scale_) {
+      scale_ = s;
+      reset();
+    }
+  }
+  T scale() const { return scale_; }
 
   void reset() {
     theta_.setZero();
@@ -35,9 +44,10 @@ class HardIronEstimator {
     samples_ = T(0);
   }
 
-  /// One magnetometer sample mag_b [uT]; tau [s] is the memory of the fit, dt [s] the period.
+  /// One magnetometer sample mag_b [input unit]; tau [s] is the memory of the fit, dt [s] the
+  /// time since the previous sample fitted.
   void update(const Vec3<T>& mag_b, T tau, T dt) {
-    const Vec3<T> m = mag_b / kScale;
+    const Vec3<T> m = mag_b / scale_;
     Vec4 phi;
     phi(0) = T(2) * m.x();
     phi(1) = T(2) * m.y();
@@ -71,23 +81,22 @@ class HardIronEstimator {
   HardIronFit<T> fit() const {
     HardIronFit<T> f;
     if (samples_ <= T(0)) return f;
-    f.offset_b = theta_.template head<3>() * kScale;
+    f.offset_b = theta_.template head<3>() * scale_;
     const T r2 = theta_(3) + theta_.template head<3>().squaredNorm();
-    f.radius = r2 > T(0) ? std::sqrt(r2) * kScale : T(0);
+    f.radius = r2 > T(0) ? std::sqrt(r2) * scale_ : T(0);
     const T pmax = P_.diagonal().template head<3>().maxCoeff();
-    f.offset_sigma = std::sqrt(std::max(pmax, T(0)) * res2_) * kScale;
+    f.offset_sigma = std::sqrt(std::max(pmax, T(0)) * res2_) * scale_;
     // e is a residual of |m|^2: e = 2 r dr (scaled units).
     f.residual_rms =
-        r2 > T(0) ? std::sqrt(res2_) / (T(2) * std::sqrt(r2)) * kScale : f.residual_rms;
+        r2 > T(0) ? std::sqrt(res2_) / (T(2) * std::sqrt(r2)) * scale_ : f.residual_rms;
     return f;
   }
 
  private:
   using Vec4 = Eigen::Matrix<T, 4, 1>;
   using Mat4 = Eigen::Matrix<T, 4, 4>;
-  static constexpr T kScale = T(50);   ///< [uT]
   static constexpr T kPInit = T(100);  ///< prior variance of theta (scaled units)
-  /// Prior mean squared residual: a 5 uT misfit of a 44 uT sphere, (2 r dr)^2 scaled, so that
+  /// Prior mean squared residual: a misfit of a tenth of the radius, (2 r dr)^2 scaled, so that
   /// a fit is not trusted before its residual has been seen.
   static constexpr T kRes2Init = T(0.03);
   static constexpr T kResidualMemory = T(0.2);  ///< of tau
@@ -95,7 +104,8 @@ class HardIronEstimator {
   Mat4 P_;
   T res2_ = kRes2Init;
   T samples_ = T(0);  ///< time fitted, up to tau [s]
-  CachedExp<T> exp_lambda_, exp_res_;
+  T scale_ = T(1);    ///< [input unit]
+  CachedExp<T> exp_lambda_, exp_res_;  // the exponents repeat at a fixed rate
 };
 
-}  // namespace azimuth
+}  // namespace azimuth::parts

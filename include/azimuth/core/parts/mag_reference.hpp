@@ -1,0 +1,130 @@
+// The magnetic reference and disturbance detection (heap-free), in relative units only: a
+// magnetometer in uT, nT, gauss or normalised units gives the same decisions.
+//
+// The earth's field at a place has a fixed norm and dip (inclination). Both are learnt (time
+// constant kRefTau while the field is clean; quickly, kWarmupRefTau, during the first
+// kWarmupTime), and the current field h_n (in n with the filter's own tilt, low-passed over
+// kCurrentTau so that the transients of fast motion are not taken for a disturbance) is disturbed
+// when its norm departs by more than kNormThreshold (relative) or its dip by more than
+// kDipThreshold. A disturbed field is not fused, and must stay clean kCleanTime before it is used
+// again. Rejection has a bounded life: a candidate new field that stays steady for kNewFieldTime
+// while the body turns faster than kNewFieldMinRate (a field seen from many directions is the
+// environment, not a passing magnet), or any disturbance lasting kMaxRejectTime, becomes the new
+// reference (new_field). The dip is compared through its sine, s = h_z / |h|: a change of the dip
+// by x moves s by about x cos(dip).
+#pragma once
+
+#include "azimuth/core/types.hpp"
+
+namespace azimuth::parts {
+
+template <typename T>
+struct MagReference {
+  static constexpr T kNormThreshold = T(0.1);
+  static constexpr T kDipThreshold = deg2rad(T(10));
+  static constexpr T kRefTau = T(20);                    ///< [s]
+  static constexpr T kWarmupTime = T(3);                 ///< [s]
+  static constexpr T kWarmupRefTau = T(0.5);             ///< [s]
+  static constexpr T kCurrentTau = T(0.5);               ///< [s]
+  static constexpr T kCleanTime = T(1);                  ///< [s]
+  static constexpr T kNewFieldTime = T(20);              ///< [s]
+  static constexpr T kNewFieldMinRate = deg2rad(T(20));  ///< [rad/s]
+  static constexpr T kMaxRejectTime = T(60);             ///< [s]
+  /// Smallest cos(dip) used to scale the dip threshold (near the magnetic poles).
+  static constexpr T kMinCosDip = T(0.1);
+  /// The dip's band widens by this many tilt sigmas.
+  static constexpr T kTiltSigmas = T(3);
+
+  struct Params {
+    bool rejection = true;  ///< false: learn the reference, reject nothing
+  };
+  struct Coefficients {
+    T k_ref = T(0), k_warm = T(0), k_cur = T(0);  ///< low-pass gains for the period
+  };
+  struct State {
+    bool known = false;
+    T ref_norm = T(0), ref_sin_dip = T(0);  ///< the reference: |h| (input unit), sin(dip)
+    T cur_norm = T(0), cur_sin_dip = T(0);  ///< the low-passed current field
+    T cand_norm = T(0), cand_sin_dip = T(0), cand_time = T(0);
+    T elapsed = T(0), clean_time = T(0), reject_time = T(0);
+  };
+  struct Decision {
+    bool disturbed = false;  ///< do not fuse this sample
+    bool new_field = false;  ///< a new reference was accepted on this sample
+  };
+
+  static Coefficients setup(T dt) {
+    return {T(1) - std::exp(-dt / kRefTau), T(1) - std::exp(-dt / kWarmupRefTau),
+            T(1) - std::exp(-dt / kCurrentTau)};
+  }
+
+  /// True when (norm, sin dip) departs from the reference (ref_n, ref_s); tilt_sigma [rad], the
+  /// filter's tilt uncertainty, widens the dip's band (the dip is measured with that tilt).
+  static bool departs(T norm, T sin_dip, T ref_n, T ref_s, T tilt_sigma = T(0)) {
+    const T cos_dip = std::max(kMinCosDip, std::sqrt(std::max(T(0), T(1) - ref_s * ref_s)));
+    return std::fabs(norm - ref_n) > kNormThreshold * ref_n ||
+           std::fabs(sin_dip - ref_s) > (kDipThreshold + kTiltSigmas * tilt_sigma) * cos_dip;
+  }
+
+  /// h_n: the field in n (any unit); rate [rad/s]: |w| of the body; tilt_sigma [rad]; dt [s].
+  AZIMUTH_INLINE static Decision update(const Params& p, const Coefficients& c, State& s,
+                                        const Vec3<T>& h_n, T rate, T tilt_sigma, T dt) {
+    Decision d;
+    const T norm = h_n.norm();
+    if (!(norm > T(0))) {
+      d.disturbed = true;
+      return d;
+    }
+    const T sin_dip = h_n.z() / norm;
+    if (!s.known) {
+      s.ref_norm = s.cur_norm = s.cand_norm = norm;
+      s.ref_sin_dip = s.cur_sin_dip = s.cand_sin_dip = sin_dip;
+      s.known = true;
+    }
+    s.cur_norm += c.k_cur * (norm - s.cur_norm);
+    s.cur_sin_dip += c.k_cur * (sin_dip - s.cur_sin_dip);
+    s.elapsed += dt;
+    if (s.elapsed < kWarmupTime) {  // learn quickly, reject nothing
+      s.ref_norm += c.k_warm * (s.cur_norm - s.ref_norm);
+      s.ref_sin_dip += c.k_warm * (s.cur_sin_dip - s.ref_sin_dip);
+      s.clean_time = kCleanTime;
+      return d;
+    }
+    if (!p.rejection ||
+        !departs(s.cur_norm, s.cur_sin_dip, s.ref_norm, s.ref_sin_dip, tilt_sigma)) {
+      s.clean_time += dt;
+      s.reject_time = T(0);
+      s.cand_time = T(0);
+      if (s.clean_time >= kCleanTime || !p.rejection) {
+        s.ref_norm += c.k_ref * (s.cur_norm - s.ref_norm);
+        s.ref_sin_dip += c.k_ref * (s.cur_sin_dip - s.ref_sin_dip);
+        return d;
+      }
+      d.disturbed = true;  // still within the hold-off after a disturbance
+      return d;
+    }
+    d.disturbed = true;
+    s.clean_time = T(0);
+    s.reject_time += dt;
+    if (departs(s.cur_norm, s.cur_sin_dip, s.cand_norm, s.cand_sin_dip)) {
+      s.cand_norm = s.cur_norm;
+      s.cand_sin_dip = s.cur_sin_dip;
+      s.cand_time = T(0);
+    } else {
+      s.cand_norm += c.k_ref * (s.cur_norm - s.cand_norm);
+      s.cand_sin_dip += c.k_ref * (s.cur_sin_dip - s.cand_sin_dip);
+      if (rate > kNewFieldMinRate) s.cand_time += dt;
+    }
+    if (s.cand_time >= kNewFieldTime || s.reject_time >= kMaxRejectTime) {
+      s.ref_norm = s.cur_norm;
+      s.ref_sin_dip = s.cur_sin_dip;
+      s.reject_time = s.cand_time = T(0);
+      s.clean_time = kCleanTime;
+      d.disturbed = false;
+      d.new_field = true;
+    }
+    return d;
+  }
+};
+
+}  // namespace azimuth::parts

@@ -1,0 +1,129 @@
+// Rest detection (heap-free). At rest the gyro reads its bias; the filter then measures the bias
+// directly. Rest is declared when, for min_time:
+//   - the gyro, low-passed over kLowpassTau, is below gyr_threshold (the largest bias expected),
+//   - the accelerometer stays within acc_threshold of its low-passed value (no shaking), and
+//   - the accelerometer's and magnetometer's directions in the body frame have not turned by more
+//     than their tolerances since the candidate interval began. The gyro alone cannot tell rest
+//     from a slow steady rotation (0.5 deg/s looks like a bias); the gravity direction turns with
+//     any rotation about a horizontal axis and the field direction with any rotation about the
+//     vertical, so together they catch it. The tolerances are a few times the noise of the
+//     low-passed directions (set by the filter from the sensors' noise densities).
+// During rest the gyro is averaged over segments of kSegmentTime; each complete segment is one
+// bias measurement, with the variance of its mean plus the rotation the direction test cannot
+// exclude over the interval (tolerance / the interval's length). The detector runs on the means
+// of the filter's measurement intervals; the shaking test takes the largest deviation of single
+// samples from the low-passed accelerometer (acc_lp) over the interval.
+#pragma once
+
+#include "azimuth/core/types.hpp"
+
+namespace azimuth::parts {
+
+template <typename T>
+struct RestDetector {
+  /// Low-pass of the rest detector's signals [s].
+  static constexpr T kLowpassTau = T(0.5);
+  /// Length of one bias measurement during rest [s].
+  static constexpr T kSegmentTime = T(0.25);
+
+  struct Params {
+    T gyr_threshold = deg2rad(T(2));  ///< [rad/s]
+    T acc_threshold = T(0.5);         ///< [m/s^2]
+    T min_time = T(1.5);              ///< [s]
+    T acc_dir_tolerance = T(0.002);   ///< [rad]
+    T mag_dir_tolerance = T(0.005);   ///< [rad]
+  };
+  struct Coefficients {
+    T k = T(0);  ///< low-pass gain for the period
+  };
+  struct State {
+    Vec3<T> gyr_lp = Vec3<T>::Zero(), acc_lp = Vec3<T>::Zero(), mag_lp = Vec3<T>::Zero();
+    Vec3<T> anchor_acc = Vec3<T>::Zero(), anchor_mag = Vec3<T>::Zero();
+    bool primed = false, anchored = false, mag_anchored = false;
+    T time = T(0);  ///< length of the current still interval [s]
+    Vec3<T> sum = Vec3<T>::Zero();
+    T n = T(0), segment = T(0);
+  };
+  struct Decision {
+    bool rest = false;
+    bool measurement = false;            ///< a segment completed: mean_gyr is a bias measurement
+    Vec3<T> mean_gyr = Vec3<T>::Zero();  ///< [rad/s]
+    T samples = T(0);                    ///< in the segment
+    T rotation_sigma = T(0);             ///< [rad/s] rotation the direction test cannot exclude
+  };
+
+  static Coefficients setup(T dt) { return {T(1) - std::exp(-dt / kLowpassTau)}; }
+
+  /// One interval: the means of gyr_b [rad/s], acc_b [m/s^2] and mag_b (any unit; use_mag false
+  /// when absent or disturbed) over its n samples, acc_dev2 [m^2/s^4] the largest squared
+  /// deviation of a sample's acc_b from s.acc_lp, dt [s] its length.
+  AZIMUTH_INLINE static Decision update(const Params& p, const Coefficients& c, State& s,
+                                        const Vec3<T>& gyr_b, const Vec3<T>& acc_b, T acc_dev2,
+                                        const Vec3<T>& mag_b, bool use_mag, T n, T dt) {
+    Decision d;
+    if (!s.primed) {
+      s.gyr_lp = gyr_b;
+      s.acc_lp = acc_b;
+      s.mag_lp = mag_b;
+      s.primed = true;
+    }
+    s.gyr_lp += c.k * (gyr_b - s.gyr_lp);
+    s.acc_lp += c.k * (acc_b - s.acc_lp);
+    if (use_mag) s.mag_lp += c.k * (mag_b - s.mag_lp);
+    const bool still = s.gyr_lp.squaredNorm() < p.gyr_threshold * p.gyr_threshold &&
+                       acc_dev2 < p.acc_threshold * p.acc_threshold;
+    if (!still) {
+      s.time = T(0);
+      s.anchored = false;
+      restartSegment(s);
+      return d;
+    }
+    if (!s.anchored) {
+      s.anchor_acc = s.acc_lp.normalized();
+      s.anchored = true;
+      s.mag_anchored = false;
+    }
+    if (use_mag && !s.mag_anchored) {
+      s.anchor_mag = s.mag_lp.normalized();
+      s.mag_anchored = true;
+    }
+    // Turned since the interval began? |anchor x v| = |v| sin(angle).
+    const bool acc_turned = s.anchor_acc.cross(s.acc_lp).squaredNorm() >
+                            p.acc_dir_tolerance * p.acc_dir_tolerance * s.acc_lp.squaredNorm();
+    const bool mag_turned = use_mag && s.anchor_mag.cross(s.mag_lp).squaredNorm() >
+                                           p.mag_dir_tolerance * p.mag_dir_tolerance *
+                                               s.mag_lp.squaredNorm();
+    if (acc_turned || mag_turned) {
+      s.time = T(0);
+      s.anchor_acc = s.acc_lp.normalized();
+      if (use_mag) s.anchor_mag = s.mag_lp.normalized();
+      restartSegment(s);
+      return d;
+    }
+    s.time += dt;
+    if (s.time < p.min_time) return d;
+    d.rest = true;
+    s.sum += n * gyr_b;
+    s.n += n;
+    s.segment += dt;
+    if (s.segment >= kSegmentTime) {
+      d.measurement = true;
+      d.mean_gyr = s.sum / s.n;
+      d.samples = s.n;
+      const T tol =
+          s.mag_anchored ? std::max(p.acc_dir_tolerance, p.mag_dir_tolerance) : p.acc_dir_tolerance;
+      d.rotation_sigma = tol / s.time;
+      restartSegment(s);
+    }
+    return d;
+  }
+
+ private:
+  static void restartSegment(State& s) {
+    s.sum.setZero();
+    s.n = T(0);
+    s.segment = T(0);
+  }
+};
+
+}  // namespace azimuth::parts

@@ -1,0 +1,421 @@
+#include "azimuth/sim/zoo.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <random>
+#include <stdexcept>
+
+#include "azimuth/core/euler.hpp"
+#include "azimuth/core/frames.hpp"
+#include "azimuth/io/csv.hpp"
+
+namespace azimuth::sim {
+
+namespace {
+
+using V = Vec3<double>;
+using Q = Quaternion<double>;
+
+// 0 before t0, 1 after t0 + ramp, a smooth cosine step between.
+double smoothStep(double t, double t0, double ramp) {
+  if (t <= t0) return 0;
+  if (t >= t0 + ramp) return 1;
+  return 0.5 * (1 - std::cos(kPi<double> * (t - t0) / ramp));
+}
+// Its integral from 0 to t (so that a rate gated by smoothStep integrates to an angle).
+double smoothStepIntegral(double t, double t0, double ramp) {
+  if (t <= t0) return 0;
+  if (t >= t0 + ramp) return ramp / 2 + (t - t0 - ramp);
+  const double u = t - t0;
+  return 0.5 * (u - ramp / kPi<double> * std::sin(kPi<double> * u / ramp));
+}
+
+// s(t) = integral of gate from 0 to t, tabulated at 1 kHz and interpolated.
+std::function<double(double)> timeWarp(const std::function<double(double)>& gate, double duration) {
+  const double h = 1e-3;
+  auto table = std::make_shared<std::vector<double>>();
+  table->reserve(static_cast<size_t>(duration / h) + 2);
+  double acc = 0;
+  table->push_back(0);
+  for (double t = 0; t < duration; t += h) {
+    acc += h * 0.5 * (gate(t) + gate(t + h));
+    table->push_back(acc);
+  }
+  return [table, h](double t) {
+    if (t <= 0) return 0.0;
+    const double x = t / h;
+    const auto i = static_cast<size_t>(x);
+    if (i + 1 >= table->size()) return table->back();
+    return (*table)[i] + (x - static_cast<double>(i)) * ((*table)[i + 1] - (*table)[i]);
+  };
+}
+
+double logUniform(std::mt19937& rng, double lo, double hi) {
+  std::uniform_real_distribution<double> u(std::log(lo), std::log(hi));
+  return std::exp(u(rng));
+}
+
+struct Motion {
+  std::function<Q(double)> attitude;          // q_nb(t), NED
+  std::function<V(double)> accel_n;           // linear acceleration [m/s^2, NED]
+  std::function<V(double)> vibration_b;       // body-frame vibration [m/s^2]
+};
+
+// Linear acceleration of a point at `arm` (body frame) from a pivot that moves with `pivot(t)`
+// [m, NED]: second central difference of its position.
+std::function<V(double)> leverAcceleration(std::function<Q(double)> att, V arm,
+                                           std::function<V(double)> pivot) {
+  return [att, arm, pivot](double t) {
+    const double h = 1e-3;
+    auto pos = [&](double tt) -> V { return pivot(tt) + att(tt).rotate(arm); };
+    return V((pos(t + h) - 2.0 * pos(t) + pos(t - h)) / (h * h));
+  };
+}
+
+Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const double rest = 2.0 + 3.0 * u(rng);  // every motion starts at rest for 2-5 s
+  const double yaw0 = 2 * kPi<double> * u(rng);
+  Motion mo;
+  mo.vibration_b = [](double) -> V { return V::Zero(); };
+  if (m.motion == "handheld-slow" || m.motion == "handheld-fast" || m.motion == "breaks") {
+    const bool fast = m.motion == "handheld-fast";
+    const double amp = deg2rad(fast ? 60.0 : 40.0);
+    const double f_hi = fast ? 1.2 : 0.4;
+    const auto yaw = wander(rng, deg2rad(180.0), 0.02, fast ? 0.5 : 0.15);
+    const auto pitch = wander(rng, amp, 0.05, f_hi);
+    const auto roll = wander(rng, amp, 0.05, f_hi);
+    // Motion time: advances (smoothly gated) only while moving; with breaks, 8 s moving and 4 s
+    // resting in turn.
+    const bool breaks = m.motion == "breaks";
+    auto gate = [=](double t) {
+      const double g = smoothStep(t, rest, 2.0);
+      if (!breaks || t < rest) return g;
+      const double period = 12, move = 8, ramp = 1.5, r = std::fmod(t - rest, period);
+      return g * (smoothStep(r, 0, ramp) - smoothStep(r, move - ramp, ramp));
+    };
+    const auto motionTime = timeWarp(gate, m.duration_s + 1);
+    mo.attitude = [=](double t) {
+      const double s = motionTime(t);
+      return quatFromEuler(yaw0 + yaw(s), pitch(s), roll(s));
+    };
+    const double arm_len = 0.05 + 0.15 * u(rng);
+    const V arm(0, 0, -arm_len);
+    const auto px = wander(rng, 0.05, 0.2, 1.0), py = wander(rng, 0.05, 0.2, 1.0),
+               pz = wander(rng, 0.03, 0.2, 1.0);
+    auto pivot = [=](double t) {
+      const double s = motionTime(t);
+      return V(px(s), py(s), pz(s));
+    };
+    mo.accel_n = leverAcceleration(mo.attitude, arm, pivot);
+  } else if (m.motion == "slow-turn") {
+    // A slow steady rotation about the vertical (0.5-2 deg/s), slightly tilted: a gyro alone takes
+    // it for a bias.
+    const double rate = deg2rad(0.5 + 1.5 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+    const double pitch = deg2rad(-15 + 30 * u(rng)), roll = deg2rad(-15 + 30 * u(rng));
+    mo.attitude = [=](double t) {
+      return quatFromEuler(yaw0 + rate * smoothStepIntegral(t, rest, 5.0), pitch, roll);
+    };
+    mo.accel_n = [](double) { return V::Zero(); };
+  } else if (m.motion == "vehicle") {
+    // Turns of 30-120 deg at 5-15 deg/s, small pitch and roll, a speed profile with sustained
+    // accelerations (1-3 m/s^2 for 3-6 s, up to 18 m/s) and the centripetal acceleration of each
+    // turn (up to about 4 m/s^2); engine vibration.
+    struct Turn {
+      double t0, dur, angle;
+    };
+    std::vector<Turn> turns;
+    for (double t = rest + 5; t < m.duration_s; t += 8 + 10 * u(rng)) {
+      const double angle = deg2rad(30 + 90 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+      turns.push_back({t, std::fabs(angle) / deg2rad(5 + 10 * u(rng)), angle});
+    }
+    auto yaw = [=](double t) {
+      double y = yaw0;
+      for (const auto& k : turns) y += k.angle * smoothStep(t, k.t0, k.dur);
+      return y;
+    };
+    auto yawRate = [=](double t) {
+      const double h = 1e-3;
+      return (yaw(t + h) - yaw(t - h)) / (2 * h);
+    };
+    const auto pw = wander(rng, deg2rad(3), 0.1, 1.0), rw = wander(rng, deg2rad(3), 0.1, 1.0);
+    mo.attitude = [=](double t) {
+      const double g = smoothStep(t, rest, 1.0);
+      return quatFromEuler(yaw(t), g * pw(t), g * rw(t));
+    };
+    // Speed: accelerate at a (1-3 m/s^2) for 5-15 s, hold, brake; repeated.
+    const double a = m.sustained_acceleration ? 1.0 + 2.0 * u(rng) : 0.3;
+    const double t_acc = 3 + 3 * u(rng);
+    auto accel = [=](double t) {
+      const double tt = t - rest - 2;
+      if (tt < 0) return 0.0;
+      const double period = 3 * t_acc, r = std::fmod(tt, period);
+      return r < t_acc ? a : (r < 2 * t_acc ? 0.0 : -a);
+    };
+    auto speed = [=](double t) {  // integral of accel
+      const double tt = t - rest - 2;
+      if (tt < 0) return 0.0;
+      const double period = 3 * t_acc, r = std::fmod(tt, period);
+      return r < t_acc ? a * r : (r < 2 * t_acc ? a * t_acc : a * t_acc - a * (r - 2 * t_acc));
+    };
+    mo.accel_n = [=](double t) {
+      const double y = yaw(t), v = speed(t), w = yawRate(t);
+      const V fwd(std::cos(y), std::sin(y), 0), left(-std::sin(y), std::cos(y), 0);
+      return V(accel(t) * fwd + v * w * left);
+    };
+    if (m.vibration) {
+      const double f = 20 + 40 * u(rng), amp = 0.5 + 2.5 * u(rng);
+      mo.vibration_b = [=](double t) {
+        return V(amp * std::sin(2 * kPi<double> * f * t), 0.6 * amp * std::sin(2 * kPi<double> * f * t + 1.0),
+                 0.8 * amp * std::sin(2 * kPi<double> * f * t + 2.0));
+      };
+    }
+  } else if (m.motion == "swing") {
+    // A pendulum (0.4-1 m) swinging 30-60 deg at its own frequency, the yaw wandering slowly.
+    const double len = 0.4 + 0.6 * u(rng), amp = deg2rad(30 + 30 * u(rng));
+    const double f = std::sqrt(kStandardGravity<double> / len) / (2 * kPi<double>);
+    const auto yaw = wander(rng, deg2rad(90), 0.02, 0.1);
+    mo.attitude = [=](double t) {
+      const double g = smoothStep(t, rest, 3.0);
+      const double th = g * amp * std::sin(2 * kPi<double> * f * (t - rest));
+      return quatFromEuler(yaw0 + g * yaw(t), 0.0, th);
+    };
+    mo.accel_n = leverAcceleration(mo.attitude, V(0, 0, len), [](double) { return V::Zero(); });
+  } else {
+    throw std::invalid_argument("zoo: unknown motion '" + m.motion + "'");
+  }
+  return mo;
+}
+
+const char* kMotions[] = {"handheld-slow", "handheld-fast", "breaks",  "slow-turn",
+                          "vehicle",       "swing",         "handheld-slow", "breaks"};
+const double kRates[] = {50, 100, 104, 125, 200, 208, 250, 286, 400, 500, 833, 1000};
+struct Unit {
+  const char* name;
+  double per_uT;  // 0: normalised by the field
+};
+const Unit kUnits[] = {{"uT", 1}, {"nT", 1000}, {"G", 0.01}, {"mG", 10}, {"norm", 0}, {"counts", 1 / 0.15}};
+
+}  // namespace
+
+std::vector<ZooMember> zooMembers(unsigned seed, int count) {
+  std::vector<ZooMember> out;
+  for (int i = 0; i < count; ++i) {
+    ZooMember m;
+    m.index = i + 1;
+    m.seed = seed * 7919u + static_cast<unsigned>(i) * 104729u;
+    std::mt19937 rng(m.seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    m.motion = kMotions[i % 8];
+    m.rate_hz = kRates[static_cast<int>(12 * u(rng)) % 12];
+    m.duration_s = 90;
+    m.jitter = u(rng) < 0.3 ? 0.1 : 0.0;
+    m.gaps = u(rng) < 0.2 ? 3 : 0;
+    const Unit& unit = kUnits[static_cast<int>(6 * u(rng)) % 6];
+    m.mag_unit = unit.name;
+    m.field.magnitude_uT = 20 + 45 * u(rng);
+    m.field.dip_deg = 75 * u(rng) * (u(rng) < 0.25 ? -1 : 1);
+    m.field.declination_deg = 0;  // the reference's north is magnetic north
+    m.mag_per_uT = unit.per_uT > 0 ? unit.per_uT : 1.0 / m.field.magnitude_uT;
+    m.gyr_noise_dps = logUniform(rng, 0.003, 0.03);
+    m.acc_noise = logUniform(rng, 60e-6, 400e-6) * kStandardGravity<double>;
+    m.mag_noise_uT = logUniform(rng, 0.01, 0.3);
+    for (int k = 0; k < 3; ++k) m.gyr_bias_dps(k) = -1 + 2 * u(rng);
+    m.bias_drift_dps = u(rng) < 0.5 ? logUniform(rng, 1e-4, 3e-3) : 0.0;
+    m.bias_transient_dps = u(rng) < 0.3 ? 0.2 + 0.5 * u(rng) : 0.0;
+    m.gyr_scale_error = 0.005 * u(rng);
+    m.gyr_misalignment_deg = 0.3 * u(rng);
+    m.acc_scale_error = 0.01 * u(rng);
+    m.acc_offset = 0.05 * u(rng);
+    m.mag_soft_iron = 0.01 * u(rng);
+    m.mag_hard_iron = 0.005 * u(rng);
+    const double ranges[] = {250, 500, 1000, 2000};
+    m.gyr_range_dps = ranges[static_cast<int>(4 * u(rng)) % 4];
+    const double r = u(rng);
+    m.magnet_beside = r < 0.25;
+    m.magnet_attached = r >= 0.25 && r < 0.45;
+    m.corrupt_start = u(rng) < 0.2;
+    m.vibration = m.motion == "vehicle" && u(rng) < 0.7;
+    m.sustained_acceleration = m.motion == "vehicle";
+    char name[96];
+    std::snprintf(name, sizeof(name), "%02d_%s_%.0fhz_%s", m.index, m.motion.c_str(), m.rate_hz,
+                  m.mag_unit.c_str());
+    m.name = name;
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
+  std::mt19937 rng(m.seed ^ 0x9e3779b9u);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> n01(0, 1);
+  const Motion mo = makeMotion(m, rng);
+  const V g_n(0, 0, kStandardGravity<double>);
+  const V h_n = m.field.ned();
+  // Fixed sensor errors.
+  auto smallMatrix = [&](double scale) {
+    Mat3<double> e;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) e(i, j) = scale * (2 * u(rng) - 1);
+    return e;
+  };
+  Mat3<double> Mg = Mat3<double>::Identity();
+  for (int i = 0; i < 3; ++i) Mg(i, i) += m.gyr_scale_error * (2 * u(rng) - 1);
+  Mg += smallMatrix(deg2rad(m.gyr_misalignment_deg));
+  Mat3<double> Ma = Mat3<double>::Identity();
+  for (int i = 0; i < 3; ++i) Ma(i, i) += m.acc_scale_error * (2 * u(rng) - 1);
+  const V oa(m.acc_offset * (2 * u(rng) - 1), m.acc_offset * (2 * u(rng) - 1),
+             m.acc_offset * (2 * u(rng) - 1));
+  Mat3<double> soft = smallMatrix(m.mag_soft_iron);
+  soft = Mat3<double>::Identity() + 0.5 * (soft + soft.transpose());
+  const V hard = m.mag_hard_iron * m.field.magnitude_uT *
+                 V(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1);
+  const double dt = 1.0 / m.rate_hz;
+  const double sg = deg2rad(m.gyr_noise_dps) * std::sqrt(m.rate_hz);
+  const double sa = m.acc_noise * std::sqrt(m.rate_hz);
+  const double sm = m.mag_noise_uT * std::sqrt(m.rate_hz);
+  const double range = deg2rad(m.gyr_range_dps), gyr_lsb = range / 32768.0;
+  const double acc_lsb = 32 * kStandardGravity<double> / 65536.0, mag_lsb = 0.15;
+  // Disturbance windows. A magnet beside the path is passed several times: each pass a bump of
+  // 10-40 uT lasting 0.5-2 s, from its own direction; an attached magnet adds a constant 5-50 uT
+  // in the sensor frame for 10-30 s.
+  const double magnet_t0 = 20 + 30 * u(rng), magnet_len = 10 + 20 * u(rng);
+  const V magnet = V(n01(rng), n01(rng), n01(rng)).normalized() * (5 + 45 * u(rng));
+  struct Pass {
+    double t, width;
+    V field;
+  };
+  std::vector<Pass> passes;
+  for (double t = magnet_t0; t < magnet_t0 + magnet_len; t += 2 + 4 * u(rng))
+    passes.push_back({t, 0.5 + 1.5 * u(rng), V(n01(rng), n01(rng), n01(rng)).normalized() * (10 + 30 * u(rng))});
+  // Gaps: spans of rows dropped, 0.2-1 s each, during the motion.
+  std::vector<std::pair<double, double>> gaps;
+  for (int k = 0; k < m.gaps; ++k) {
+    const double t0 = 15 + (m.duration_s - 25) * u(rng);
+    gaps.push_back({t0, t0 + 0.2 + 0.8 * u(rng)});
+  }
+  const long n = static_cast<long>(m.duration_s * m.rate_hz);
+  std::vector<ZooRow> out;
+  out.reserve(static_cast<size_t>(n));
+  V walk = V::Zero();
+  double t_prev = -dt;
+  Q q_prev = mo.attitude(t_prev);
+  auto quantise = [](double v, double lsb) { return std::round(v / lsb) * lsb; };
+  for (long k = 0; k < n; ++k) {
+    double t = static_cast<double>(k) * dt;
+    if (m.jitter > 0 && k > 0) t += m.jitter * dt * std::max(-3.0, std::min(3.0, n01(rng)));
+    if (t <= t_prev) t = t_prev + 0.1 * dt;
+    bool dropped = false;
+    for (const auto& gp : gaps) dropped = dropped || (t >= gp.first && t < gp.second);
+    const Q q = mo.attitude(t);
+    const double step = t - t_prev;
+    if (m.bias_drift_dps > 0) walk += deg2rad(m.bias_drift_dps) * std::sqrt(step) * V(n01(rng), n01(rng), n01(rng));
+    const V w_true = (q_prev.conjugate() * q).log() / step;
+    q_prev = q;
+    t_prev = t;
+    if (dropped) continue;  // the row is lost (the next one's gyro covers its own period only)
+    ZooRow r;
+    r.t = t;
+    r.q_nb = q;
+    r.movement = t >= kZooScoreStart ? 1 : 0;
+    const V bias = deg2rad(1.0) * m.gyr_bias_dps + deg2rad(m.bias_transient_dps) * std::exp(-t / 30.0) *
+                   V(1, -0.5, 0.7) + walk;
+    V gyr = Mg * w_true + bias + sg * V(n01(rng), n01(rng), n01(rng));
+    for (int i = 0; i < 3; ++i) gyr(i) = std::max(-range, std::min(range, quantise(gyr(i), gyr_lsb)));
+    const Q q_bn = q.conjugate();
+    const V f_b = q_bn.rotate(V(mo.accel_n(t) - g_n)) + mo.vibration_b(t);
+    V acc = Ma * f_b + oa + sa * V(n01(rng), n01(rng), n01(rng));
+    for (int i = 0; i < 3; ++i) acc(i) = quantise(acc(i), acc_lsb);
+    V h = h_n;
+    if (m.magnet_beside)
+      for (const auto& p : passes) {
+        const double x = (t - p.t) / (0.5 * p.width);
+        if (std::fabs(x) < 4) h += std::exp(-0.5 * x * x) * p.field;
+      }
+    V mb = soft * q_bn.rotate(h) + hard;
+    const double in_window =
+        smoothStep(t, magnet_t0, 0.5) * (1 - smoothStep(t, magnet_t0 + magnet_len, 0.5));
+    if (m.magnet_attached) mb += in_window * magnet;
+    mb += sm * V(n01(rng), n01(rng), n01(rng));
+    for (int i = 0; i < 3; ++i) mb(i) = quantise(mb(i), mag_lsb);
+    r.gyr = gyr;
+    r.acc = acc;
+    r.mag = mb * m.mag_per_uT;
+    if (m.corrupt_start && out.size() < 2) {
+      r.acc = V(30, -20, 5);
+      r.gyr = V(0, 0, 0);
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+int writeZoo(const std::string& dir, unsigned seed, int count) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  const auto members = zooMembers(seed, count);
+  {
+    io::CsvWriter w((fs::path(dir) / "zoo.csv").string());
+    w.writeHeader({"trial", "motion", "rate_hz", "jitter", "gaps", "mag_unit", "field_uT", "dip_deg",
+                   "gyr_noise_dps", "acc_noise", "mag_noise_uT", "bias_drift_dps",
+                   "bias_transient_dps", "gyr_range_dps", "magnet_beside", "magnet_attached",
+                   "corrupt_start", "vibration", "sustained_acceleration", "groups"});
+    for (const auto& m : members) {
+      w.field(m.name);
+      w.field(m.motion);
+      w.field(m.rate_hz, 6);
+      w.field(m.jitter, 3);
+      w.field(static_cast<long>(m.gaps));
+      w.field(m.mag_unit);
+      w.field(m.field.magnitude_uT, 4);
+      w.field(m.field.dip_deg, 4);
+      w.field(m.gyr_noise_dps, 4);
+      w.field(m.acc_noise, 4);
+      w.field(m.mag_noise_uT, 4);
+      w.field(m.bias_drift_dps, 4);
+      w.field(m.bias_transient_dps, 4);
+      w.field(m.gyr_range_dps, 6);
+      w.field(static_cast<long>(m.magnet_beside));
+      w.field(static_cast<long>(m.magnet_attached));
+      w.field(static_cast<long>(m.corrupt_start));
+      w.field(static_cast<long>(m.vibration));
+      w.field(static_cast<long>(m.sustained_acceleration));
+      std::string groups = m.motion;
+      if (m.magnet_beside || m.magnet_attached) groups += "|magnet";
+      if (m.gaps || m.jitter > 0) groups += "|timing";
+      if (m.corrupt_start) groups += "|corrupt_start";
+      w.field(groups);
+      w.endRow();
+    }
+    w.close();
+  }
+  for (const auto& m : members) {
+    const auto rows = simulateZooMember(m);
+    io::CsvWriter w((fs::path(dir) / (m.name + ".csv.gz")).string());
+    w.writeHeader({"t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y",
+                   "mag_z", "qw", "qx", "qy", "qz", "movement", "ref_valid"});
+    for (const auto& r : rows) {
+      w.field(r.t, 10);
+      for (const auto* v : {&r.gyr, &r.acc, &r.mag})
+        for (int i = 0; i < 3; ++i) w.field((*v)(i), 9);
+      const Q q = nedToFrame(r.q_nb, NavFrame::kEnu);
+      w.field(q.w, 10);
+      w.field(q.x, 10);
+      w.field(q.y, 10);
+      w.field(q.z, 10);
+      w.field(static_cast<long>(r.movement));
+      w.field(1L);
+      w.endRow();
+    }
+    w.close();
+  }
+  return static_cast<int>(members.size());
+}
+
+}  // namespace azimuth::sim

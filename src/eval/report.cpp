@@ -30,6 +30,11 @@ std::string fmt(const char* f, double a, double b, double c) {
   std::snprintf(buf, sizeof(buf), f, a, b, c);
   return buf;
 }
+std::string fmt1(const char* f, double a) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), f, a);
+  return buf;
+}
 // A CSV field, quoted when it holds a comma or a quote (filter labels such as "qkf:a=1,b=2").
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"") == std::string::npos) return s;
@@ -145,13 +150,13 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
   {
     std::ofstream f(fs::path(dir) / "results.csv");
     f << "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg,"
-         "heading_max_deg,inclination_max_deg,scored_samples,rows\n";
+         "heading_max_deg,inclination_max_deg,tilt_excursion_s,scored_samples,rows\n";
     for (const auto& r : results) {
       f << csvField(r.trial) << "," << csvField(r.filter) << ","
         << fmt("%.4f,%.4f,%.4f", deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination))
         << ","
         << fmt("%.4f,%.4f,%.4f", deg(r.max.total), deg(r.max.heading), deg(r.max.inclination))
-        << "," << r.scored << "," << r.rows << "\n";
+        << "," << fmt1("%.3f", r.tilt_excursion_s) << "," << r.scored << "," << r.rows << "\n";
     }
     if (!f) throw std::runtime_error(dir + "/results.csv: cannot write");
   }
@@ -176,6 +181,7 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
                              {"total_max_deg", deg(r.max.total)},
                              {"heading_max_deg", deg(r.max.heading)},
                              {"inclination_max_deg", deg(r.max.inclination)},
+                             {"tilt_excursion_s", r.tilt_excursion_s},
                              {"scored_samples", r.scored},
                              {"rows", r.rows}});
     for (const auto& m : means)

@@ -73,6 +73,15 @@ void summarise(const std::vector<double>& t, const std::vector<OrientationError>
                const EvalOptions& o, TrialResult& r) {
   ErrorStats stats;
   for (const auto& x : e) stats.add(x);
+  double run_start = -1;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (e[i].inclination > o.tilt_limit) {
+      if (run_start < 0) run_start = t[i];
+      r.tilt_excursion_s = std::max(r.tilt_excursion_s, t[i] - run_start);
+    } else {
+      run_start = -1;
+    }
+  }
   r.scored = stats.count();
   r.rmse = stats.rmse();
   r.max = stats.max();

@@ -123,56 +123,83 @@ Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
     };
     mo.accel_n = [](double) { return V::Zero(); };
   } else if (m.motion == "vehicle") {
-    // Turns of 30-120 deg at 5-15 deg/s, small pitch and roll, a speed profile with sustained
-    // accelerations (1-3 m/s^2 for 3-6 s, up to 18 m/s) and the centripetal acceleration of each
-    // turn (up to about 4 m/s^2); engine vibration.
+    // A drive cycle: stop (4-8 s, the engine idling), accelerate at a (1-3 m/s^2) for 3-6 s,
+    // cruise 10-20 s with turns of 30-120 deg at 5-15 deg/s (centripetal acceleration up to about
+    // 4 m/s^2), brake at a to a stop; small pitch and roll; vibration of the engine and the road
+    // growing with speed.
+    struct Phase {
+      double t0, t1;
+      int kind;  // 0 stop, 1 accelerate, 2 cruise, 3 brake
+    };
+    const double a = m.sustained_acceleration ? 1.0 + 2.0 * u(rng) : 0.3;
+    std::vector<Phase> phases;
     struct Turn {
       double t0, dur, angle;
     };
     std::vector<Turn> turns;
-    for (double t = rest + 5; t < m.duration_s; t += 8 + 10 * u(rng)) {
-      const double angle = deg2rad(30 + 90 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
-      turns.push_back({t, std::fabs(angle) / deg2rad(5 + 10 * u(rng)), angle});
+    double t = 0;
+    for (int cycle = 0; t < m.duration_s + 30; ++cycle) {
+      const double stop = cycle == 0 ? rest + 1 : 4 + 4 * u(rng), acc = 3 + 3 * u(rng),
+                   cruise = 10 + 10 * u(rng);
+      phases.push_back({t, t + stop, 0});
+      phases.push_back({t + stop, t + stop + acc, 1});
+      phases.push_back({t + stop + acc, t + stop + acc + cruise, 2});
+      phases.push_back({t + stop + acc + cruise, t + stop + 2 * acc + cruise, 3});
+      for (double tt = t + stop + acc + 1; tt < t + stop + acc + cruise - 1;) {
+        const double angle = deg2rad(30 + 90 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+        const double dur = std::fabs(angle) / deg2rad(5 + 10 * u(rng));
+        if (tt + dur > t + stop + acc + cruise - 0.5) break;
+        turns.push_back({tt, dur, angle});
+        tt += dur + 2 + 4 * u(rng);
+      }
+      t += stop + 2 * acc + cruise;
     }
-    auto yaw = [=](double t) {
+    auto phaseAt = [phases](double tt) {
+      for (const auto& p : phases)
+        if (tt >= p.t0 && tt < p.t1) return p;
+      return phases.back();
+    };
+    auto accel = [=](double tt) {
+      const Phase p = phaseAt(tt);
+      return p.kind == 1 ? a : (p.kind == 3 ? -a : 0.0);
+    };
+    auto speed = [=](double tt) {
+      const Phase p = phaseAt(tt);
+      const double len = p.kind == 1 || p.kind == 3 ? p.t1 - p.t0 : 0;
+      if (p.kind == 0) return 0.0;
+      if (p.kind == 1) return a * (tt - p.t0);
+      if (p.kind == 2) {
+        for (const auto& q : phases)
+          if (q.t1 == p.t0) return a * (q.t1 - q.t0);
+        return 0.0;
+      }
+      return a * (len - (tt - p.t0));
+    };
+    auto yaw = [=](double tt) {
       double y = yaw0;
-      for (const auto& k : turns) y += k.angle * smoothStep(t, k.t0, k.dur);
+      for (const auto& k : turns) y += k.angle * smoothStep(tt, k.t0, k.dur);
       return y;
     };
-    auto yawRate = [=](double t) {
+    auto yawRate = [=](double tt) {
       const double h = 1e-3;
-      return (yaw(t + h) - yaw(t - h)) / (2 * h);
+      return (yaw(tt + h) - yaw(tt - h)) / (2 * h);
     };
     const auto pw = wander(rng, deg2rad(3), 0.1, 1.0), rw = wander(rng, deg2rad(3), 0.1, 1.0);
-    mo.attitude = [=](double t) {
-      const double g = smoothStep(t, rest, 1.0);
-      return quatFromEuler(yaw(t), g * pw(t), g * rw(t));
+    mo.attitude = [=](double tt) {
+      const double g = std::min(1.0, speed(tt) / 3.0);  // the body sways only while driving
+      return quatFromEuler(yaw(tt), g * pw(tt), g * rw(tt));
     };
-    // Speed: accelerate at a (1-3 m/s^2) for 5-15 s, hold, brake; repeated.
-    const double a = m.sustained_acceleration ? 1.0 + 2.0 * u(rng) : 0.3;
-    const double t_acc = 3 + 3 * u(rng);
-    auto accel = [=](double t) {
-      const double tt = t - rest - 2;
-      if (tt < 0) return 0.0;
-      const double period = 3 * t_acc, r = std::fmod(tt, period);
-      return r < t_acc ? a : (r < 2 * t_acc ? 0.0 : -a);
-    };
-    auto speed = [=](double t) {  // integral of accel
-      const double tt = t - rest - 2;
-      if (tt < 0) return 0.0;
-      const double period = 3 * t_acc, r = std::fmod(tt, period);
-      return r < t_acc ? a * r : (r < 2 * t_acc ? a * t_acc : a * t_acc - a * (r - 2 * t_acc));
-    };
-    mo.accel_n = [=](double t) {
-      const double y = yaw(t), v = speed(t), w = yawRate(t);
+    mo.accel_n = [=](double tt) {
+      const double y = yaw(tt), v = speed(tt), w = yawRate(tt);
       const V fwd(std::cos(y), std::sin(y), 0), left(-std::sin(y), std::cos(y), 0);
-      return V(accel(t) * fwd + v * w * left);
+      return V(accel(tt) * fwd + v * w * left);
     };
     if (m.vibration) {
-      const double f = 20 + 40 * u(rng), amp = 0.5 + 2.5 * u(rng);
-      mo.vibration_b = [=](double t) {
-        return V(amp * std::sin(2 * kPi<double> * f * t), 0.6 * amp * std::sin(2 * kPi<double> * f * t + 1.0),
-                 0.8 * amp * std::sin(2 * kPi<double> * f * t + 2.0));
+      const double f = 20 + 40 * u(rng), amp = 0.5 + 2.5 * u(rng), v_max = 3 * a * 2;
+      mo.vibration_b = [=](double tt) -> V {
+        const double k = amp * (0.05 + 0.95 * std::min(1.0, speed(tt) / v_max));
+        const double ph = 2 * kPi<double> * f * tt;
+        return V(k * std::sin(ph), 0.6 * k * std::sin(ph + 1.0), 0.8 * k * std::sin(ph + 2.0));
       };
     }
   } else if (m.motion == "swing") {

@@ -512,8 +512,10 @@ std::uint32_t AdaptiveQkf<T>::measure() {
       flags |= kStatusTiltReacquired;
     }
     if (t.warming_up) {
+      // While the low-pass warms up the tilt is uncertain, and so is the heading measured with
+      // it: neither settles before the tilt has.
       const T floor = kInitTiltSigma * kInitTiltSigma;
-      for (int i = 0; i < 2; ++i) s.kf.A(i, i) = std::max(s.kf.A(i, i), floor);
+      for (int i = 0; i < 3; ++i) s.kf.A(i, i) = std::max(s.kf.A(i, i), floor);
     }
     diag_.tilt_weight = t.weight;
     if (t.rejected) {

@@ -31,12 +31,16 @@ struct EvalOptions {
   /// the reference (and mask) of row k - imu_lag. 0 (the default) is how published figures are
   /// computed; a measured synchronisation offset is a property of the recording, not the filter.
   unsigned imu_lag = 0;
+  /// An inclination error above this [rad] counts towards the longest excursion of a trial.
+  double tilt_limit = deg2rad(5.0);
 };
 
 struct TrialResult {
   std::string trial, filter;
   OrientationError rmse, max;  ///< [rad]
   std::size_t scored = 0, rows = 0;
+  /// Longest stretch of scored samples with the inclination error above EvalOptions::tilt_limit [s].
+  double tilt_excursion_s = 0;
   std::vector<double> t, total, heading, inclination;  ///< decimated error series [s], [rad]
 };
 

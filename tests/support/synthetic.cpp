@@ -43,6 +43,7 @@ std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const Synthet
   s.acc_noise = c.acc_noise;
   s.mag_noise = c.mag_noise;
   s.gyr_bias = c.gyr_bias;
+  s.gyr_bias_instability = c.gyr_bias_walk;
   s.seed = c.seed;
   const sim::Trajectory pose = [&traj, &c](double t) {
     const bool accel = t >= c.accel_start_s && t < c.accel_end_s;

@@ -19,6 +19,7 @@ struct SyntheticConfig {
   double dip_deg = 60;
   double declination_deg = 0;
   Vec3<double> gyr_bias = Vec3<double>::Zero();  ///< rad/s
+  double gyr_bias_walk = 0;                      ///< bias random walk [rad/s/sqrt(s)]
   unsigned seed = 1;
   /// Extra field [uT, NED] added between disturbance_start_s and disturbance_end_s.
   Vec3<double> mag_disturbance_n = Vec3<double>::Zero();

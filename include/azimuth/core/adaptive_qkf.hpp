@@ -158,6 +158,7 @@ struct AdaptiveQkfState {
   bool offset_in_use = false;
   T raw_norm = T(0), raw_sin_dip = T(0);  ///< low-passed raw field (offset not subtracted)
   T raw_clean_time = T(0);
+  T raw_disturbed_age = T(1e30);  ///< time since the field last failed a test [s]
   Vec3<T> last_w = Vec3<T>::Zero();  ///< last bias-corrected rate [rad/s] (held over a dropout)
   T blind_time = T(0);   ///< length of the current stretch with the gyro clipped or missing [s]
   T blind_rate2 = T(0);  ///< the rate's uncertainty over it [rad^2/s^2]
@@ -221,6 +222,12 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   static constexpr T kHardIronMaxSigma = T(0.011);
   static constexpr T kHardIronMaxResidual = T(0.045);
   static constexpr T kHardIronRadiusTolerance = T(0.05);
+  /// An offset this large (relative to the field) from a sound fit is subtracted, within
+  /// kHardIronSuspectTime [s] of a disturbance.
+  static constexpr T kHardIronMinOffset = T(0.05);
+  static constexpr T kHardIronSuspectTime = T(60);
+  /// The dip tells of a magnet only while the tilt's sigma is below this [rad].
+  static constexpr T kHardIronMaxTiltSigma = deg2rad(T(1));
   /// The bias estimate is kept within this many bias sigmas per axis (beyond, a gyro bias is not
   /// credible: the state constraint of the Gauss-Markov model).
   static constexpr T kBiasBoundSigmas = T(5);
@@ -228,6 +235,8 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   static constexpr T kRestBiasSigmas = T(3);
   static constexpr T kRestMinGyrThreshold = deg2rad(T(2));
   static constexpr T kRestAccThreshold = T(0.5);  ///< [m/s^2] ... and shakes less than this.
+  /// A rest measurement beyond this many sigmas of the bias's spread is not one.
+  static constexpr T kRestGateSigmas = T(4);
   /// Direction tolerances of the rest test: this many sigmas of the low-passed direction noise.
   static constexpr T kRestDirSigmas = T(6);
 
@@ -496,7 +505,17 @@ std::uint32_t AdaptiveQkf<T>::measure() {
     if (r.measurement) {
       const T var = params_.gyr_noise * params_.gyr_noise * (r.samples / di) / (r.samples * r.samples) +
                     r.rotation_sigma * r.rotation_sigma;
-      if (!s.kf.biasUpdate(r.mean_gyr, var)) flags |= kStatusNumericalError;
+      // A rest measurement far outside what the bias can be is a slow rotation the direction test
+      // has not seen yet: not a bias (gate on the normalised innovation of each axis).
+      const Vec3<T> y = r.mean_gyr - s.kf.bias_b - s.kf.dx_bias;
+      bool plausible = true;
+      for (int i = 0; i < 3; ++i)
+        plausible = plausible && y(i) * y(i) < kRestGateSigmas * kRestGateSigmas * (s.kf.C(i, i) + var);
+      if (!plausible) {
+        s.rest.time = T(0);
+      } else if (!s.kf.biasUpdate(r.mean_gyr, var)) {
+        flags |= kStatusNumericalError;
+      }
     }
   } else if (!iv.rest_usable || iv.gap) {
     s.rest.time = T(0);
@@ -524,7 +543,13 @@ std::uint32_t AdaptiveQkf<T>::measure() {
     }
     if (t.usable) {
       // Tilt innovations of an interval the gyro was blind in are no evidence of a bias.
-      if (s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di),
+      // The low-passed vector averages the attitude of the last lowpass_tau or so, which has
+      // random-walked with the gyro's noise since: an error of the measurement of the present
+      // attitude of variance q tau, correlated over tau, white-equivalent to 2 q tau^2 / dt.
+      const T tau = t.warming_up ? s.tilt.elapsed * TiltMeasurement<T>::kWarmupSlope
+                                 : params_.acc_lowpass_tau;
+      const T r_lag = T(2) * (iv.q_att / di) * tau * tau / di;
+      if (s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
                           t.learn_bias && !iv.blind))
         flags |= kStatusTiltUpdate;
       else
@@ -556,7 +581,7 @@ std::uint32_t AdaptiveQkf<T>::measure() {
       const auto& kf = s.kf;
       const auto h = HeadingMeasurement<T>::update(
           coeffs_.heading, coeffs_.heading_c, s.heading, h_n,
-          [&kf](T hx, T hy) { return kf.headingVariance(hx, hy); }, di);
+          [&kf](T hx, T hy) { return kf.headingVariance(hx, hy); }, s.mag.clean_time, di);
       if (h.lost) {
         s.kf.resetHeading(kInitHeadingSigma * kInitHeadingSigma);
         flags |= kStatusHeadingReacquired;
@@ -601,22 +626,31 @@ void AdaptiveQkf<T>::hardIron(const Vec3<T>& h_raw, bool corrected_disturbed, T 
   s.raw_norm += k * (rn - s.raw_norm);
   s.raw_sin_dip += k * (h_raw.z() / rn - s.raw_sin_dip);
   const T ref = s.mag.ref_norm;
-  // The norm only: it does not depend on the attitude, whose error must not pass for a magnet.
+  // The norm, and the dip only while the tilt is sure: an error of the attitude must not pass for
+  // a magnet.
   const bool raw_disturbed =
-      std::fabs(s.raw_norm - ref) > MagReference<T>::kNormThreshold * ref;
+      std::fabs(s.raw_norm - ref) > MagReference<T>::kNormThreshold * ref ||
+      (tiltSigma() < kHardIronMaxTiltSigma &&
+       MagReference<T>::departs(s.raw_norm, s.raw_sin_dip, ref, s.mag.ref_sin_dip));
   // A magnet arriving after a clean spell longer than the fit's memory: fit anew.
   if (raw_disturbed && !s.offset_in_use && s.raw_clean_time > kHardIronTau) s.hard_iron.reset();
   s.raw_clean_time = raw_disturbed ? T(0) : s.raw_clean_time + dt;
+  s.raw_disturbed_age = raw_disturbed || s.mag_disturbed ? T(0) : s.raw_disturbed_age + dt;
   s.hard_iron.setScale(ref);
   s.hard_iron.update(s.interval.mag_b, kHardIronTau, dt);
   const auto f = s.hard_iron.fit();
   const bool fit_ok = f.offset_sigma < kHardIronMaxSigma * ref &&
                       f.residual_rms < kHardIronMaxResidual * ref &&
                       std::fabs(f.radius - ref) < kHardIronRadiusTolerance * ref;
+  // A significant offset of a sound fit, once the field has been disturbed lately, is a magnet,
+  // whether or not it keeps the field out of the reference's band (a small one does not, and the
+  // reference would learn it).
+  const bool significant =
+      f.offset_b.norm() > kHardIronMinOffset * ref && s.raw_disturbed_age < kHardIronSuspectTime;
   if (s.offset_in_use && corrected_disturbed && !raw_disturbed) {
     s.offset_in_use = false;  // the magnet is gone
     s.mag_offset_b.setZero();
-  } else if (fit_ok && (s.offset_in_use || raw_disturbed)) {
+  } else if (fit_ok && (s.offset_in_use || raw_disturbed || significant)) {
     s.mag_offset_b = f.offset_b;
     s.offset_in_use = true;
   }

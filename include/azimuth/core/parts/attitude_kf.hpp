@@ -40,6 +40,7 @@ struct AttitudeKf {
   Vec3<T> bias_b = Vec3<T>::Zero();  ///< [rad/s]
   Mat3<T> A = Mat3<T>::Zero(), B = Mat3<T>::Zero(), C = Mat3<T>::Zero();
   Vec3<T> dx_att = Vec3<T>::Zero(), dx_bias = Vec3<T>::Zero();  ///< corrections not yet applied
+  T tilt_nis = T(0), heading_nis = T(0);  ///< y^T S^-1 y of the last tilt and heading updates
 
   /// Starts at q with attitude variances (tilt, tilt, heading) [rad^2] and bias variance [rad^2/s^2].
   void reset(const Quaternion<T>& q, T tilt_var, T heading_var, T bias_var,
@@ -144,6 +145,7 @@ struct AttitudeKf {
     // Relative to the corrections gathered so far: y - H dx.
     y0 -= dx_att.x() + J(0, 0) * dx_bias.x() + J(0, 1) * dx_bias.y() + J(0, 2) * dx_bias.z();
     y1 -= dx_att.y() + J(1, 0) * dx_bias.x() + J(1, 1) * dx_bias.y() + J(1, 2) * dx_bias.z();
+    tilt_nis = y0 * (i00 * y0 + i01 * y1) + y1 * (i01 * y0 + i11 * y1);
     T wa[3][2], wb[3][2];  // W = V S^-1
     for (int i = 0; i < 3; ++i) {
       wa[i][0] = i00 * va[i][0] + i01 * va[i][1];
@@ -190,6 +192,7 @@ struct AttitudeKf {
     if (!(s > T(0))) return false;
     const T k = ph[2] / s;
     y -= dx_att.z() + hx * dx_att.x() + hy * dx_att.y();
+    heading_nis = y * y / s;
     // Row and column 2 of P: P_2j -= k ph_j (j != 2), P_22 -= ph_2^2 / s.
     A(2, 0) = A(0, 2) = A(2, 0) - k * ph[0];
     A(2, 1) = A(1, 2) = A(2, 1) - k * ph[1];

@@ -13,8 +13,9 @@
 // 1 + y^2 / (kRobustScale^2 S). A heading that is wrong (a glitch of the gyro, a long dropout)
 // while the field is clean gives the same large innovation, and would be corrected only at the
 // reduced weight: so when the innovation, low-passed over kInnovationTau, stays beyond kLostSigmas
-// of its spread and kLostMinAngle for kLostTime (net of kForgiveRate per second back within), the
-// heading counts as lost and the filter forgets it (and follows the field again).
+// of its spread and kLostMinAngle for kLostTime (net of kForgiveRate per second back within) in a
+// field that has been clean for kLostCleanTime, the heading counts as lost and the filter forgets
+// it (and follows the field again).
 #pragma once
 
 #include "azimuth/core/types.hpp"
@@ -30,6 +31,7 @@ struct HeadingMeasurement {
   static constexpr T kLostSigmas = T(5);
   static constexpr T kLostMinAngle = deg2rad(T(5));     ///< [rad]
   static constexpr T kLostTime = T(10);                 ///< [s]
+  static constexpr T kLostCleanTime = T(30);            ///< [s]
   static constexpr T kForgiveRate = T(0.5);             ///< [s per s]
   /// Below this horizontal fraction of |h| the field has no usable azimuth.
   static constexpr T kMinHorizontalFraction = T(0.02);
@@ -60,9 +62,13 @@ struct HeadingMeasurement {
   }
 
   /// h_n: the field in n [any unit]; predicted(hx, hy) gives H P H^T for the tilt coupling.
+  /// field_clean_time [s]: how long the field has passed the reference test; the heading counts
+  /// as lost only in a field clean for kLostCleanTime (a field that was disturbed lately may
+  /// still be, in its direction only).
   template <typename Spread>
-  AZIMUTH_INLINE static Decision update(const Params& p, const Coefficients& c, State& s, const Vec3<T>& h_n,
-                         const Spread& predicted, T dt) {
+  AZIMUTH_INLINE static Decision update(const Params& p, const Coefficients& c, State& s,
+                                        const Vec3<T>& h_n, const Spread& predicted,
+                                        T field_clean_time, T dt) {
     Decision d;
     const T h2 = h_n.x() * h_n.x() + h_n.y() * h_n.y();
     const T n2 = h2 + h_n.z() * h_n.z();
@@ -83,7 +89,8 @@ struct HeadingMeasurement {
     }
     s.y_lp = wrapPiNear(s.y_lp + c.k_innov * wrapPiNear(d.y - s.y_lp));
     const T a = std::fabs(s.y_lp);
-    if (a > kLostMinAngle && a * a > kLostSigmas * kLostSigmas * spread) {
+    if (a > kLostMinAngle && a * a > kLostSigmas * kLostSigmas * spread &&
+        field_clean_time >= kLostCleanTime) {
       s.lost_time += dt;
       if (s.lost_time > kLostTime) {
         d.lost = true;

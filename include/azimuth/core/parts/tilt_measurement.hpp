@@ -81,6 +81,7 @@ struct TiltMeasurement {
     T g_ref = T(0);                  ///< learnt norm of the low-passed specific force [m/s^2]
     Eigen::Matrix<T, 2, 3> J = Eigen::Matrix<T, 2, 3>::Zero();  ///< lag Jacobian (rows x, y) [s]
     Eigen::Matrix<T, 2, 3> js1 = Eigen::Matrix<T, 2, 3>::Zero(), js2 = Eigen::Matrix<T, 2, 3>::Zero();
+    Eigen::Matrix<T, 2, 3> J_pending = Eigen::Matrix<T, 2, 3>::Zero();  ///< lag handed over [s]
     T error_time = T(0);             ///< large innovations with the norm of gravity [s]
     T reject_time = T(0);
     bool started = false, warm_done = false;
@@ -111,6 +112,7 @@ struct TiltMeasurement {
   }
   static void restart(State& s) {
     s.J.setZero();
+    s.J_pending.setZero();
     s.js1.setZero();
     s.js2.setZero();
     s.started = s.warm_done = false;
@@ -140,17 +142,21 @@ struct TiltMeasurement {
       s.J = (T(1) - k) * (s.J + Gh);
       f = s.warm;
       if (s.elapsed * kWarmupSlope >= p.lowpass_tau) {
+        // The Butterworth starts from the warm-up's output as if its whole past had been that,
+        // so its lag is the warm-up's: in steady state at that past, plus the step from it to
+        // the present, J, which its first step takes as an increment.
         s.lp.reset(c.lp, s.warm);
-        // The Butterworth starts in steady state: no lag yet.
-        s.J.setZero();
         s.js1.setZero();
         s.js2.setZero();
+        s.J_pending = s.J;
         s.warm_done = true;
       }
     } else if (p.lowpass_tau > T(0)) {
       f = s.lp.filter(c.lp, acc_n);
-      const Eigen::Matrix<T, 2, 3> J = (T(1) - c.lp.b0) * Gh - s.js1;
-      s.js1 = c.lp.a1 * J - (c.lp.b2 - c.lp.a2) * Gh + s.js2;
+      const Eigen::Matrix<T, 2, 3> inc = Gh + s.J_pending;
+      s.J_pending.setZero();
+      const Eigen::Matrix<T, 2, 3> J = (T(1) - c.lp.b0) * inc - s.js1;
+      s.js1 = c.lp.a1 * J - (c.lp.b2 - c.lp.a2) * inc + s.js2;
       s.js2 = c.lp.a2 * J;
       s.J = J;
     }

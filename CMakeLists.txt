@@ -73,7 +73,7 @@ azimuth_host_library(calib SOURCES src/calib/fits.cpp src/calib/calibration_file
 
 # azimuth::eval — orientation error metrics (BROAD recipe), scoring, reports and SVG plots.
 find_package(Threads REQUIRED)
-azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp
+azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp src/eval/ablation.cpp
   src/eval/plot.cpp PUBLIC azimuth_core azimuth_run
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/core/status.hpp"
+#include "azimuth/eval/ablation.hpp"
 #include "azimuth/eval/report.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/paper/paper.hpp"
@@ -359,6 +361,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   evalc->footer(filterHelp());
 
+  // ---- ablate ----
+  auto* ablc = app.add_subcommand(
+      "ablate", "score a filter with each of its features off in turn (Markdown table)");
+  std::vector<std::string> abl_dirs;
+  std::string abl_filter = "qkf";
+  double abl_rate = 0;
+  ablc->add_option("--data", abl_dirs, "directory of recordings (repeatable)")->required();
+  ablc->add_option("--filter", abl_filter, "filter")->capture_default_str();
+  ablc->add_option("--rate", abl_rate, "sample rate [Hz]: dt = 1/rate")->check(CLI::PositiveNumber);
+
   // ---- filters ----
   auto* filters = app.add_subcommand("filters", "list the filters and their parameters");
 
@@ -391,6 +403,15 @@ int main(int argc, char** argv) {
     }
     if (*paperc) return azimuth::paper_report::run(po, std::cout);
     if (*evalc) return runEval(ea);
+    if (*ablc) {
+      azimuth::eval::EvalOptions o;
+      o.rate_hz = abl_rate;
+      const auto rows = azimuth::eval::ablate(abl_filter, abl_dirs, o);
+      std::vector<std::string> names;
+      for (const auto& d : abl_dirs) names.push_back(std::filesystem::path(d).filename().string());
+      azimuth::eval::printAblation(std::cout, rows, names);
+      return 0;
+    }
     if (*filters) {
       std::cout << filterHelp();
       return 0;

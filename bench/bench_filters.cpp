@@ -6,6 +6,7 @@
 #include <random>
 
 #include "azimuth/core/filters.hpp"
+#include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/fuse.hpp"
 
 namespace {
@@ -42,6 +43,71 @@ BENCHMARK_TEMPLATE(BM_Update, azimuth::Madgwick<float>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Madgwick<double>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Mahony<float>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Mahony<double>);
+
+// One update per sample over a BROAD recording (trial 02, 286 Hz, loaded once), every filter in
+// float and double: the figure to set beside ../shared/tools/peer-bench/run.sh on the same trial.
+struct Recording {
+  std::vector<azimuth::Vec3<double>> g, a, m;
+  double dt = 0.0035;
+  std::string error;
+};
+const Recording& broadTrial() {
+  static const Recording r = [] {
+    Recording rec;
+    const char* env = std::getenv("AZIMUTH_BROAD_DIR");
+    const std::filesystem::path file = std::filesystem::path(env ? env : AZIMUTH_BROAD_DIR) /
+                                       "02_undisturbed_slow_rotation_B.csv.gz";
+    if (!std::filesystem::exists(file)) {
+      rec.error = "BROAD trial not found: " + file.string() + " (skipped)";
+      return rec;
+    }
+    azimuth::io::ImuCsvReader in(file.string());
+    azimuth::io::ImuSample s;
+    while (in.next(s)) {
+      rec.g.push_back(s.gyr_b);
+      rec.a.push_back(s.acc_b);
+      rec.m.push_back(s.mag_b);
+    }
+    rec.dt = 7.0 / 2000.0;
+    return rec;
+  }();
+  return r;
+}
+
+template <typename F>
+void BM_UpdateBroad(benchmark::State& state) {
+  using T = typename F::Scalar;
+  const Recording& r = broadTrial();
+  if (!r.error.empty()) {
+    state.SkipWithError(r.error.c_str());
+    return;
+  }
+  std::vector<azimuth::Vec3<T>> g, a, m;
+  for (size_t i = 0; i < r.g.size(); ++i) {
+    g.push_back(r.g[i].cast<T>());
+    a.push_back(r.a[i].cast<T>());
+    m.push_back(r.m[i].cast<T>());
+  }
+  std::uint32_t sink = 0;
+  for (auto _ : state) {
+    F f;  // a fresh filter and one pass over the recording, as peer-bench times its peers
+    for (size_t i = 0; i < g.size(); ++i) sink ^= f.update(g[i], a[i], m[i], i ? T(r.dt) : T(0));
+    benchmark::DoNotOptimize(f.quaternion());
+  }
+  benchmark::DoNotOptimize(sink);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(g.size()));
+  state.counters["ns_per_update"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * g.size()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::AdaptiveQkf<float>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::AdaptiveQkf<double>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Qkf<float>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Qkf<double>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Ekf<float>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Complementary<float>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Madgwick<float>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Mahony<float>)->Unit(benchmark::kMillisecond);
 
 void BM_FuseBroadTrial(benchmark::State& state) {
   const char* env = std::getenv("AZIMUTH_BROAD_DIR");

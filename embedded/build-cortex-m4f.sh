@@ -10,7 +10,7 @@ command -v arm-none-eabi-g++ >/dev/null || { echo "arm-none-eabi-g++ not found: 
 mkdir -p "$out"
 flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -std=c++17
        -fno-exceptions -fno-rtti -ffunction-sections -fdata-sections -Wall -Wextra -Werror -Wno-psabi
-       -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -I"$root/include" -isystem /usr/include/eigen3)
+       -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -DAZIMUTH_INLINE=inline -DEIGEN_UNROLLING_LIMIT=0 -I"$root/include" -isystem /usr/include/eigen3)
 arm-none-eabi-g++ "${flags[@]}" -c "$root/src/core/instantiate.cpp" -o "$out/instantiate.o"
 sum_sizes() { local s=0 size; while read -r _ size _; do s=$((s + 16#$size)); done; echo "$s"; }
 for filter in Qkf AdaptiveQkf; do

@@ -73,7 +73,7 @@ struct AdaptiveQkfParams {
     static constexpr ParamTable<P, 15> t{{
         AZ_PARAM_DEG(P, gyr_noise, "gyr_noise_deg", "deg/s/sqrt(Hz)", 1e-5, 10, false, false,
                      "gyro white-noise density"),
-        AZ_PARAM(P, gyr_scale_noise, "1/sqrt(Hz)", 0, 0.1, false, true,
+        AZ_PARAM(P, gyr_scale_noise, "1/sqrt(Hz)", 1e-6, 0.1, true, true,
                  "gyro noise growth with |w| (scale-factor error); 0 = off"),
         AZ_PARAM(P, acc_noise, "m/s^2/sqrt(Hz)", 1e-5, 10, false, false,
                  "accelerometer white-noise density"),
@@ -81,7 +81,7 @@ struct AdaptiveQkfParams {
                  "magnetometer white-noise density relative to the field's norm"),
         AZ_PARAM_DEG(P, bias_sigma, "bias_sigma_deg", "deg/s", 1e-4, 50, false, false,
                      "gyro bias spread: initial uncertainty and drift bound"),
-        AZ_PARAM_DEG(P, bias_drift, "bias_drift_deg", "deg/s/sqrt(s)", 0, 1, false, true,
+        AZ_PARAM_DEG(P, bias_drift, "bias_drift_deg", "deg/s/sqrt(s)", 1e-7, 1, true, true,
                      "gyro bias random walk; 0 = constant bias"),
         AZ_PARAM_DEG(P, gyr_range, "gyr_range_deg", "deg/s", 10, 10000, true, false,
                      "gyro range (clipping); 0 = unknown, detect plateaus"),
@@ -281,14 +281,16 @@ void AdaptiveQkf<T>::setup(T dt) {
   const Params& p = params_;
   Coefficients& c = coeffs_;
   c.dt = dt;
-  c.interval = std::max(1, static_cast<int>(std::ceil(T(1) / (dt * kMaxMeasurementRate) - T(1e-6))));
+  // ceil(rate / kMaxMeasurementRate), without the C library.
+  const T per = T(1) / (dt * kMaxMeasurementRate) - T(1e-6);
+  c.interval = std::max(1, static_cast<int>(per) + (per > static_cast<T>(static_cast<int>(per)) ? 1 : 0));
   const T di = dt * static_cast<T>(c.interval);
   c.interval_dt = di;
   // Bias: Gauss-Markov with variance bias_sigma^2 and random-walk intensity bias_drift^2, i.e.
   // correlation time tau_b = 2 sigma^2 / drift^2.
   if (p.bias_drift > T(0)) {
     const T tau_b = T(2) * p.bias_sigma * p.bias_sigma / (p.bias_drift * p.bias_drift);
-    c.phi = std::exp(-di / tau_b);
+    c.phi = fmath::exp(-di / tau_b);
     c.q_bias = p.bias_sigma * p.bias_sigma * (T(1) - c.phi * c.phi);
   } else {
     c.phi = T(1);
@@ -329,7 +331,7 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
     if (h.x() * h.x() + h.y() * h.y() >
         parts::HeadingMeasurement<T>::kMinHorizontalFraction *
             parts::HeadingMeasurement<T>::kMinHorizontalFraction * h.squaredNorm()) {
-      const T az = std::atan2(h.y(), h.x());
+      const T az = fastAtan2(h.y(), h.x());
       q = so3::lplus(q, Vec3<T>(T(0), T(0), params_.declination - az));
       heading = true;
     }
@@ -605,7 +607,7 @@ std::uint32_t AdaptiveQkf<T>::measure() {
   iv = {};
   if (!s.kf.healthy()) {
     // Never propagate a broken state: start again from the next usable sample.
-    s = State();
+    reset();
     flags |= kStatusNumericalError | kStatusNotInitialised;
   }
   return flags;

@@ -4,6 +4,7 @@
 // filter: -20), which is what suppresses back-and-forth linear accelerations.
 #pragma once
 
+#include "azimuth/core/fmath.hpp"
 #include "azimuth/core/quaternion.hpp"
 
 namespace azimuth {
@@ -71,7 +72,7 @@ struct Butterworth2Coefficients {
   static Butterworth2Coefficients make(T tau, T dt) {
     Butterworth2Coefficients c;
     const T fc = std::sqrt(T(2)) / (T(2) * kPi<T> * tau);
-    const T k = std::tan(kPi<T> * std::min(fc * dt, T(0.49)));
+    const T k = fmath::tan(kPi<T> * std::min(fc * dt, T(0.49)));
     const T norm = T(1) / (T(1) + std::sqrt(T(2)) * k + k * k);
     c.b0 = k * k * norm;
     c.b1 = T(2) * c.b0;

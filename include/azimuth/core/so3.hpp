@@ -12,6 +12,7 @@
 
 #include <type_traits>
 
+#include "azimuth/core/fmath.hpp"
 #include "azimuth/core/quaternion.hpp"
 
 namespace azimuth::so3 {
@@ -30,8 +31,9 @@ AZIMUTH_INLINE Quaternion<T> exp(const Vec3<T>& d) {
     k = T(0.5) - a2 / T(48) + a2 * a2 / T(3840);
   } else {
     const T a = std::sqrt(a2);
-    c = std::cos(T(0.5) * a);
-    k = std::sin(T(0.5) * a) / a;
+    T s;
+    fmath::sincos(T(0.5) * a, s, c);
+    k = s / a;
   }
   return Quaternion<T>(c, k * d.x(), k * d.y(), k * d.z());
 }

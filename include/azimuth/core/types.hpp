@@ -7,11 +7,14 @@
 #include <cstdint>
 #include <limits>
 
-/// Forces inlining of the small functions on a filter's per-sample path (GCC, Clang).
+/// Forces inlining of the small functions on a filter's per-sample path (GCC, Clang). A build for
+/// size (a microcontroller's -Os) defines it as plain `inline` and lets the compiler choose.
+#ifndef AZIMUTH_INLINE
 #if defined(__GNUC__) || defined(__clang__)
 #define AZIMUTH_INLINE inline __attribute__((always_inline))
 #else
 #define AZIMUTH_INLINE inline
+#endif
 #endif
 
 namespace azimuth {
@@ -64,8 +67,8 @@ T wrapPi(T a) {
   return a > kPi<T> ? a - T(2) * kPi<T> : a;
 }
 
-/// Wraps an angle [rad] in (-3 pi, 3 pi) into (-pi, pi] without a division (the differences and
-/// sums of two wrapped angles); anything else goes through wrapPi.
+/// Wraps an angle [rad] into (-pi, pi] without the C library: one step for the differences and
+/// sums of two wrapped angles, whole turns removed for anything up to 1e6 rad; NaN beyond.
 template <typename T>
 AZIMUTH_INLINE T wrapPiNear(T a) {
   if (a > kPi<T>) {
@@ -73,7 +76,14 @@ AZIMUTH_INLINE T wrapPiNear(T a) {
   } else if (a <= -kPi<T>) {
     a += T(2) * kPi<T>;
   }
-  return (a > kPi<T> || a <= -kPi<T>) ? wrapPi(a) : a;
+  if (a > kPi<T> || a <= -kPi<T>) {
+    if (!(std::fabs(a) < T(1e6))) return std::numeric_limits<T>::quiet_NaN();
+    const T turns = a / (T(2) * kPi<T>);
+    a -= T(2) * kPi<T> * static_cast<T>(static_cast<long>(turns >= T(0) ? turns + T(0.5) : turns - T(0.5)));
+    if (a > kPi<T>) a -= T(2) * kPi<T>;
+    if (a <= -kPi<T>) a += T(2) * kPi<T>;
+  }
+  return a;
 }
 
 /// atan2(y, x) [rad] to 2e-6 rad without libm: octant reduction and an odd minimax
@@ -109,17 +119,24 @@ Mat3<T> skew(const Vec3<T>& a) {
 template <typename T>
 class CachedExp {
  public:
-  T operator()(T x) {
-    if (!(x == x_)) {
-      x_ = x;
-      y_ = std::exp(x);
-    }
-    return y_;
-  }
+  T operator()(T x);
 
  private:
   T x_ = std::numeric_limits<T>::quiet_NaN();
   T y_ = T(0);
 };
 
+}  // namespace azimuth
+
+#include "azimuth/core/fmath.hpp"
+
+namespace azimuth {
+template <typename T>
+T CachedExp<T>::operator()(T x) {
+  if (!(x == x_)) {
+    x_ = x;
+    y_ = fmath::exp(x);
+  }
+  return y_;
+}
 }  // namespace azimuth

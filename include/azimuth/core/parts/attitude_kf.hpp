@@ -210,21 +210,35 @@ struct AttitudeKf {
            hy * (hy * A(1, 1) + T(2) * A(1, 2)) + A(2, 2);
   }
 
-  /// Bias measurement z [rad/s] with variance r [rad^2/s^2] per axis (a rest segment's mean rate).
+  /// Bias measurement z [rad/s] with variance r [rad^2/s^2] per axis (a rest segment's mean rate):
+  /// three scalar updates in turn, which with a diagonal R is the same as one of dimension 3.
   bool biasUpdate(const Vec3<T>& z, T r) {
-    Mat3<T> S = C;
-    S.diagonal().array() += r;
-    const T det = S.determinant();
-    if (!(det > T(0))) return false;
-    const Mat3<T> Si = S.inverse();
-    const Mat3<T> Wa = B * Si, Wc = C * Si;  // W = [B; C] S^-1
-    const Vec3<T> y = z - bias_b - dx_bias;
-    dx_att += Wa * y;
-    dx_bias += Wc * y;
-    const Mat3<T> A1 = A - Wa * B.transpose(), B1 = B - Wa * C, C1 = C - Wc * C;
-    A = T(0.5) * (A1 + A1.transpose());
-    B = B1;
-    C = T(0.5) * (C1 + C1.transpose());
+    for (int a = 0; a < 3; ++a) {
+      T ph[6];  // P H^T for H = e_(3 + a): column 3 + a of P
+      for (int i = 0; i < 3; ++i) {
+        ph[i] = B(i, a);
+        ph[3 + i] = C(i, a);
+      }
+      const T s = ph[3 + a] + r;
+      if (!(s > T(0))) return false;
+      const T inv = T(1) / s;
+      const T y = z(a) - bias_b(a) - dx_bias(a);
+      for (int i = 0; i < 3; ++i)
+        for (int j = i; j < 3; ++j) {
+          const T av = A(i, j) - ph[i] * ph[j] * inv;
+          A(i, j) = av;
+          A(j, i) = av;
+          const T cv = C(i, j) - ph[3 + i] * ph[3 + j] * inv;
+          C(i, j) = cv;
+          C(j, i) = cv;
+        }
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) B(i, j) -= ph[i] * ph[3 + j] * inv;
+      for (int i = 0; i < 3; ++i) {
+        dx_att(i) += ph[i] * inv * y;
+        dx_bias(i) += ph[3 + i] * inv * y;
+      }
+    }
     return true;
   }
 

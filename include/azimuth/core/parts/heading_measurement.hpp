@@ -58,7 +58,7 @@ struct HeadingMeasurement {
   };
 
   static Coefficients setup(const Params& p, T dt) {
-    return {p.noise_density * p.noise_density / dt, T(1) - std::exp(-dt / kInnovationTau)};
+    return {p.noise_density * p.noise_density / dt, T(1) - fmath::exp(-dt / kInnovationTau)};
   }
 
   /// h_n: the field in n [any unit]; predicted(hx, hy) gives H P H^T for the tilt coupling.

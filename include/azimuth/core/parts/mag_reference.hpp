@@ -54,8 +54,8 @@ struct MagReference {
   };
 
   static Coefficients setup(T dt) {
-    return {T(1) - std::exp(-dt / kRefTau), T(1) - std::exp(-dt / kWarmupRefTau),
-            T(1) - std::exp(-dt / kCurrentTau)};
+    return {T(1) - fmath::exp(-dt / kRefTau), T(1) - fmath::exp(-dt / kWarmupRefTau),
+            T(1) - fmath::exp(-dt / kCurrentTau)};
   }
 
   /// True when (norm, sin dip) departs from the reference (ref_n, ref_s); tilt_sigma [rad], the

@@ -52,7 +52,7 @@ struct RestDetector {
     T rotation_sigma = T(0);             ///< [rad/s] rotation the direction test cannot exclude
   };
 
-  static Coefficients setup(T dt) { return {T(1) - std::exp(-dt / kLowpassTau)}; }
+  static Coefficients setup(T dt) { return {T(1) - fmath::exp(-dt / kLowpassTau)}; }
 
   /// One interval: the means of gyr_b [rad/s], acc_b [m/s^2] and mag_b (any unit; use_mag false
   /// when absent or disturbed) over its n samples, acc_dev2 [m^2/s^4] the largest squared

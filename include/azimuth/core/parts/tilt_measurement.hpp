@@ -103,7 +103,7 @@ struct TiltMeasurement {
     if (p.lowpass_tau > T(0)) c.lp = Butterworth2Coefficients<T>::make(p.lowpass_tau, dt);
     c.noise_var = p.noise_density * p.noise_density / dt;
     c.dt = dt;
-    c.k_norm = T(1) - std::exp(-dt / kNormTau);
+    c.k_norm = T(1) - fmath::exp(-dt / kNormTau);
     return c;
   }
   /// The coefficients changed (a new sample period): restart the Butterworth from its output.
@@ -172,7 +172,7 @@ struct TiltMeasurement {
     const T sn = std::sqrt(u.x() * u.x() + u.y() * u.y());
     // Below kSeriesCos's angle (2.6 deg), angle / sin(angle) = 1 + sin^2 / 6 to 1e-7.
     const T scale = (-u.z() > kSeriesCos) ? T(1) + sn * sn / T(6)
-                                       : (sn > T(0) ? std::atan2(sn, -u.z()) / sn : T(1));
+                                       : (sn > T(0) ? fastAtan2(sn, -u.z()) / sn : T(1));
     d.y << -u.y() * scale, u.x() * scale;
     d.r = c.noise_var * inv_n * inv_n;
     d.usable = true;

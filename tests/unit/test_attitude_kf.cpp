@@ -89,7 +89,7 @@ TEST(AttitudeKf, TransitionMatchesTheNumericalDerivativeOfTheStrapdownStep) {
   }
 }
 
-TEST(AttitudeKf, TiltUpdateIsTheJosephFormOfItsConfinedGain) {
+TEST(AttitudeKf, TiltUpdateIsTwoScalarJosephUpdatesOfTheirConfinedGains) {
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0, 1);
   for (int trial = 0; trial < 20; ++trial) {
@@ -102,18 +102,42 @@ TEST(AttitudeKf, TiltUpdateIsTheJosephFormOfItsConfinedGain) {
         for (int j = 0; j < 3; ++j) J(i, j) = 0.5 * n(rng);
       const double r = 1e-5, y0 = 0.01 * n(rng), y1 = 0.01 * n(rng);
       ASSERT_TRUE(kf.tiltUpdate(y0, y1, J, r, learn));
-      Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
-      H(0, 0) = H(1, 1) = 1;
-      H.rightCols<3>() = J;
-      const Eigen::Matrix2d Rm = Eigen::Matrix2d::Identity() * r;
-      const Eigen::Matrix2d S = H * P * H.transpose() + Rm;
-      Eigen::Matrix<double, 6, 2> K = P * H.transpose() * S.inverse();
-      K.row(2).setZero();  // never the heading
-      if (!learn) K.bottomRows<3>().setZero();
-      EXPECT_LT((dense(kf) - joseph<2>(P, H, Rm, K)).norm(), 1e-12 * P.norm()) << learn;
-      const V6 dx = K * Eigen::Vector2d(y0, y1);
+      // Reference: the two axes in turn, each the dense Joseph form of its confined gain, the
+      // second's innovation relative to the first's correction.
+      M6 Pr = P;
+      V6 dx = V6::Zero();
+      double nis = 0;
+      for (int m = 0; m < 2; ++m) {
+        Eigen::Matrix<double, 1, 6> H = Eigen::Matrix<double, 1, 6>::Zero();
+        H(0, m) = 1;
+        H.rightCols<3>() = J.row(m);
+        const double S = (H * Pr * H.transpose())(0, 0) + r;
+        V6 K = Pr * H.transpose() / S;
+        K(2) = 0;  // never the heading
+        if (!learn) K.tail<3>().setZero();
+        const double y = (m == 0 ? y0 : y1) - (H * dx)(0, 0);
+        nis += y * y / S;
+        Pr = joseph<1>(Pr, H, Eigen::Matrix<double, 1, 1>(r), K);
+        dx += K * y;
+      }
+      EXPECT_LT((dense(kf) - Pr).norm(), 1e-12 * P.norm()) << learn;
       EXPECT_LT((kf.dx_att - dx.head<3>()).norm(), 1e-12);
       EXPECT_LT((kf.dx_bias - dx.tail<3>()).norm(), 1e-12);
+      EXPECT_NEAR(kf.tilt_nis, nis, 1e-9 * nis);
+      EXPECT_EQ(kf.dx_att.z(), 0.0);
+      if (!learn) {
+        EXPECT_EQ(kf.dx_bias.norm(), 0.0);
+      }
+      if (learn) {
+        // Unconfined but for the heading, which the tilt does not observe: the same as the
+        // joint two-axis update's NIS y^T S^-1 y.
+        Eigen::Matrix<double, 2, 6> H2 = Eigen::Matrix<double, 2, 6>::Zero();
+        H2(0, 0) = H2(1, 1) = 1;
+        H2.rightCols<3>() = J;
+        const Eigen::Vector2d yv(y0, y1);
+        const double joint = yv.dot((H2 * P * H2.transpose() + Eigen::Matrix2d::Identity() * r).inverse() * yv);
+        EXPECT_NEAR(kf.tilt_nis, joint, 1e-9 * joint);
+      }
     }
   }
 }

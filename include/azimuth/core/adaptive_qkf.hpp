@@ -260,7 +260,7 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
     if (coeffs_.ready) setup(coeffs_.dt);
   }
   void reset() {
-    state_ = State();
+    renew(state_);
     diag_ = typename Base::Diagnostics();
     coeffs_.ready = false;
   }
@@ -377,8 +377,8 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
       s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
       s.kf.resetHeading(kUnknownSigma * kUnknownSigma);
       TiltMeasurement<T>::restart(s.tilt);
-      s.rest = {};
-      iv = {};
+      renew(s.rest);
+      renew(iv);
       flags |= kStatusGap | kStatusTiltReacquired | kStatusHeadingReacquired;
     }
     if (!s.heading_known) flags |= kStatusHeadingUnknown;
@@ -491,7 +491,7 @@ std::uint32_t AdaptiveQkf<T>::measure() {
   s.kf.predictCovariance(iv.G, iv.q_att, coeffs_.phi, coeffs_.q_bias);
   if (iv.restart) TiltMeasurement<T>::restart(s.tilt);
   s.kf.capAttitudeVariance(kUnknownSigma * kUnknownSigma);
-  if (iv.gap || iv.restart) s.rest = {};
+  if (iv.gap || iv.restart) renew(s.rest);
   const bool have_acc = iv.acc_dt > T(0) && static_cast<int>(iv.rest_n) == iv.samples;
 
   // Rest: a bias measurement.
@@ -604,7 +604,7 @@ std::uint32_t AdaptiveQkf<T>::measure() {
   }
   // Apply the interval's corrections; the tilt low-pass's memory turns with the estimate.
   TiltMeasurement<T>::rotate(coeffs_.tilt, s.tilt, s.kf.commit(kBiasBoundSigmas * params_.bias_sigma));
-  iv = {};
+  renew(iv);
   if (!s.kf.healthy()) {
     // Never propagate a broken state: start again from the next usable sample.
     reset();

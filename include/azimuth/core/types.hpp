@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <new>
 
 /// Forces inlining of the small functions on a filter's per-sample path (GCC, Clang). A build for
 /// size (a microcontroller's -Os) defines it as plain `inline` and lets the compiler choose.
@@ -18,6 +19,14 @@
 #endif
 
 namespace azimuth {
+
+/// Returns x to its default-constructed value in place (no temporary to move from: on a
+/// microcontroller, one constructor instead of a constructor and a move assignment).
+template <typename S>
+inline void renew(S& x) {
+  x.~S();
+  ::new (static_cast<void*>(&x)) S();
+}
 
 template <typename T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;

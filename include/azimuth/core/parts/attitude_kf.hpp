@@ -30,6 +30,8 @@
 // first order.
 #pragma once
 
+#include <utility>
+
 #include "azimuth/core/so3.hpp"
 
 namespace azimuth::parts {
@@ -119,88 +121,70 @@ struct AttitudeKf {
     A(2, 2) = v;
   }
 
-  /// Tilt measurement y = (d_x, d_y) + J e with variance r [rad^2] per axis (J: the bias columns
-  /// of H, the low-pass's lag); learn_bias false confines the gain to the tilt. False when S is not
-  /// positive definite.
-  AZIMUTH_INLINE bool tiltUpdate(T y0, T y1, const Eigen::Matrix<T, 2, 3>& J, T r,
-                                 bool learn_bias = true) {
-    // V = P H^T (6x2): rows 0-2 (attitude) A E^T + B J^T, rows 3-5 (bias) B^T E^T + C J^T,
-    // with E = [I_2 0]. va[i][m], vb[i][m] for the measurement axis m.
-    T va[3][2], vb[3][2];
-    for (int i = 0; i < 3; ++i)
-      for (int m = 0; m < 2; ++m) {
-        va[i][m] = A(i, m) + B(i, 0) * J(m, 0) + B(i, 1) * J(m, 1) + B(i, 2) * J(m, 2);
-        vb[i][m] = B(m, i) + C(i, 0) * J(m, 0) + C(i, 1) * J(m, 1) + C(i, 2) * J(m, 2);
-      }
-    // S = H V + R: H V = E (rows 0-1 of the attitude part) + J (bias part).
-    T s[2][2];
-    for (int m = 0; m < 2; ++m)
-      for (int n = 0; n < 2; ++n)
-        s[m][n] = va[m][n] + J(m, 0) * vb[0][n] + J(m, 1) * vb[1][n] + J(m, 2) * vb[2][n];
-    const T s00 = s[0][0] + r, s01 = T(0.5) * (s[0][1] + s[1][0]), s11 = s[1][1] + r;
-    const T det = s00 * s11 - s01 * s01;
-    if (!(det > T(0)) || !(s00 > T(0))) return false;
-    const T inv = T(1) / det;
-    const T i00 = s11 * inv, i01 = -s01 * inv, i11 = s00 * inv;
-    // Relative to the corrections gathered so far: y - H dx.
-    y0 -= dx_att.x() + J(0, 0) * dx_bias.x() + J(0, 1) * dx_bias.y() + J(0, 2) * dx_bias.z();
-    y1 -= dx_att.y() + J(1, 0) * dx_bias.x() + J(1, 1) * dx_bias.y() + J(1, 2) * dx_bias.z();
-    tilt_nis = y0 * (i00 * y0 + i01 * y1) + y1 * (i01 * y0 + i11 * y1);
-    T wa[3][2], wb[3][2];  // W = V S^-1
-    for (int i = 0; i < 3; ++i) {
-      wa[i][0] = i00 * va[i][0] + i01 * va[i][1];
-      wa[i][1] = i01 * va[i][0] + i11 * va[i][1];
-      wb[i][0] = i00 * vb[i][0] + i01 * vb[i][1];
-      wb[i][1] = i01 * vb[i][0] + i11 * vb[i][1];
+  /// Element (i, j) of P, i, j in 0..5 (attitude 0-2, bias 3-5).
+  T& at(int i, int j) {
+    if (i > j) std::swap(i, j);
+    if (j < 3) return A(i, j);
+    if (i < 3) return B(i, j - 3);
+    return C(i - 3, j - 3);
+  }
+  T at(int i, int j) const { return const_cast<AttitudeKf*>(this)->at(i, j); }
+  T& dx(int i) { return i < 3 ? dx_att(i) : dx_bias(i - 3); }
+
+  /// Scalar measurement y = h x + v with variance r, its gain confined to the states whose bit is
+  /// set in mask (bit i: state i). With u = P h and s = h u + r, the gain K_i = u_i / s on the
+  /// states it may correct and 0 elsewhere; the Joseph form of that gain gives
+  /// P'_ij = P_ij - u_i u_j / s unless both i and j are confined (then P'_ij = P_ij). The
+  /// innovation is taken relative to the corrections gathered so far (y - h dx). Returns y^2 / s,
+  /// negative when s is not positive (nothing changed).
+  T scalarUpdate(const T (&h)[6], T y, T r, unsigned mask) {
+    T u[6];
+    T s = r;
+    for (int i = 0; i < 6; ++i) {
+      T v = T(0);
+      for (int j = 0; j < 6; ++j) v += at(i, j) * h[j];
+      u[i] = v;
+      s += h[i] * v;
     }
-    // P' = P - W V^T except where row and column are both confined: the heading (2), and the
-    // bias (3-5) when it does not learn.
-    for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) {
-        if (i == 2) continue;
-        const T a = A(i, j) - (wa[i][0] * va[j][0] + wa[i][1] * va[j][1]);
-        A(i, j) = a;
-        A(j, i) = a;
-      }
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (i < 2 || learn_bias) B(i, j) -= wa[i][0] * vb[j][0] + wa[i][1] * vb[j][1];
-    if (learn_bias) {
-      for (int i = 0; i < 3; ++i)
-        for (int j = i; j < 3; ++j) {
-          const T c = C(i, j) - (wb[i][0] * vb[j][0] + wb[i][1] * vb[j][1]);
-          C(i, j) = c;
-          C(j, i) = c;
+    if (!(s > T(0))) return T(-1);
+    const T inv = T(1) / s;
+    for (int i = 0; i < 6; ++i) y -= h[i] * dx(i);
+    for (int i = 0; i < 6; ++i)
+      for (int j = i; j < 6; ++j)
+        if (((mask >> i) | (mask >> j)) & 1u) {
+          const T v = at(i, j) - u[i] * u[j] * inv;
+          at(i, j) = v;
+          if (j < 3) A(j, i) = v;
+          if (i >= 3) C(j - 3, i - 3) = v;
         }
-      for (int i = 0; i < 3; ++i) dx_bias(i) += wb[i][0] * y0 + wb[i][1] * y1;
-    }
-    // The heading row of the gain is confined to zero.
-    dx_att.x() += wa[0][0] * y0 + wa[0][1] * y1;
-    dx_att.y() += wa[1][0] * y0 + wa[1][1] * y1;
+    for (int i = 0; i < 6; ++i)
+      if ((mask >> i) & 1u) dx(i) += u[i] * inv * y;
+    return y * y * inv;
+  }
+
+  /// Tilt measurement y = (d_x, d_y) + J e with variance r [rad^2] per axis (J: the bias columns
+  /// of H, the low-pass's lag), as two scalar updates in turn; the gain never reaches the heading
+  /// (gravity says nothing about it), nor the bias unless learn_bias. False when S is not
+  /// positive definite.
+  bool tiltUpdate(T y0, T y1, const Eigen::Matrix<T, 2, 3>& J, T r, bool learn_bias = true) {
+    const unsigned mask = learn_bias ? 0x3bu : 0x03u;
+    const T h0[6] = {T(1), T(0), T(0), J(0, 0), J(0, 1), J(0, 2)};
+    const T h1[6] = {T(0), T(1), T(0), J(1, 0), J(1, 1), J(1, 2)};
+    const T n0 = scalarUpdate(h0, y0, r, mask);
+    if (n0 < T(0)) return false;
+    const T n1 = scalarUpdate(h1, y1, r, mask);
+    if (n1 < T(0)) return false;
+    tilt_nis = n0 + n1;
     return true;
   }
 
   /// Heading measurement y = d_z + hx d_x + hy d_y with variance r [rad^2]; only the heading is
-  /// corrected.
-  AZIMUTH_INLINE bool headingUpdate(T y, T hx, T hy, T r) {
-    T ph[6];  // P H^T
-    for (int i = 0; i < 3; ++i) {
-      ph[i] = hx * A(i, 0) + hy * A(i, 1) + A(i, 2);
-      ph[3 + i] = hx * B(0, i) + hy * B(1, i) + B(2, i);
-    }
-    const T s = hx * ph[0] + hy * ph[1] + ph[2] + r;
-    if (!(s > T(0))) return false;
-    const T k = ph[2] / s;
-    y -= dx_att.z() + hx * dx_att.x() + hy * dx_att.y();
-    heading_nis = y * y / s;
-    // Row and column 2 of P: P_2j -= k ph_j (j != 2), P_22 -= ph_2^2 / s.
-    A(2, 0) = A(0, 2) = A(2, 0) - k * ph[0];
-    A(2, 1) = A(1, 2) = A(2, 1) - k * ph[1];
-    A(2, 2) -= k * ph[2];
-    B(2, 0) -= k * ph[3];
-    B(2, 1) -= k * ph[4];
-    B(2, 2) -= k * ph[5];
-    dx_att.z() += k * y;
+  /// corrected (a magnetometer must not tilt the estimate, nor teach the bias).
+  bool headingUpdate(T y, T hx, T hy, T r) {
+    const T h[6] = {hx, hy, T(1), T(0), T(0), T(0)};
+    const T nis = scalarUpdate(h, y, r, 0x04u);
+    if (nis < T(0)) return false;
+    heading_nis = nis;
     return true;
   }
 
@@ -214,30 +198,9 @@ struct AttitudeKf {
   /// three scalar updates in turn, which with a diagonal R is the same as one of dimension 3.
   bool biasUpdate(const Vec3<T>& z, T r) {
     for (int a = 0; a < 3; ++a) {
-      T ph[6];  // P H^T for H = e_(3 + a): column 3 + a of P
-      for (int i = 0; i < 3; ++i) {
-        ph[i] = B(i, a);
-        ph[3 + i] = C(i, a);
-      }
-      const T s = ph[3 + a] + r;
-      if (!(s > T(0))) return false;
-      const T inv = T(1) / s;
-      const T y = z(a) - bias_b(a) - dx_bias(a);
-      for (int i = 0; i < 3; ++i)
-        for (int j = i; j < 3; ++j) {
-          const T av = A(i, j) - ph[i] * ph[j] * inv;
-          A(i, j) = av;
-          A(j, i) = av;
-          const T cv = C(i, j) - ph[3 + i] * ph[3 + j] * inv;
-          C(i, j) = cv;
-          C(j, i) = cv;
-        }
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) B(i, j) -= ph[i] * ph[3 + j] * inv;
-      for (int i = 0; i < 3; ++i) {
-        dx_att(i) += ph[i] * inv * y;
-        dx_bias(i) += ph[3 + i] * inv * y;
-      }
+      T h[6] = {T(0), T(0), T(0), T(0), T(0), T(0)};
+      h[3 + a] = T(1);
+      if (scalarUpdate(h, z(a) - bias_b(a), r, 0x3fu) < T(0)) return false;
     }
     return true;
   }

@@ -505,18 +505,29 @@ std::uint32_t AdaptiveQkf<T>::measure() {
       flags |= kStatusRest;
     }
     if (r.measurement) {
-      const T var = params_.gyr_noise * params_.gyr_noise * (r.samples / di) / (r.samples * r.samples) +
-                    r.rotation_sigma * r.rotation_sigma;
+      const T noise = params_.gyr_noise * params_.gyr_noise * (r.samples / di) / (r.samples * r.samples);
+      // Scalar measurements along the vertical and two horizontal axes (body frame), each with
+      // the rotation its direction test cannot exclude.
+      Vec3<T> axis[3];
+      axis[0] = r.vertical_b;
+      axis[1] = r.vertical_b.unitOrthogonal();
+      axis[2] = axis[0].cross(axis[1]);
+      const T sigma[3] = {r.vertical_sigma, r.horizontal_sigma, r.horizontal_sigma};
       // A rest measurement far outside what the bias can be is a slow rotation the direction test
       // has not seen yet: not a bias (gate on the normalised innovation of each axis).
-      const Vec3<T> y = r.mean_gyr - s.kf.bias_b - s.kf.dx_bias;
+      const Vec3<T> b = s.kf.bias_b + s.kf.dx_bias;
       bool plausible = true;
-      for (int i = 0; i < 3; ++i)
-        plausible = plausible && y(i) * y(i) < kRestGateSigmas * kRestGateSigmas * (s.kf.C(i, i) + var);
+      for (int i = 0; i < 3; ++i) {
+        const T y = axis[i].dot(r.mean_gyr - b);
+        const T spread = axis[i].dot(s.kf.C * axis[i]) + noise + sigma[i] * sigma[i];
+        plausible = plausible && y * y < kRestGateSigmas * kRestGateSigmas * spread;
+      }
       if (!plausible) {
         s.rest.time = T(0);
-      } else if (!s.kf.biasUpdate(r.mean_gyr, var)) {
-        flags |= kStatusNumericalError;
+      } else {
+        for (int i = 0; i < 3; ++i)
+          if (!s.kf.biasUpdate(axis[i], axis[i].dot(r.mean_gyr), noise + sigma[i] * sigma[i]))
+            flags |= kStatusNumericalError;
       }
     }
   } else if (!iv.rest_usable || iv.gap) {

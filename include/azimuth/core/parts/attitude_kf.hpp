@@ -13,7 +13,7 @@
 //            low-pass turns a bias error into the innovation, parts/tilt_measurement.hpp)
 //   heading  y = d_z + h_x d_x + h_y d_y + v,          H = [h_x h_y 1 | 0] (the tilt error enters
 //            the tilt-compensated azimuth through the field's vertical component, eq. 5)
-//   rest     z = b_true + v,                           H = [0 | I]
+//   rest     z = u . b_true + v,                       H = [0 | u^T] (three orthogonal u)
 // The gain of the tilt update is confined to leave the heading alone (gravity says nothing about
 // it), and the bias too when the measurement is not trusted to teach it; the heading update's to
 // change nothing but the heading (a magnetometer must not tilt the estimate, nor teach the bias).
@@ -194,14 +194,17 @@ struct AttitudeKf {
            hy * (hy * A(1, 1) + T(2) * A(1, 2)) + A(2, 2);
   }
 
-  /// Bias measurement z [rad/s] with variance r [rad^2/s^2] per axis (a rest segment's mean rate):
-  /// three scalar updates in turn, which with a diagonal R is the same as one of dimension 3.
+  /// Bias measurement along the unit vector u_b: z = u . b_true + v [rad/s], variance r
+  /// [rad^2/s^2].
+  bool biasUpdate(const Vec3<T>& u_b, T z, T r) {
+    const T h[6] = {T(0), T(0), T(0), u_b.x(), u_b.y(), u_b.z()};
+    return scalarUpdate(h, z - u_b.dot(bias_b), r, 0x3fu) >= T(0);
+  }
+  /// Bias measurement z [rad/s] with variance r [rad^2/s^2] per axis: three scalar updates in
+  /// turn, which with a diagonal R is the same as one of dimension 3.
   bool biasUpdate(const Vec3<T>& z, T r) {
-    for (int a = 0; a < 3; ++a) {
-      T h[6] = {T(0), T(0), T(0), T(0), T(0), T(0)};
-      h[3 + a] = T(1);
-      if (scalarUpdate(h, z(a) - bias_b(a), r, 0x3fu) < T(0)) return false;
-    }
+    for (int a = 0; a < 3; ++a)
+      if (!biasUpdate(Vec3<T>::Unit(a), z(a), r)) return false;
     return true;
   }
 

@@ -9,10 +9,19 @@
 //     vertical, so together they catch it. The tolerances are a few times the noise of the
 //     low-passed directions (set by the filter from the sensors' noise densities).
 // During rest the gyro is averaged over segments of kSegmentTime; each complete segment is one
-// bias measurement, with the variance of its mean plus the rotation the direction test cannot
-// exclude over the interval (tolerance / the interval's length). The detector runs on the means
-// of the filter's measurement intervals; the shaking test takes the largest deviation of single
-// samples from the low-passed accelerometer (acc_lp) over the interval.
+// bias measurement: the noise of its mean, plus the rotation the direction tests cannot exclude.
+// A rotation by theta turns gravity's direction by theta x g and the field's by theta x m: the
+// accelerometer bounds the horizontal components of theta to its tolerance, the field the
+// vertical one to sqrt(acc^2 + mag^2 tolerance) / cos(dip) (it sees a vertical rotation through
+// its horizontal part only, and the horizontal rotation turns it too); without a field only the
+// gyro threshold bounds the vertical rotation. Within the bound b over the rest's length T the
+// rate is, for all the tests know, uniform: sigma b / (sqrt(3) T). The segments of one rest are
+// fused as independent measurements, although a rotation the tests missed would be common to
+// them: on real rests the rotation is zero, and the consistent alternative (each segment adding
+// only the information the longer T brings) costs more than it saves (docs/adaptive.md).
+// The detector runs on the means of the filter's measurement intervals; the shaking test takes
+// the largest deviation of single samples from the low-passed accelerometer (acc_lp) over the
+// interval.
 #pragma once
 
 #include "azimuth/core/types.hpp"
@@ -25,6 +34,9 @@ struct RestDetector {
   static constexpr T kLowpassTau = T(0.5);
   /// Length of one bias measurement during rest [s].
   static constexpr T kSegmentTime = T(0.25);
+  /// Smallest horizontal fraction of the field (cos dip) credited to the vertical rotation test.
+  static constexpr T kMinHorizontalField = T(0.05);
+  static constexpr T kSqrt3 = T(1.7320508075688772);
 
   struct Params {
     T gyr_threshold = deg2rad(T(2));  ///< [rad/s]
@@ -49,7 +61,10 @@ struct RestDetector {
     bool measurement = false;            ///< a segment completed: mean_gyr is a bias measurement
     Vec3<T> mean_gyr = Vec3<T>::Zero();  ///< [rad/s]
     T samples = T(0);                    ///< in the segment
-    T rotation_sigma = T(0);             ///< [rad/s] rotation the direction test cannot exclude
+    Vec3<T> vertical_b = Vec3<T>::UnitZ();  ///< gravity's direction in the body frame (unit)
+    /// Rates the direction tests cannot exclude over the rest so far [rad/s], about the vertical
+    /// and about the horizontal axes.
+    T vertical_sigma = T(0), horizontal_sigma = T(0);
   };
 
   static Coefficients setup(T dt) { return {T(1) - fmath::exp(-dt / kLowpassTau)}; }
@@ -110,9 +125,20 @@ struct RestDetector {
       d.measurement = true;
       d.mean_gyr = s.sum / s.n;
       d.samples = s.n;
-      const T tol =
-          s.mag_anchored ? std::max(p.acc_dir_tolerance, p.mag_dir_tolerance) : p.acc_dir_tolerance;
-      d.rotation_sigma = tol / s.time;
+      d.vertical_b = s.anchor_acc;
+      // A rotation that stays below a tolerance b over T is, for all the test knows, anywhere
+      // within it: uniform, a rate of sigma b / (sqrt(3) T). The vertical one shows in the
+      // field's horizontal part only (cos dip), and in the field's turn by the horizontal one.
+      const T b_h = p.acc_dir_tolerance;
+      T b_v = T(0);  // 0: no field, the vertical rotation is bounded by the gyro threshold only
+      if (s.mag_anchored) {
+        const T cos_dip = s.anchor_acc.cross(s.anchor_mag).norm();
+        b_v = std::sqrt(b_h * b_h + p.mag_dir_tolerance * p.mag_dir_tolerance) /
+              std::max(cos_dip, kMinHorizontalField);
+      }
+      const T k = T(1) / (kSqrt3 * s.time);
+      d.horizontal_sigma = std::min(k * b_h, p.gyr_threshold);
+      d.vertical_sigma = b_v > T(0) ? std::min(k * b_v, p.gyr_threshold) : p.gyr_threshold;
       restartSegment(s);
     }
     return d;

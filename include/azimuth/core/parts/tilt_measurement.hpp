@@ -133,13 +133,14 @@ struct TiltMeasurement {
     const Eigen::Matrix<T, 2, 3> Gh = G.template topRows<2>();
     d.warming_up = warmingUp(p, s);
     if (d.warming_up) {
-      if (!s.started) {
+      if (!s.started) {  // the low-pass starts at this sample: no lag yet
         s.warm = acc_n;
         s.J.setZero();
+      } else {
+        const T k = std::min(T(1), dt / std::max(kWarmupTau, s.elapsed * kWarmupSlope));
+        s.warm += k * (acc_n - s.warm);
+        s.J = (T(1) - k) * (s.J + Gh);
       }
-      const T k = std::min(T(1), dt / std::max(kWarmupTau, s.elapsed * kWarmupSlope));
-      s.warm += k * (acc_n - s.warm);
-      s.J = (T(1) - k) * (s.J + Gh);
       f = s.warm;
       if (s.elapsed * kWarmupSlope >= p.lowpass_tau) {
         // The Butterworth starts from the warm-up's output as if its whole past had been that,

@@ -32,10 +32,13 @@ constexpr const char* kStatusHelp =
     "  256 heading fused                           512 bad dt (no prediction)\n"
     "  1024 heading unknown (no magnetometer fused yet)\n"
     "  2048 numerical error (innovation covariance not positive definite: not fused)\n"
-    "  adaptive q-KF only: 4096 rest (bias measured)   8192 accelerometer down-weighted > 10x or "
-    "held\n"
+    "  default filter (qkf) only: 4096 rest (bias measured)\n"
+    "  8192 accelerometer down-weighted > 10x or rejected (sustained acceleration)\n"
     "  16384 magnetometer rejected (field disturbed)   32768 new magnetic field accepted\n"
-    "  65536 hard-iron offset subtracted (a magnet attached to the sensor)";
+    "  65536 hard-iron offset subtracted (a magnet attached to the sensor)\n"
+    "  131072 gap (samples lost before this row)     262144 gyro saturated (clipped)\n"
+    "  524288 implausible reading refused            1048576 tilt re-acquired\n"
+    "  2097152 heading re-acquired";
 
 std::string filterHelp() {
   std::string s = "filters and their parameters (--param name=value):\n";
@@ -60,6 +63,10 @@ std::string filterMarkdown() {
       "Values are typed in the unit shown (`--param name=value`); a value outside its range is\n"
       "refused by name. \"0 = off\": 0 is also accepted and switches the feature off. Advanced\n"
       "parameters are ones a user rarely needs to touch.\n";
+  const auto cell = [](std::string t) {  // a '|' would end the table cell
+    for (std::size_t i = 0; (i = t.find('|', i)) != std::string::npos; i += 2) t.insert(i, "\\");
+    return t;
+  };
   for (const auto& f : azimuth::run::availableFilters()) {
     s += "\n## `" + f.name + "`\n\n" + f.description + "\n\n";
     s += "| name | unit | default | range | meaning |\n|---|---|---|---|---|\n";
@@ -71,7 +78,7 @@ std::string filterMarkdown() {
       else
         std::snprintf(range, sizeof(range), "%g .. %g%s", p.min, p.max, p.zero_is_off ? ", 0 = off" : "");
       s += "| `" + p.name + "`" + (p.advanced ? " (advanced)" : "") + " | " +
-           (p.unit == "-" ? std::string("") : p.unit) + " | " + def + " | " + range + " | " + p.help +
+           (p.unit == "-" ? std::string("") : p.unit) + " | " + def + " | " + range + " | " + cell(p.help) +
            " |\n";
     }
   }

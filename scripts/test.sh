@@ -9,5 +9,5 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 if [ "${AZIMUTH_SKIP_SANITIZERS:-0}" != 1 ]; then
   BUILD_DIR="$root/build-asan" BUILD_TYPE=RelWithDebInfo "$root/scripts/build.sh" \
     -DAZIMUTH_SANITIZE=ON -DAZIMUTH_BUILD_BENCHMARKS=OFF
-  (cd "$root/build-asan" && ctest --output-on-failure -j"$(nproc)" -LE 'install|embedded')
+  (cd "$root/build-asan" && ctest --output-on-failure -j"$(nproc)" -LE 'install|embedded|zoo')
 fi

@@ -25,6 +25,7 @@ azimuth_test(property)
 azimuth_test(scenario)
 azimuth_test(realdata)
 azimuth_test(cli)
+azimuth_test(zoo)
 
 # Heap-use check of the core's update: this executable compiles the core's instantiations itself
 # with Eigen's runtime malloc guard, and wraps malloc/calloc/realloc and operator new to count

@@ -294,3 +294,22 @@ TEST(Cli, PaperWritesItsReport) {
         "plots/fig4_yaw.svg", "plots/fig5_roll.svg", "fig1_characteristic_curves.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 }
+
+// docs/parameters.md is the output of `azimuth filters --markdown`: the docs cannot drift from
+// the parameter tables of the core. Every filter and every parameter of `azimuth filters` is in it.
+TEST(Cli, ParameterDocsAreGeneratedFromTheCoreTables) {
+  const Result md = runCli("filters --markdown");
+  ASSERT_EQ(md.code, 0) << md.out;
+  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / "docs" / "parameters.md");
+  ASSERT_TRUE(f.good());
+  std::stringstream doc;
+  doc << f.rdbuf();
+  EXPECT_EQ(doc.str(), md.out)
+      << "docs/parameters.md is stale: regenerate it with azimuth filters --markdown";
+  const Result plain = runCli("filters");
+  for (const auto& l : lines(plain.out)) {
+    if (l.rfind("    ", 0) != 0) continue;  // parameter lines: "    name = default unit  help"
+    const std::string name = l.substr(4, l.find(' ', 4) - 4);
+    EXPECT_NE(md.out.find("| `" + name + "`"), std::string::npos) << name;
+  }
+}

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "azimuth/core/so3.hpp"
 #include "azimuth/eval/report.hpp"
 #include "azimuth/run/fuse.hpp"
 
@@ -90,16 +91,55 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   EXPECT_NEAR(rad2deg(mean["mahony"].total), rad2deg(mean["mahony*"].total), 0.5);
   // The paper's ranking: its q-KF beats the EKF (whose magnetometer also tilts it).
   EXPECT_LT(mean["qkf-paper"].total, mean["ekf"].total);
-  // The adaptive q-KF (issue 7) far ahead of the paper's (measured 1.84 vs 6.87 deg) and ahead of
+  // The default filter far ahead of the paper's q-KF (measured 1.79 vs 6.87 deg) and ahead of
   // the best published filter, VQF (2.36 total, 2.21 heading), on total and heading.
   EXPECT_LT(mean["qkf"].total, 0.5 * mean["qkf-paper"].total);
   EXPECT_LT(mean["qkf"].total, mean["vqf*"].total);
   EXPECT_LT(mean["qkf"].heading, mean["vqf*"].heading);
-  // No recording more than 1 deg worse than VQF's (measured: at most 0.47 deg, trial 08).
+  // No recording more than 1 deg worse than VQF's (measured: at most 0.59 deg, trial 04).
   const auto& vqf = baselines.at("vqf");
   for (const auto& r : results) {
     if (r.filter != "qkf" || !vqf.count(r.trial)) continue;
     EXPECT_LT(rad2deg(r.rmse.total), vqf.at(r.trial).total + 1.0) << r.trial;  // [deg]
   }
   EXPECT_LT(rad2deg(mean["qkf"].inclination), 0.8);
+  EXPECT_LE(rad2deg(mean["qkf"].total), 1.85);  // the goal of issue 12; measured 1.79
+}
+
+// A start-up that corrupt samples cannot poison, on real data: trial 02 with its first two
+// accelerometer rows replaced by a reading 37 deg off the vertical. After 3 s the tilt equals the
+// clean run's to 1 deg (the clean run's accuracy is the test above's).
+TEST(Broad, CorruptFirstAccelerometerRowsFadeWithinThreeSeconds) {
+  const auto files = trials();
+  if (files.empty()) GTEST_SKIP() << "BROAD data not found at " << broadDir() << ": skipped";
+  const fs::path file = files.size() > 1 ? files[1] : files[0];  // 02_undisturbed_slow_rotation_B
+  std::vector<io::ImuSample> xs;
+  {
+    io::ImuCsvReader in(file.string());
+    io::ImuSample s;
+    while (in.next(s)) xs.push_back(s);
+  }
+  ASSERT_GT(xs.size(), 3000u);
+  auto clean = run::makeFilter("qkf");
+  auto bad = run::makeFilter("qkf");
+  const Vec3<double> up_n(0, 0, -1);
+  double worst_after_3s = 0, first_error = 0;
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const auto& s = xs[k];
+    const double dt = k == 0 ? 1.0 / 286.0 : s.t - xs[k - 1].t;
+    Vec3<double> acc = s.acc_b;
+    if (k < 2) acc = so3::exp<double>(Vec3<double>(deg2rad(37.0), 0, 0)).rotate(s.acc_b);
+    clean->update(s.gyr_b, s.acc_b, s.mag_b, dt);
+    bad->update(s.gyr_b, acc, s.mag_b, dt);
+    // Angle between the two estimates' vertical in the body frame.
+    const Vec3<double> a = clean->quaternion().conjugate().rotate(up_n);
+    const Vec3<double> b = bad->quaternion().conjugate().rotate(up_n);
+    const double angle = rad2deg(std::atan2(a.cross(b).norm(), a.dot(b)));
+    if (k == 0) first_error = angle;
+    if (s.t - xs[0].t > 3.0) worst_after_3s = std::max(worst_after_3s, angle);
+  }
+  std::printf("tilt difference: %.1f deg at the start, at most %.3f deg after 3 s\n", first_error,
+              worst_after_3s);
+  EXPECT_GT(first_error, 30.0);  // the corruption did reach the filter
+  EXPECT_LT(worst_after_3s, 1.0);
 }

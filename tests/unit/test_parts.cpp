@@ -46,7 +46,8 @@ TEST(SampleClock, FollowsAJitteredRateFlagsGapsAndRetunesOnARateChange) {
   EXPECT_NEAR(s.nominal, 0.004, 0.004 * 0.02);
   EXPECT_GE(retunes, 1);  // the first sample, and while the running period settles ...
   retunes = 0;
-  for (int k = 0; k < 2000; ++k) retunes += SampleClock<double>::update(s, 0.004 * (1 + jitter(rng))).retune;
+  for (int k = 0; k < 2000; ++k)
+    retunes += SampleClock<double>::update(s, 0.004 * (1 + jitter(rng))).retune;
   EXPECT_EQ(retunes, 0);  // ... then 10 % jitter stays within the tolerance
   // A lost stretch of samples: a gap, and the period stays.
   EXPECT_TRUE(SampleClock<double>::update(s, 0.02).gap);
@@ -132,8 +133,8 @@ RestRun runRest(double rate_z_dps, double shake, double seconds, unsigned seed) 
     const V3 gyr = bias + V3(0, 0, deg2rad(rate_z_dps)) + 2e-4 * V3(n(rng), n(rng), n(rng));
     const V3 acc = q.conjugate().rotate(g_b) + 2e-3 * V3(n(rng), n(rng), n(rng));
     const V3 mag = q.conjugate().rotate(h_n) + 0.02 * V3(n(rng), n(rng), n(rng));
-    const auto d = RestDetector<double>::update(p, c, s, gyr, acc, shake * shake, mag, true,
-                                                samples, di);
+    const auto d =
+        RestDetector<double>::update(p, c, s, gyr, acc, shake * shake, mag, true, samples, di);
     out.rest_intervals += d.rest;
     if (d.measurement) {
       ++out.measurements;
@@ -143,7 +144,8 @@ RestRun runRest(double rate_z_dps, double shake, double seconds, unsigned seed) 
       const V3 err = d.mean_gyr - bias;
       const V3 up = d.vertical_b;
       const double noise2 = 2e-4 * 2e-4 / (d.samples / samples);
-      EXPECT_LT(std::fabs(err.dot(up)), 3 * std::sqrt(noise2 + d.vertical_sigma * d.vertical_sigma));
+      EXPECT_LT(std::fabs(err.dot(up)),
+                3 * std::sqrt(noise2 + d.vertical_sigma * d.vertical_sigma));
       EXPECT_LT((err - err.dot(up) * up).norm(),
                 3 * std::sqrt(2 * (noise2 + d.horizontal_sigma * d.horizontal_sigma)));
     }
@@ -226,7 +228,7 @@ TEST(TiltMeasurement, LagJacobianIsTheLowPassResponseToABiasError) {
     worst = std::max(worst, (out.y - expected).norm());
     scale = std::max(scale, (out.J * e).norm());
   }
-  EXPECT_GT(scale, 1e-6);                // the lag matters: J e is not negligible ...
+  EXPECT_GT(scale, 1e-6);          // the lag matters: J e is not negligible ...
   EXPECT_LT(worst, 1e-3 * scale);  // ... and J predicts it
 }
 
@@ -366,11 +368,13 @@ TEST(HeadingMeasurement, TiltCouplingIsTheDerivativeOfTheAzimuth) {
     const auto c = H::setup(p, 0.025);
     const V3 d(1e-5 * n(rng), 1e-5 * n(rng), 1e-5 * n(rng));
     H::State s;
-    const auto out = H::update(p, c, s, V3(so3::exp<double>(-d).rotate(h_true)),
-                               [](double, double) { return 0.0; }, 100.0, 0.025);
+    const auto out = H::update(
+        p, c, s, V3(so3::exp<double>(-d).rotate(h_true)), [](double, double) { return 0.0; }, 100.0,
+        0.025);
     ASSERT_TRUE(out.usable);
     const double linear = d.z() + out.hx * d.x() + out.hy * d.y();
-    EXPECT_NEAR(out.y, linear, 1e-3 * d.norm() * (1 + std::fabs(out.hx) + std::fabs(out.hy)) + 2e-6);
+    EXPECT_NEAR(out.y, linear,
+                1e-3 * d.norm() * (1 + std::fabs(out.hx) + std::fabs(out.hy)) + 2e-6);
   }
 }
 
@@ -380,8 +384,10 @@ TEST(HeadingMeasurement, SameInAnyUnit) {
   const auto c = H::setup(p, 0.025);
   H::State a, b;
   const V3 h(18, 7, 41);
-  const auto ua = H::update(p, c, a, h, [](double, double) { return 1e-4; }, 100.0, 0.025);
-  const auto ub = H::update(p, c, b, V3(h * 1000.0), [](double, double) { return 1e-4; }, 100.0, 0.025);
+  const auto ua = H::update(
+      p, c, a, h, [](double, double) { return 1e-4; }, 100.0, 0.025);
+  const auto ub = H::update(
+      p, c, b, V3(h * 1000.0), [](double, double) { return 1e-4; }, 100.0, 0.025);
   EXPECT_DOUBLE_EQ(ua.y, ub.y);
   EXPECT_NEAR(ua.r, ub.r, 1e-12 * ua.r);
   EXPECT_DOUBLE_EQ(ua.hx, ub.hx);
@@ -400,7 +406,8 @@ TEST(HeadingMeasurement, APersistentlyWrongHeadingIsLostOnlyInACleanField) {
     double lost_at = -1;
     bool rejected = false;
     for (double t = 0; t < 60 && lost_at < 0; t += di) {
-      const auto out = H::update(p, c, s, h, [](double, double) { return 1e-6; }, clean, di);
+      const auto out = H::update(
+          p, c, s, h, [](double, double) { return 1e-6; }, clean, di);
       rejected = rejected || out.rejected;
       if (out.lost) lost_at = t;
     }

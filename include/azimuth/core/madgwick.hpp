@@ -3,8 +3,9 @@
 // u_n = (0, 0, -1) the specific-force direction at rest in NED, b_n = (|h_xy|, 0, h_z) the
 // measured field h_n = R(q) m levelled onto the north-down plane). Written in this library's
 // conventions (q_nb, NED) from the objective itself: the reference b_n is used with its true
-// magnitude — the widely copied C code's "_2bx" / "_2bz" variables double b_x and b_z where the
-// objective needs them once, which this implementation does not repeat.
+// magnitude. The widely copied C code stores b_x and b_z in variables named "_2bx" / "_2bz" and
+// uses them where the objective needs 2 b_x and 2 b_z: its field reference is half the measured
+// field, which this implementation does not repeat.
 #pragma once
 
 #include "azimuth/core/filter_common.hpp"

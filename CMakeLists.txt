@@ -74,12 +74,12 @@ azimuth_host_library(calib SOURCES src/calib/fits.cpp src/calib/calibration_file
 # azimuth::eval — orientation error metrics (BROAD recipe), scoring, reports and SVG plots.
 find_package(Threads REQUIRED)
 azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp src/eval/ablation.cpp
-  src/eval/plot.cpp PUBLIC azimuth_core azimuth_run
+  src/eval/plot.cpp src/eval/html.cpp PUBLIC azimuth_core azimuth_run
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
 # azimuth::paper — the reproduction of the paper's experiments (`azimuth paper`).
 azimuth_host_library(paper SOURCES src/paper/paper.cpp
-  PUBLIC azimuth_calib azimuth_sim azimuth_run azimuth_eval)
+  PUBLIC azimuth_calib azimuth_sim azimuth_run azimuth_eval PRIVATE nlohmann_json::nlohmann_json)
 
 # ---------------------------------------------------------------------------
 if(AZIMUTH_BUILD_APPS)

@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
-# Installs the Debian packages Azimuth needs, if missing. Nothing is downloaded at build time.
+# Installs the Debian packages a task needs, if missing. Nothing is downloaded at build time.
+#   setup.sh [main]    the library and the command line (what ./scripts/run.sh needs)
+#   setup.sh test      + GoogleTest, Google Benchmark, chromium (the report pages' browser test)
+#   setup.sh embedded  + the arm-none-eabi toolchain (the Cortex-M4F build of the core)
+#   setup.sh all       everything above
 set -euo pipefail
-pkgs=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
-      libgtest-dev libgmock-dev libbenchmark-dev gcc-arm-none-eabi libnewlib-arm-none-eabi
-      libstdc++-arm-none-eabi-newlib)
+what=${1:-main}
+main=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev)
+test=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
+embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib)
+case "$what" in
+  main) pkgs=("${main[@]}") ;;
+  test) pkgs=("${main[@]}" "${test[@]}") ;;
+  embedded) pkgs=("${main[@]}" "${embedded[@]}") ;;
+  all) pkgs=("${main[@]}" "${test[@]}" "${embedded[@]}") ;;
+  *) echo "setup.sh: unknown set '$what' (main, test, embedded, all)" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -3,7 +3,7 @@
 # unit, property, scenario, CLI and real-data tests again.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-"$root/scripts/setup.sh"
+"$root/scripts/setup.sh" all
 "$root/scripts/build.sh"
 (cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
 if [ "${AZIMUTH_SKIP_SANITIZERS:-0}" != 1 ]; then

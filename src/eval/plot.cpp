@@ -1,5 +1,7 @@
 #include "azimuth/eval/plot.hpp"
 
+#include "azimuth/eval/html.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,20 +16,7 @@ namespace {
 const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                           "#8c564b", "#e377c2", "#7f7f7f", "#17becf", "#bcbd22"};
 
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else
-      o += c;
-  }
-  return o;
-}
+std::string esc(const std::string& s) { return escapeXml(s); }
 std::string num(double v) {
   if (std::fabs(v) < 1e-9) v = 0.0;  // no "-0" tick labels
   char b[32];
@@ -91,17 +80,33 @@ std::string toSvg(const LineChart& c) {
   for (size_t k = 0; k < c.series.size(); ++k) {
     const auto& s = c.series[k];
     const std::string col = s.color.empty() ? kPalette[k % 10] : s.color;
-    o << "<polyline fill='none' stroke='" << col << "' stroke-width='1.2'"
-      << (s.dashed ? " stroke-dasharray='5,3'" : "") << " points='";
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
-        o << num(X(s.x[i])) << "," << num(Y(s.y[i])) << " ";
-    o << "'/>\n";
     const double ly = f.t + 15 + 18.0 * static_cast<double>(k);
-    o << "<line x1='" << f.l + pw + 10 << "' y1='" << ly << "' x2='" << f.l + pw + 30 << "' y2='"
-      << ly << "' stroke='" << col << "' stroke-width='2'"
-      << (s.dashed ? " stroke-dasharray='5,3'" : "") << "/><text x='" << f.l + pw + 35 << "' y='"
-      << ly + 4 << "'>" << esc(s.label) << "</text>\n";
+    if (s.markers) {
+      // Points as small circles (measured data); no line between them.
+      o << "<g fill='" << col << "'>";
+      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+          o << "<circle cx='" << num(X(s.x[i])) << "' cy='" << num(Y(s.y[i])) << "' r='2.2'/>";
+      o << "</g>\n<circle cx='" << f.l + pw + 20 << "' cy='" << ly << "' r='3' fill='" << col
+        << "'/>";
+    } else {
+      // A NaN (a sample not scored, a missing value) leaves a gap: the path moves without drawing.
+      o << "<path fill='none' stroke='" << col << "' stroke-width='1.2'"
+        << (s.dashed ? " stroke-dasharray='5,3'" : "") << " d='";
+      bool pen = false;
+      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+        if (!(std::isfinite(s.x[i]) && std::isfinite(s.y[i]))) {
+          pen = false;
+          continue;
+        }
+        o << (pen ? "L" : "M") << num(X(s.x[i])) << "," << num(Y(s.y[i])) << " ";
+        pen = true;
+      }
+      o << "'/>\n<line x1='" << f.l + pw + 10 << "' y1='" << ly << "' x2='" << f.l + pw + 30
+        << "' y2='" << ly << "' stroke='" << col << "' stroke-width='2'"
+        << (s.dashed ? " stroke-dasharray='5,3'" : "") << "/>";
+    }
+    o << "<text x='" << f.l + pw + 35 << "' y='" << ly + 4 << "'>" << esc(s.label) << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();

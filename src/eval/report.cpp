@@ -10,6 +10,7 @@
 #include <set>
 
 #include "azimuth/core/types.hpp"
+#include "azimuth/eval/html.hpp"
 #include "azimuth/eval/plot.hpp"
 
 namespace azimuth::eval {
@@ -116,8 +117,9 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
         auto it = per_trial.find(r.trial);
         if (it == per_trial.end()) continue;
         char buf[160];
-        std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f        (published)\n",
-                      name.c_str(), it->second.total, it->second.heading, it->second.inclination);
+        std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f\n",
+                      publishedLabel(name).c_str(), it->second.total, it->second.heading,
+                      it->second.inclination);
         os << buf;
       }
     }
@@ -135,9 +137,9 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
       last = m.group;
     }
     char buf[200];
-    std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f  (%zu trials)%s\n", m.filter.c_str(),
-                  deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination), m.trials,
-                  m.baseline ? " published" : "");
+    std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f  (%zu trials)\n",
+                  (m.baseline ? publishedLabel(m.filter) : m.filter).c_str(), deg(m.rmse.total),
+                  deg(m.rmse.heading), deg(m.rmse.inclination), m.trials);
     os << buf;
   }
 }
@@ -215,47 +217,139 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     writeFile((fs::path(dir) / file).string(), toSvg(c));
     pages.push_back(file);
   }
+  // Labels: our filters by name, published baselines so that they cannot be taken for ours.
+  const auto label = [](const GroupMean& m) {
+    return m.baseline ? publishedLabel(m.filter) : m.filter;
+  };
   std::vector<std::string> groups;
   std::vector<std::string> filters;
   for (const auto& m : means) {
     if (std::find(groups.begin(), groups.end(), m.group) == groups.end()) groups.push_back(m.group);
-    const std::string label = m.filter + (m.baseline ? " (published)" : "");
-    if (std::find(filters.begin(), filters.end(), label) == filters.end()) filters.push_back(label);
+    if (std::find(filters.begin(), filters.end(), label(m)) == filters.end())
+      filters.push_back(label(m));
   }
   std::vector<std::string> group_pages;
-  for (const auto& [what, member] : std::vector<std::pair<std::string, double OrientationError::*>>{
-           {"total", &OrientationError::total},
-           {"heading", &OrientationError::heading},
-           {"inclination", &OrientationError::inclination}}) {
+  {
     BarChart b;
-    b.title = "Mean " + what + " RMSE per group";
-    b.y_label = what + " RMSE [deg]";
+    b.title = "Mean total RMSE per group";
+    b.y_label = "total RMSE [deg]";
     b.categories = groups;
     for (const auto& f : filters) {
       Series s{f, {}, std::vector<double>(groups.size(), std::nan("")), "", false};
       for (const auto& m : means)
-        if (m.filter + (m.baseline ? " (published)" : "") == f) {
+        if (label(m) == f) {
           const size_t gi = static_cast<size_t>(std::find(groups.begin(), groups.end(), m.group) -
                                                 groups.begin());
-          s.y[gi] = deg(m.rmse.*member);
+          s.y[gi] = deg(m.rmse.total);
         }
       b.series.push_back(std::move(s));
     }
-    const std::string file = "plots/groups_" + what + ".svg";
-    writeFile((fs::path(dir) / file).string(), toSvg(b));
-    group_pages.push_back(file);
+    writeFile((fs::path(dir) / "plots/groups_total.svg").string(), toSvg(b));
+    group_pages.push_back("plots/groups_total.svg");
   }
+  {
+    // The split of the error over all trials: heading and inclination beside each other.
+    BarChart b;
+    b.title = "Heading and inclination RMSE, mean over all trials";
+    b.y_label = "RMSE [deg]";
+    b.categories = filters;
+    Series h{"heading", {}, std::vector<double>(filters.size(), std::nan("")), "#1f77b4", false};
+    Series i{"inclination", {}, std::vector<double>(filters.size(), std::nan("")), "#ff7f0e", false};
+    for (const auto& m : means) {
+      if (m.group != "all") continue;
+      const size_t fi = static_cast<size_t>(
+          std::find(filters.begin(), filters.end(), label(m)) - filters.begin());
+      h.y[fi] = deg(m.rmse.heading);
+      i.y[fi] = deg(m.rmse.inclination);
+    }
+    b.series = {h, i};
+    writeFile((fs::path(dir) / "plots/split_all.svg").string(), toSvg(b));
+    group_pages.push_back("plots/split_all.svg");
+  }
+
+  // Tables: rows = groups (then trials), columns = every filter and every baseline; each cell
+  // total / heading / inclination, the lowest total of the row marked.
+  const auto cellText = [](double t, double h, double i) { return fmt("%.2f / %.2f / %.2f", t, h, i); };
+  HtmlTable gt;
+  gt.caption = "Mean of per-trial RMSE per group, total / heading / inclination [deg]";
+  gt.header = {"group", "trials"};
+  for (const auto& f : filters) gt.header.push_back(f);
+  for (const auto& g : groups) {
+    std::vector<HtmlCell> row(filters.size() + 2);
+    row[0].text = g;
+    double best = 1e300;
+    int best_i = -1;
+    for (const auto& m : means) {
+      if (m.group != g) continue;
+      const size_t fi = static_cast<size_t>(
+          std::find(filters.begin(), filters.end(), label(m)) - filters.begin());
+      auto& c = row[fi + 2];
+      c.text = cellText(deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination));
+      c.numeric = true;
+      c.reference = m.baseline;
+      if (!m.baseline) row[1] = {std::to_string(m.trials), false, true, false};
+      if (m.rmse.total < best) {
+        best = m.rmse.total;
+        best_i = static_cast<int>(fi) + 2;
+      }
+    }
+    if (best_i >= 0) row[static_cast<size_t>(best_i)].best = true;
+    gt.rows.push_back(row);
+  }
+  HtmlTable tt;
+  tt.caption = "RMSE per trial, total / heading / inclination [deg]";
+  tt.header = {"trial"};
+  for (const auto& f : filters) tt.header.push_back(f);
+  for (const auto& t : trials) {
+    std::vector<HtmlCell> row(filters.size() + 1);
+    row[0].text = t;
+    double best = 1e300;
+    size_t best_i = 0;
+    const auto put = [&](const std::string& f, double tot, double h, double inc, bool published) {
+      const auto it = std::find(filters.begin(), filters.end(), f);
+      if (it == filters.end()) return;
+      const size_t fi = static_cast<size_t>(it - filters.begin()) + 1;
+      row[fi] = {cellText(tot, h, inc), false, true, published};
+      if (tot < best) {
+        best = tot;
+        best_i = fi;
+      }
+    };
+    for (const auto& r : results)
+      if (r.trial == t)
+        put(r.filter, deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination), false);
+    for (const auto& [name, per_trial] : baselines) {
+      const auto it = per_trial.find(t);
+      if (it != per_trial.end())
+        put(publishedLabel(name), it->second.total, it->second.heading, it->second.inclination, true);
+    }
+    if (best_i > 0) row[best_i].best = true;
+    tt.rows.push_back(row);
+  }
+
+  HtmlPage page;
+  page.title = "Orientation errors";
+  page.raw("<p>RMSE over the scored samples (movement = 1, valid reference), the BROAD recipe "
+           "(docs/evaluation.md). Columns named <i>published:&hellip;</i> are figures published "
+           "with the data set, not computed here. &#9733; marks the lowest total of a row. Files: "
+           "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>, "
+           "<a href='groups.csv'>groups.csv</a>.</p>\n");
+  page.h2("Group means");
+  page.raw(toHtml(gt));
+  page.raw(figureHtml("Mean total RMSE per group; heading and inclination over all trials",
+                      group_pages));
+  page.h2("Per trial");
+  page.raw(toHtml(tt));
+  page.h2("Error over time");
+  page.paragraph(
+      "Total orientation error of each filter, the maximum of each plotted bin; gaps where no "
+      "sample is scored.");
+  for (size_t k = 0; k < pages.size(); ++k) page.raw(figureHtml(trials[k], {pages[k]}));
   std::ofstream html(fs::path(dir) / "index.html");
-  html << "<!doctype html><html><head><meta charset='utf-8'><title>azimuth eval</title></head>"
-          "<body style='font-family:sans-serif'><h1>Orientation errors</h1>"
-          "<p>RMSE over the scored samples (movement = 1, valid reference), BROAD recipe. "
-          "Files: <a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>, "
-          "<a href='groups.csv'>groups.csv</a>.</p><h2>Group means</h2>\n";
-  for (const auto& p : group_pages) html << "<img src='" << p << "'><br>\n";
-  html << "<h2>Error over time (maximum per plotted bin)</h2>\n";
-  for (const auto& p : pages) html << "<img src='" << p << "'><br>\n";
-  html << "</body></html>\n";
-  (void)baselines;
+  html << page.str();
+  if (!html) throw std::runtime_error(dir + "/index.html: cannot write");
 }
+
+std::string publishedLabel(const std::string& name) { return "published:" + name; }
 
 }  // namespace azimuth::eval

@@ -69,12 +69,15 @@ namespace {
 
 /// Fills r's RMSE, maximum and decimated error series from per-row errors: the maximum of each
 /// plot bin, so that spikes stay visible.
+/// `row`: each error's input row; where rows were not scored between two errors the series gets
+/// a NaN point, which plots as a gap.
 void summarise(const std::vector<double>& t, const std::vector<OrientationError>& e,
-               const EvalOptions& o, TrialResult& r) {
+               const std::vector<std::size_t>& row, const EvalOptions& o, TrialResult& r) {
   ErrorStats stats;
   for (const auto& x : e) stats.add(x);
   double run_start = -1;
   for (std::size_t i = 0; i < e.size(); ++i) {
+    if (i > 0 && row[i] != row[i - 1] + 1) run_start = -1;  // unscored rows between: a new run
     if (e[i].inclination > o.tilt_limit) {
       if (run_start < 0) run_start = t[i];
       r.tilt_excursion_s = std::max(r.tilt_excursion_s, t[i] - run_start);
@@ -87,15 +90,28 @@ void summarise(const std::vector<double>& t, const std::vector<OrientationError>
   r.max = stats.max();
   const std::size_t n = t.size(), bins = std::max<std::size_t>(1, o.plot_points);
   const std::size_t step = std::max<std::size_t>(1, (n + bins - 1) / bins);
-  for (std::size_t i = 0; i < n; i += step) {
-    const std::size_t j = std::min(n, i + step);
-    std::size_t k = i;
-    for (std::size_t m = i; m < j; ++m)
-      if (e[m].total > e[k].total) k = m;
-    r.t.push_back(t[k]);
-    r.total.push_back(e[k].total);
-    r.heading.push_back(e[k].heading);
-    r.inclination.push_back(e[k].inclination);
+  const double nan = std::nan("");
+  for (std::size_t start = 0; start < n;) {
+    // One run of consecutive scored rows, decimated; a gap after it.
+    std::size_t end = start + 1;
+    while (end < n && row[end] == row[end - 1] + 1) ++end;
+    for (std::size_t i = start; i < end; i += step) {
+      const std::size_t j = std::min(end, i + step);
+      std::size_t k = i;
+      for (std::size_t m = i; m < j; ++m)
+        if (e[m].total > e[k].total) k = m;
+      r.t.push_back(t[k]);
+      r.total.push_back(e[k].total);
+      r.heading.push_back(e[k].heading);
+      r.inclination.push_back(e[k].inclination);
+    }
+    if (end < n) {
+      r.t.push_back(0.5 * (t[end - 1] + t[end]));
+      r.total.push_back(nan);
+      r.heading.push_back(nan);
+      r.inclination.push_back(nan);
+    }
+    start = end;
   }
 }
 
@@ -118,18 +134,22 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
     Quaternion<double> q;
     bool scored;
   };
+  std::vector<std::size_t> scored_rows;
+  std::size_t n_row = 0;
   std::deque<Ref> refs;  // the last imu_lag + 1 rows' references
   const auto sum = run::fuseStream(in, *filter, fo, [&](const run::FusedRow& row) {
+    const std::size_t k = n_row++;
     refs.push_back({row.in->q_ref, row.in->movement && row.in->has_ref});
     if (refs.size() > o.imu_lag + 1) refs.pop_front();
     if (refs.size() < o.imu_lag + 1) return;  // no reference row that far back yet
     const Ref& ref = refs.front();
     if (!ref.scored || !row.q_nb.allFinite()) return;
     t.push_back(row.in->t);
+    scored_rows.push_back(k);
     errors.push_back(orientationError(row.q_nb, ref.q));
   });
   r.rows = static_cast<std::size_t>(sum.rows);
-  summarise(t, errors, o, r);
+  summarise(t, errors, scored_rows, o, r);
   return r;
 }
 
@@ -142,6 +162,7 @@ TrialResult scoreDelayedReference(const std::string& file, unsigned delay, const
   r.filter = delayedReferenceLabel(delay);
   std::vector<double> t;
   std::vector<OrientationError> errors;
+  std::vector<std::size_t> scored_rows;
   std::deque<io::ImuSample> rows;  // the last delay + 1 rows
   io::ImuSample s;
   while (in.next(s)) {
@@ -152,9 +173,10 @@ TrialResult scoreDelayedReference(const std::string& file, unsigned delay, const
     const io::ImuSample& late = rows.front();  // what the late estimator outputs at this row
     if (!(s.movement && s.has_ref && late.has_ref)) continue;
     t.push_back(s.t);
+    scored_rows.push_back(r.rows);
     errors.push_back(orientationError(late.q_ref, s.q_ref));
   }
-  summarise(t, errors, o, r);
+  summarise(t, errors, scored_rows, o, r);
   return r;
 }
 

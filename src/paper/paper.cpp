@@ -1,5 +1,8 @@
 #include "azimuth/paper/paper.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +13,7 @@
 
 #include "azimuth/calib/fits.hpp"
 #include "azimuth/core/attitude.hpp"
+#include "azimuth/eval/html.hpp"
 #include "azimuth/eval/plot.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/sim/sessions.hpp"
@@ -27,14 +31,53 @@ std::string f(const char* fmt, double v) {
   return b;
 }
 
+// Everything the report says goes to the console as text and to the page as HTML: paragraphs,
+// tables (HtmlTable, rendered as aligned text on the console) and figures.
 struct Report {
   std::ostream& os;
-  std::ostringstream html;
-  void line(const std::string& s) {
+  eval::HtmlPage page;
+  void section(const std::string& s) {
+    os << "\n" << s << "\n";
+    page.h2(s);
+  }
+  void paragraph(const std::string& s) {
     os << s << "\n";
-    html << s << "\n";
+    page.paragraph(s);
+  }
+  void table(const eval::HtmlTable& t) {
+    os << "\n" << t.caption << "\n";
+    std::vector<std::size_t> w(t.header.size(), 0);
+    for (std::size_t j = 0; j < t.header.size(); ++j) w[j] = t.header[j].size();
+    for (const auto& row : t.rows)
+      for (std::size_t j = 0; j < row.size() && j < w.size(); ++j)
+        w[j] = std::max(w[j], row[j].text.size());
+    const auto line = [&](const std::vector<std::string>& cells) {
+      std::string l = " ";
+      for (std::size_t j = 0; j < cells.size() && j < w.size(); ++j)
+        l += " " + cells[j] + std::string(w[j] - cells[j].size() + 1, ' ');
+      while (!l.empty() && l.back() == ' ') l.pop_back();
+      os << l << "\n";
+    };
+    line(t.header);
+    for (const auto& row : t.rows) {
+      std::vector<std::string> cells;
+      for (const auto& c : row) cells.push_back(c.text);
+      line(cells);
+    }
+    if (!t.note.empty()) os << "  " << t.note << "\n";
+    page.raw(eval::toHtml(t));
+  }
+  void figure(const std::string& caption, const std::vector<std::string>& images,
+              const std::string& note = "") {
+    os << caption << " (" << images.size() << (images.size() == 1 ? " plot)" : " plots)") << "\n";
+    page.raw(eval::figureHtml(caption, images, note));
   }
 };
+
+eval::HtmlCell num(const char* fmt, double v, bool reference = false) {
+  return {f(fmt, v), false, true, reference};
+}
+eval::HtmlCell text(const std::string& s) { return {s, false, false, false}; }
 
 // Table 4 / Fig. 2: heading by eqs. 1-2 from the calibrated magnetometer, with the tilt of the
 // calibrated accelerometer (eqs. 9-10), each held 1 s (averaged), over 24 headings.
@@ -77,18 +120,24 @@ struct ModeResult {
 int run(const Options& o, std::ostream& os) {
   fs::create_directories(fs::path(o.out_dir) / "plots");
   Report r{os, {}};
+  nlohmann::json shown;  // one figure of each table as the page shows it (summary.json)
+  r.page.title = "Chu et al. 2017, reproduced on the simulator";
+  os << r.page.title << "\n";
   const sim::EarthField field;
   sim::SensorConfig sensors = sim::SensorConfig::paper(field);
   sensors.seed = o.seed;
-  r.line("Azimuth reproduction of Chu et al. 2017 on the simulator (seed " +
-         std::to_string(o.seed) + ")");
-  r.line("Simulated sensors: the paper's calibration results as truth; noise per sample: gyro " +
-         f("%.3f", rad2deg(sensors.gyr_noise)) + " deg/s, acc " + f("%.3f", sensors.acc_noise) +
-         " m/s^2, mag " + f("%.3f", sensors.mag_noise) + " uT; " + f("%.0f", sensors.rate_hz) +
-         " Hz; quantised to LSB. Field " + f("%.0f", field.magnitude_uT) + " uT, dip " +
-         f("%.0f", field.dip_deg) + " deg.");
-  r.line(
-      "Columns marked 'paper' are the paper's printed values; every other figure is computed now.");
+  r.paragraph(
+      "Chu et al., \"Magnetic Orientation System Based on Magnetometer, Accelerometer and "
+      "Gyroscope\", CAAI Trans. Intell. Technol. 2017: its calibrations (section 3), heading "
+      "accuracy (Table 4) and fusion modes (section 5) rerun on Azimuth's simulator of the sensors "
+      "and the 3-D rotation platform (seed " + std::to_string(o.seed) + "). The simulated sensors "
+      "carry the paper's calibration results as their true errors; noise per sample: gyro " +
+      f("%.3f", rad2deg(sensors.gyr_noise)) + " deg/s, accelerometer " +
+      f("%.3f", sensors.acc_noise) + " m/s^2, magnetometer " + f("%.3f", sensors.mag_noise) +
+      " uT; " + f("%.0f", sensors.rate_hz) + " Hz, quantised to LSB; field " +
+      f("%.0f", field.magnitude_uT) + " uT, dip " + f("%.0f", field.dip_deg) +
+      " deg. Columns marked 'paper' hold the paper's printed values; every other figure is "
+      "computed now.");
 
   // ---- Section 3: calibration ----
   const auto mag_sc = sim::runScenario("mag-turntable", sensors, field);
@@ -100,39 +149,74 @@ int run(const Options& o, std::ostream& os) {
   const auto ell = calib::calibrateMag(free_session, calib::MagMethod::kEllipsoid);
   const auto tra = calib::calibrateMag(free_session, calib::MagMethod::kTraditional);
   const MagErrorModel<double> truth = paper::magnetometer();
-  r.line("");
-  r.line("Table 1: angles between the sensing axes and the body axes [deg] (error separation)");
+  r.section("Magnetometer calibration by error separation (eqs. 6-7)");
   const Mat3<double> ang = sep.model.axisAngles() * (180.0 / kPi<double>);
   const Mat3<double> ang_t = truth.axisAngles() * (180.0 / kPi<double>);
   const Mat3<double> ang_p = paper::table1AnglesDeg();
   const char* ax = "xyz";
-  r.line("  (simulated truth = the printed angles with each row normalised to a unit vector)");
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      r.line(std::string("  <") + ax[i] + "_m " + ax[j] + "_b: ours " + f("%8.4f", ang(i, j)) +
-             "  truth " + f("%8.4f", ang_t(i, j)) + "  paper " + f("%8.4f", ang_p(i, j)) +
-             "  (std " + f("%.4f", sep.angle_std_deg(i, j)) + ")");
-  r.line("  k_m [LSB per H_e] and b_m [LSB]:");
-  for (int i = 0; i < 3; ++i)
-    r.line(std::string("    ") + ax[i] + ": k ours " + f("%8.2f", sep.model.k(i)) + " paper " +
-           f("%8.2f", truth.k(i)) + "   b ours " + f("%8.2f", sep.model.b(i)) + " paper " +
-           f("%8.2f", truth.b(i)));
-  r.line("  estimated dip " + f("%.3f", sep.dip_deg) + " deg (simulated " +
-         f("%.1f", field.dip_deg) + "), residual " + f("%.2f", sep.residual_rms_lsb) +
-         " LSB, coverage " + f("%.2f", sep.coverage) + ", corrected |h| spread " +
-         f("%.5f", sep.norm_spread));
-  {  // Fig. 1 data and plot
+  {
+    eval::HtmlTable t;
+    t.caption = "Table 1: angles between the sensing axes and the body axes [deg]";
+    t.header = {"angle", "fitted", "std", "simulated truth", "paper"};
+    double worst = 0, worst_sigmas = 0, worst_printed = 0;
+    std::string printed_at;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        t.rows.push_back({text(std::string("angle(") + ax[i] + "_m, " + ax[j] + "_b)"),
+                          num("%.4f", ang(i, j)), num("%.4f", sep.angle_std_deg(i, j)),
+                          num("%.4f", ang_t(i, j)), num("%.4f", ang_p(i, j), true)});
+        const double d = std::fabs(ang(i, j) - ang_t(i, j));
+        worst = std::max(worst, d);
+        worst_sigmas = std::max(worst_sigmas, d / sep.angle_std_deg(i, j));
+        const double dp = std::fabs(ang_t(i, j) - ang_p(i, j));
+        if (dp > worst_printed) {
+          worst_printed = dp;
+          printed_at = std::string(1, ax[i]) + "_m, " + ax[j] + "_b";
+        }
+      }
+    shown["table1_angle_xx"] = f("%.4f", ang(0, 0));
+    t.note = "The fit recovers the simulated axis angles to " + f("%.4f", worst) +
+             " deg at most (" + f("%.1f", worst_sigmas) +
+             " of its own standard deviations). The simulated truth is the paper's printed angles "
+             "with each row normalised to a unit direction; where the printed rows are not unit "
+             "vectors the two differ, by up to " + f("%.2f", worst_printed) + " deg at (" +
+             printed_at + "): a printed angle that cannot belong to a unit sensing axis together "
+             "with the other two of its row (a typo of the extracted text, or of the paper).";
+    r.table(t);
+  }
+  {
+    eval::HtmlTable t;
+    t.caption = "Table 1 (continued): sensitivity k_m [LSB per H_e] and bias b_m [LSB]";
+    t.header = {"axis", "k fitted", "k paper", "b fitted", "b paper"};
+    double dk = 0, db = 0;
+    for (int i = 0; i < 3; ++i) {
+      t.rows.push_back({text(std::string(1, ax[i]) + "_m"), num("%.2f", sep.model.k(i)),
+                        num("%.2f", truth.k(i), true), num("%.2f", sep.model.b(i)),
+                        num("%.2f", truth.b(i), true)});
+      dk = std::max(dk, std::fabs(sep.model.k(i) - truth.k(i)));
+      db = std::max(db, std::fabs(sep.model.b(i) - truth.b(i)));
+    }
+    shown["table1_k_x"] = f("%.2f", sep.model.k(0));
+    t.note = "Sensitivities agree with the paper's to " + f("%.2f", dk) + " LSB per H_e and biases to " +
+             f("%.2f", db) + " LSB; the fit estimates the dip as " + f("%.3f", sep.dip_deg) +
+             " deg (simulated " + f("%.1f", field.dip_deg) + "), with a residual of " +
+             f("%.2f", sep.residual_rms_lsb) + " LSB, direction coverage " +
+             f("%.2f", sep.coverage) + " and a corrected field norm spread of " +
+             f("%.5f", sep.norm_spread) + ".";
+    r.table(t);
+  }
+  {  // Fig. 1 data and plot: raw points as markers, the fit as a line.
     std::ofstream c(fs::path(o.out_dir) / "fig1_characteristic_curves.csv");
     c << "axis,field_he,raw_lsb,fitted_lsb\n";
-    eval::LineChart ch{"Fig. 1: magnetometer outputs vs field along the sensing axis",
+    eval::LineChart ch{"Fig. 1: magnetometer outputs vs the field along each sensing axis",
                        "field along axis [H_e]",
-                       "raw output [LSB]",
+                       "output [LSB]",
                        {},
                        900,
                        400};
     for (int i = 0; i < 3; ++i) {
       eval::Series fit{std::string(1, ax[i]) + "_m fitted", {}, {}, "", false};
-      eval::Series raw{std::string(1, ax[i]) + "_m raw", {}, {}, "", true};
+      eval::Series raw{std::string(1, ax[i]) + "_m raw", {}, {}, "", false, true};
       std::vector<std::pair<double, std::pair<double, double>>> pts;
       for (const auto& p : sep.curves)
         if (p.axis == i) {
@@ -150,6 +234,10 @@ int run(const Options& o, std::ostream& os) {
       ch.series.push_back(raw);
     }
     eval::writeFile((fs::path(o.out_dir) / "plots/fig1.svg").string(), eval::toSvg(ch));
+    r.figure("Fig. 1: characteristic curves of the three magnetometer axes", {"plots/fig1.svg"},
+             "Each axis's raw output (markers) against the field along it on the turntable "
+             "session, with the fitted line k_m h + b_m: the straight lines of the paper's Fig. 1. "
+             "Data: fig1_characteristic_curves.csv.");
   }
 
   const auto acc_sc = sim::runScenario("accel-six-position", sensors, field);
@@ -160,60 +248,104 @@ int run(const Options& o, std::ostream& os) {
   const Mat3<double> A = S * acc.fit.model.M;
   const V A0 = S * acc.fit.model.o;
   const auto t3 = paper::accelerometerTable3();
-  r.line("");
-  r.line("Table 3: accelerometer coefficients (A^b = A raw + A0, Table 2 signs, g units)");
-  for (int i = 0; i < 3; ++i) {
-    std::string row = "  ";
-    for (int j = 0; j < 3; ++j)
-      row += "A" + std::to_string(i + 1) + std::to_string(j + 1) + " " + f("%11.7f", A(i, j)) +
-             " (paper " + f("%10.7f", t3.M(i, j)) + ")  ";
-    row += "A" + std::to_string(i + 1) + "0 " + f("%10.7f", A0(i)) + " (paper " +
-           f("%10.7f", t3.o(i)) + ")";
-    r.line(row);
+  r.section("Accelerometer calibration, six positions (eq. 8)");
+  {
+    eval::HtmlTable t;
+    t.caption = "Table 3: accelerometer coefficients (A^b = A raw + A0, g units, Table 2 signs)";
+    t.header = {"coefficient", "fitted", "paper"};
+    double dm = 0, dz = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        t.rows.push_back({text("A" + std::to_string(i + 1) + std::to_string(j + 1)),
+                          num("%.7f", A(i, j)), num("%.7f", t3.M(i, j), true)});
+        dm = std::max(dm, std::fabs(A(i, j) - t3.M(i, j)));
+      }
+    for (int i = 0; i < 3; ++i) {
+      t.rows.push_back({text("A" + std::to_string(i + 1) + "0"), num("%.7f", A0(i)),
+                        num("%.7f", t3.o(i), true)});
+      dz = std::max(dz, std::fabs(A0(i) - t3.o(i)));
+    }
+    shown["table3_A10"] = f("%.7f", A0(0));
+    t.note = "The 12 coefficients of the six-position least squares: the matrix agrees with the "
+             "paper's to " + f("%.1e", dm) + " and the offsets to " + f("%.1e", dz) +
+             " g (" + f("%.2f", dz * 1000.0) +
+             " mg, the quantisation and noise of the simulated sensor). Residual " +
+             f("%.4f", acc.fit.residual_rms) + " m/s^2; the corrected |g| spreads by " +
+             f("%.4f", acc.norm_spread) + " m/s^2 over the six positions.";
+    r.table(t);
   }
-  r.line("  residual " + f("%.4f", acc.fit.residual_rms) + " m/s^2, corrected |g| spread " +
-         f("%.4f", acc.norm_spread) + " m/s^2 over the six positions");
 
   const auto gyr_sc = sim::runScenario("gyro-rates", sensors, field);
   const auto gyr = calib::calibrateGyro(sim::gyroSession(gyr_sc.samples));
   const auto e17 = paper::gyroscopeEq17();
-  r.line("");
-  r.line(
-      "Eq. 17: gyroscope K (eq. 14 layout, deg/s), three positions x six rates (+-20, +-100, +-300 "
-      "deg/s)");
-  for (int i = 0; i < 4; ++i) {
-    std::string row = "  ";
-    for (int j = 0; j < 3; ++j) {
-      const double p = i < 3 ? e17.M(j, i) : e17.o(j);
-      row += f("%11.7f", gyr.fit_dps.K(i, j)) + " (paper " + f("%10.7f", p) + ")  ";
+  r.section("Gyroscope calibration, three positions at six rates (eqs. 12-17)");
+  {
+    eval::HtmlTable t;
+    t.caption = "Eq. 17: gyroscope coefficients K (eq. 14 layout, deg/s)";
+    t.header = {"row", "column x fitted", "x paper", "column y fitted", "y paper",
+                "column z fitted", "z paper"};
+    double dk = 0, d0 = 0;
+    for (int i = 0; i < 4; ++i) {
+      std::vector<eval::HtmlCell> row{text(i < 3 ? "K" + std::to_string(i + 1) : "K0 (bias)")};
+      for (int j = 0; j < 3; ++j) {
+        const double p = i < 3 ? e17.M(j, i) : e17.o(j);
+        row.push_back(num("%.7f", gyr.fit_dps.K(i, j)));
+        row.push_back(num("%.7f", p, true));
+        (i < 3 ? dk : d0) = std::max(i < 3 ? dk : d0, std::fabs(gyr.fit_dps.K(i, j) - p));
+      }
+      t.rows.push_back(row);
     }
-    r.line(row);
+    shown["eq17_K0_x"] = f("%.7f", gyr.fit_dps.K(3, 0));
+    t.note = "Three positions at +-20, +-100 and +-300 deg/s: the scale and cross-axis terms agree "
+             "with eq. 17 to " + f("%.1e", dk) + " and the biases to " + f("%.4f", d0) +
+             " deg/s, within what 0.05 deg/s of noise per sample allows.";
+    r.table(t);
   }
 
   // ---- Table 4 / Fig. 2 ----
-  r.line("");
-  r.line(
-      "Table 4: maximum heading error of the three magnetometer calibrations over 24 headings "
-      "[deg]");
-  r.line(
-      "  (heading by eqs. 1-2 with the calibrated accelerometer's tilt, 1 s averages; error "
-      "separation");
-  r.line("  fitted on the turntable session, ellipsoid and traditional on 60 s of free rotation)");
-  r.line("  attitude              error-sep (paper)   ellipsoid (paper)   traditional (paper)");
-  const double paper4[3][3] = {{0.2, 0.4, 0.8}, {0.3, 0.8, 1.0}, {0.4, 1.2, 1.6}};
-  const std::pair<double, double> att4[3] = {{0, 0}, {-30, -30}, {-60, 60}};
-  for (int k = 0; k < 3; ++k) {
-    const auto [p, rl] = att4[k];
-    const double es =
-        maxAbs(headingErrors(sep.linear, acc.fit.model, sensors, field, p, rl, nullptr));
-    const double el =
-        maxAbs(headingErrors(ell.linear, acc.fit.model, sensors, field, p, rl, nullptr));
-    const double tr =
-        maxAbs(headingErrors(tra.linear, acc.fit.model, sensors, field, p, rl, nullptr));
-    r.line("  pitch " + f("%4.0f", p) + ", roll " + f("%4.0f", rl) + "     " + f("%5.2f", es) +
-           " (" + f("%.1f", paper4[k][0]) + ")         " + f("%5.2f", el) + " (" +
-           f("%.1f", paper4[k][1]) + ")          " + f("%5.2f", tr) + " (" +
-           f("%.1f", paper4[k][2]) + ")");
+  r.section("Heading accuracy of three magnetometer calibrations (eqs. 1-2, 9-10)");
+  {
+    eval::HtmlTable t;
+    t.caption = "Table 4: maximum heading error over 24 headings [deg]";
+    t.header = {"attitude", "error separation", "paper", "ellipsoid", "paper", "traditional",
+                "paper"};
+    const double paper4[3][3] = {{0.2, 0.4, 0.8}, {0.3, 0.8, 1.0}, {0.4, 1.2, 1.6}};
+    const std::pair<double, double> att4[3] = {{0, 0}, {-30, -30}, {-60, 60}};
+    bool ranked = true;
+    double es_max = 0;
+    for (int k = 0; k < 3; ++k) {
+      const auto [p, rl] = att4[k];
+      const double es =
+          maxAbs(headingErrors(sep.linear, acc.fit.model, sensors, field, p, rl, nullptr));
+      const double el =
+          maxAbs(headingErrors(ell.linear, acc.fit.model, sensors, field, p, rl, nullptr));
+      const double tr =
+          maxAbs(headingErrors(tra.linear, acc.fit.model, sensors, field, p, rl, nullptr));
+      ranked = ranked && es < el && es < tr;
+      es_max = std::max(es_max, es);
+      std::vector<eval::HtmlCell> row{
+          text("pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl)), num("%.2f", es),
+          num("%.1f", paper4[k][0], true), num("%.2f", el), num("%.1f", paper4[k][1], true),
+          num("%.2f", tr), num("%.1f", paper4[k][2], true)};
+      // The best of our three methods in this row.
+      const int best = es <= el && es <= tr ? 1 : (el <= tr ? 3 : 5);
+      row[static_cast<std::size_t>(best)].best = true;
+      t.rows.push_back(row);
+    }
+    shown["table4_error_separation_level"] = t.rows[0][1].text;
+    t.note = std::string("Heading by eqs. 1-2 with the calibrated accelerometer's tilt (1 s "
+                         "averages); error separation fitted on the turntable session, ellipsoid "
+                         "and traditional on 60 s of free rotation. ") +
+             (ranked ? "The paper's ranking holds: error separation is the most accurate at "
+                       "every attitude. "
+                     : "The paper's ranking does not hold at every attitude here. ") +
+             "Its errors (at most " + f("%.2f", es_max) +
+             " deg) are smaller than the paper's 0.2-0.4 deg because the simulated magnetometer "
+             "has exactly the errors the model of eq. 6 describes and the turntable's angles are "
+             "exact; a real sensor adds unmodelled errors and platform misalignment. The "
+             "ellipsoid and traditional fits cannot separate the axis misalignment from a "
+             "rotation of the sensor, which leaves degree-sized errors.";
+    r.table(t);
   }
   {
     eval::LineChart ch{"Fig. 2: heading errors after error-separation calibration",
@@ -224,11 +356,14 @@ int run(const Options& o, std::ostream& os) {
                        380};
     for (auto [p, rl] : std::vector<std::pair<double, double>>{
              {0, 0}, {30, 30}, {30, -30}, {-30, 30}, {-60, 60}, {60, -60}, {-60, -60}}) {
-      eval::Series s{"pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl), {}, {}, "", false};
-      s.y = headingErrors(sep.linear, acc.fit.model, sensors, field, p, rl, &s.x);
-      ch.series.push_back(s);
+      eval::Series sr{"pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl), {}, {}, "", false};
+      sr.y = headingErrors(sep.linear, acc.fit.model, sensors, field, p, rl, &sr.x);
+      ch.series.push_back(sr);
     }
     eval::writeFile((fs::path(o.out_dir) / "plots/fig2.svg").string(), eval::toSvg(ch));
+    r.figure("Fig. 2: heading errors after the error-separation calibration", {"plots/fig2.svg"},
+             "Heading error over the 24 platform headings at seven attitudes, as in the paper's "
+             "Fig. 2.");
   }
 
   // ---- Section 5: the fusion modes ----
@@ -241,28 +376,33 @@ int run(const Options& o, std::ostream& os) {
   const std::vector<std::pair<std::string, std::map<std::string, double>>> filters = {
       {"qkf-paper",
        {{"gyr_noise", sensors.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
-      {"qkf", {{"gyr_noise_deg", rad2deg(sensors.gyr_noise) / std::sqrt(sensors.rate_hz)}}},
       {"ekf",
        {{"gyr_noise", sensors.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"cf", {}},
+      {"qkf", {{"gyr_noise_deg", rad2deg(sensors.gyr_noise) / std::sqrt(sensors.rate_hz)}}},
   };
-  r.line("");
-  r.line(
-      "Fusion modes (calibrated with the fits above, 100 Hz, 60 s; errors against the simulated "
-      "truth)");
-  r.line("  filter parameters: qkf-paper and ekf: gyr_noise = the simulated " +
-         f("%.4f", sensors.gyr_noise) +
-         " rad/s, acc_noise 0.2 m/s^2 (noise plus the hand's accelerations), mag_noise 10x the "
-         "simulated;");
-  r.line(
-      "  qkf (adaptive): gyro density from the simulated noise, other parameters at their "
-      "defaults; cf: defaults.");
+  const std::map<std::string, std::string> pretty = {{"qkf-paper", "q-KF (paper)"},
+                                                     {"ekf", "EKF"},
+                                                     {"cf", "CF"},
+                                                     {"qkf", "qkf (Azimuth default)"}};
+  const std::map<std::string, const char*> colors = {
+      {"qkf-paper", "#2ca02c"}, {"ekf", "#d62728"}, {"cf", "#ff7f0e"}, {"qkf", "#9467bd"}};
+  r.section("Fusion: the three modes (section 5)");
+  r.paragraph(
+      "Each mode runs 60 s at 100 Hz through the calibrations fitted above; errors are against "
+      "the simulated truth. Filter parameters: q-KF (paper) and EKF with gyr_noise the simulated " +
+      f("%.4f", sensors.gyr_noise) +
+      " rad/s, acc_noise 0.2 m/s^2 (noise plus the hand's accelerations) and mag_noise 10x the "
+      "simulated; qkf (Azimuth's default filter) with the gyro density of the simulated noise and "
+      "its other defaults; CF at its defaults. 'Measured' is the attitude from the accelerometer "
+      "and magnetometer alone (eqs. 9, 10, 1, 2).");
   struct Mode {
-    std::string scenario, title, fig;
+    std::string scenario, title, fig, paper_fig;
   };
-  const std::vector<Mode> modes = {{"mode1-static", "Mode 1 (static)", "fig3"},
-                                   {"mode2b-pitch", "Mode 2(b) (pitch dynamic)", "fig5"},
-                                   {"mode2a-roll", "Mode 2(a) (roll dynamic)", "fig4"}};
+  // The paper's Fig. 3 is the static mode, Fig. 4 the roll-dynamic, Fig. 5 the pitch-dynamic.
+  const std::vector<Mode> modes = {{"mode1-static", "Mode 1 (static)", "fig3", "Fig. 3"},
+                                   {"mode2b-pitch", "Mode 2(b) (pitch dynamic)", "fig5", "Fig. 5"},
+                                   {"mode2a-roll", "Mode 2(a) (roll dynamic)", "fig4", "Fig. 4"}};
   const double paper5[3][3] = {{0.1, 0.2, 0.8}, {2.5, 3.2, 3.8}, {2.8, 3.6, 3.9}};
   std::map<std::string, std::vector<ModeResult>> results;
   std::vector<ModeResult> measured;
@@ -270,7 +410,17 @@ int run(const Options& o, std::ostream& os) {
     const auto sc = sim::runScenario(modes[mi].scenario, sensors, field);
     // Measured: acc + mag alone (eqs. 9, 10, 1, 2).
     ModeResult mres;
-    std::vector<double> t, ref_y, ref_p, ref_r, mea_y, mea_p, mea_r, est_y, est_p, est_r;
+    std::vector<double> t;
+    std::map<std::string, std::array<std::vector<double>, 3>> angle, error;  // yaw, pitch, roll
+    const auto push = [&](const std::string& who, const EulerZYX<double>& e,
+                          const EulerZYX<double>& et) {
+      angle[who][0].push_back(rad2deg(wrapTwoPi(e.yaw)));
+      angle[who][1].push_back(rad2deg(e.pitch));
+      angle[who][2].push_back(rad2deg(e.roll));
+      error[who][0].push_back(rad2deg(wrapPi(e.yaw - et.yaw)));
+      error[who][1].push_back(rad2deg(e.pitch - et.pitch));
+      error[who][2].push_back(rad2deg(wrapPi(e.roll - et.roll)));
+    };
     for (const auto& x : sc.samples) {
       V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
       cal.apply(g, a, m);
@@ -281,12 +431,8 @@ int run(const Options& o, std::ostream& os) {
       mres.pitch = std::max(mres.pitch, std::fabs(rad2deg(ez.pitch - et.pitch)));
       mres.roll = std::max(mres.roll, std::fabs(rad2deg(wrapPi(ez.roll - et.roll))));
       t.push_back(x.t);
-      ref_y.push_back(rad2deg(wrapTwoPi(et.yaw)));
-      ref_p.push_back(rad2deg(et.pitch));
-      ref_r.push_back(rad2deg(et.roll));
-      mea_y.push_back(rad2deg(wrapTwoPi(ez.yaw)));
-      mea_p.push_back(rad2deg(ez.pitch));
-      mea_r.push_back(rad2deg(ez.roll));
+      push("reference", et, et);
+      push("measured", ez, et);
     }
     measured.push_back(mres);
     for (const auto& [name, params] : filters) {
@@ -301,68 +447,145 @@ int run(const Options& o, std::ostream& os) {
         res.yaw = std::max(res.yaw, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));
         res.pitch = std::max(res.pitch, std::fabs(rad2deg(e.pitch - et.pitch)));
         res.roll = std::max(res.roll, std::fabs(rad2deg(wrapPi(e.roll - et.roll))));
-        if (name == "qkf-paper") {
-          est_y.push_back(rad2deg(wrapTwoPi(e.yaw)));
-          est_p.push_back(rad2deg(e.pitch));
-          est_r.push_back(rad2deg(e.roll));
-        }
+        push(name, e, et);
       }
       results[name].push_back(res);
     }
-    // Figs. 3-5: measured vs estimated (the paper's q-KF) vs reference.
-    std::ostringstream svg;
-    for (const auto& [label, ref, mea, est] :
-         std::vector<std::tuple<std::string, std::vector<double>*, std::vector<double>*,
-                                std::vector<double>*>>{{"yaw", &ref_y, &mea_y, &est_y},
-                                                       {"pitch", &ref_p, &mea_p, &est_p},
-                                                       {"roll", &ref_r, &mea_r, &est_r}}) {
-      eval::LineChart ch{
-          modes[mi].title + ": " + label, "time [s]", label + " [deg]", {}, 900, 300};
-      ch.series.push_back({"Measured (acc + mag)", t, *mea, "#1f77b4", false});
-      ch.series.push_back({"Estimated (q-KF, paper)", t, *est, "#2ca02c", false});
-      ch.series.push_back({"Reference", t, *ref, "#000000", true});
-      eval::writeFile(
-          (fs::path(o.out_dir) / ("plots/" + modes[mi].fig + "_" + label + ".svg")).string(),
-          eval::toSvg(ch));
+    // Figs. 3-5: each angle of every filter beside the reference, and its error (estimate minus
+    // reference) beside it, so that a fraction of a degree shows on a swing of tens of degrees.
+    std::vector<std::string> images;
+    const char* labels[3] = {"yaw", "pitch", "roll"};
+    for (int k = 0; k < 3; ++k) {
+      const std::string label = labels[k];
+      eval::LineChart ch{modes[mi].paper_fig + ": " + modes[mi].title + ", " + label, "time [s]",
+                         label + " [deg]", {}, 600, 300};
+      eval::LineChart ce{modes[mi].paper_fig + ": " + label + " error (estimate - reference)",
+                         "time [s]", label + " error [deg]", {}, 600, 300};
+      ch.series.push_back({"measured (acc + mag)", t, angle["measured"][k], "#1f77b4", false});
+      for (const auto& fl : filters) {
+        const std::string& name = fl.first;
+        ch.series.push_back({pretty.at(name), t, angle[name][k], colors.at(name), false});
+        ce.series.push_back({pretty.at(name), t, error[name][k], colors.at(name), false});
+      }
+      ch.series.push_back({"reference", t, angle["reference"][k], "#000000", true});
+      const std::string base = "plots/" + modes[mi].fig + "_" + label;
+      eval::writeFile((fs::path(o.out_dir) / (base + ".svg")).string(), eval::toSvg(ch));
+      eval::writeFile((fs::path(o.out_dir) / (base + "_error.svg")).string(), eval::toSvg(ce));
+      images.push_back(base + ".svg");
+      images.push_back(base + "_error.svg");
     }
+    r.figure(modes[mi].paper_fig + ": " + modes[mi].title +
+                 ": yaw, pitch and roll of every filter against the reference, each with its error",
+             images,
+             "Left: the angle of the measured attitude (acc + mag alone), of each filter and of the "
+             "reference (dashed). Right: each filter's error, estimate minus reference, on a scale "
+             "that shows tenths of a degree (the measured attitude's error, up to " +
+                 f("%.1f", std::max({mres.yaw, mres.pitch, mres.roll})) +
+                 " deg, is left out of it; Table 5 gives its maxima).");
   }
-  r.line("");
-  r.line("Table 5: maximum heading (yaw) error [deg]");
-  r.line(
-      "  mode                      measured  qkf-paper (paper)  ekf (paper)  cf (paper)   qkf "
-      "adaptive");
-  for (size_t mi = 0; mi < modes.size(); ++mi)
-    r.line("  " + modes[mi].title + std::string(26 - modes[mi].title.size(), ' ') +
-           f("%6.2f", measured[mi].yaw) + "    " + f("%6.2f", results["qkf-paper"][mi].yaw) + " (" +
-           f("%.1f", paper5[mi][0]) + ")     " + f("%6.2f", results["ekf"][mi].yaw) + " (" +
-           f("%.1f", paper5[mi][1]) + ")  " + f("%6.2f", results["cf"][mi].yaw) + " (" +
-           f("%.1f", paper5[mi][2]) + ")   " + f("%6.2f", results["qkf"][mi].yaw));
-  r.line("");
-  r.line(
-      "Maximum attitude errors, pitch / roll [deg] (paper: Mode 1 ~0.1; Mode 2(a) pitch 0.3 with "
-      "q-KF,");
-  r.line("2.5 measured; Mode 2(b) roll 1.8 with q-KF, 2.5 measured)");
-  for (size_t mi = 0; mi < modes.size(); ++mi) {
-    std::string row = "  " + modes[mi].title + std::string(26 - modes[mi].title.size(), ' ') +
-                      "measured " + f("%5.2f", measured[mi].pitch) + "/" +
-                      f("%5.2f", measured[mi].roll);
-    for (const char* n : {"qkf-paper", "ekf", "cf", "qkf"})
-      row += "  " + std::string(n) + " " + f("%5.2f", results[n][mi].pitch) + "/" +
-             f("%5.2f", results[n][mi].roll);
-    r.line(row);
+  {
+    eval::HtmlTable t;
+    t.caption = "Table 5: maximum heading (yaw) error [deg]";
+    t.header = {"mode", "measured", "q-KF (paper)", "paper", "EKF", "paper", "CF", "paper",
+                "qkf (Azimuth default)"};
+    int paper_order = 0;
+    for (size_t mi = 0; mi < modes.size(); ++mi) {
+      std::vector<eval::HtmlCell> row{
+          text(modes[mi].title),           num("%.2f", measured[mi].yaw),
+          num("%.2f", results["qkf-paper"][mi].yaw), num("%.1f", paper5[mi][0], true),
+          num("%.2f", results["ekf"][mi].yaw),       num("%.1f", paper5[mi][1], true),
+          num("%.2f", results["cf"][mi].yaw),        num("%.1f", paper5[mi][2], true),
+          num("%.2f", results["qkf"][mi].yaw)};
+      std::size_t best = 1;
+      for (std::size_t c : {2u, 4u, 6u, 8u})
+        if (std::stod(row[c].text) < std::stod(row[best].text)) best = c;
+      row[best].best = true;
+      t.rows.push_back(row);
+      if (results["qkf-paper"][mi].yaw < results["ekf"][mi].yaw &&
+          results["ekf"][mi].yaw < results["cf"][mi].yaw)
+        ++paper_order;
+    }
+    double worst_ratio = 1e300;  // measured / q-KF heading maximum, the least improvement
+    bool below_paper = true;
+    for (size_t mi = 0; mi < modes.size(); ++mi) {
+      worst_ratio = std::min(worst_ratio, measured[mi].yaw / results["qkf-paper"][mi].yaw);
+      below_paper = below_paper && results["qkf-paper"][mi].yaw <= paper5[mi][0] &&
+                    results["ekf"][mi].yaw <= paper5[mi][1] && results["cf"][mi].yaw <= paper5[mi][2];
+    }
+    const double static_qkf = results["qkf-paper"][0].yaw;
+    shown["table5_qkf_paper_static"] = t.rows[0][2].text;
+    double lo = 1e300, hi = 0;  // paper / simulated over the dynamic modes
+    for (size_t mi = 1; mi < modes.size(); ++mi)
+      for (int c = 0; c < 3; ++c) {
+        const char* n = c == 0 ? "qkf-paper" : (c == 1 ? "ekf" : "cf");
+        const double ratio = paper5[mi][c] / results[n][mi].yaw;
+        lo = std::min(lo, ratio);
+        hi = std::max(hi, ratio);
+      }
+    t.note = "The q-KF reduces the heading error of the measured attitude (acc + mag alone) at "
+             "least " + f("%.0f", worst_ratio) + "-fold in every mode (the paper: 0.4 to 0.1 static, "
+             "more than 10 to 2.8 and 6.5 to 2.5 dynamic); its static maximum, " +
+             f("%.2f", static_qkf) + " deg, " +
+             (std::fabs(static_qkf - paper5[0][0]) <= 0.05 ? "matches" : "is to be compared with") +
+             " the paper's 0.1 deg. " +
+             (below_paper ? "Every simulated error is at or below the paper's. "
+                          : "Some simulated errors exceed the paper's. ") +
+             "The paper ranks q-KF < EKF < CF in every mode; here that order holds in " +
+             std::to_string(paper_order) +
+             " of 3 modes. The simulated hand motion is smooth and the calibrated sensors are left "
+             "with white noise only, so the CF's fixed blend loses little, while the paper's "
+             "platform, moved by hand, adds vibration and errors no model here has; the paper's "
+             "dynamic figures are " + f("%.0f", lo) + "-" + f("%.0f", hi) + " times the simulated ones.";
+    r.table(t);
   }
-
-  std::ofstream html(fs::path(o.out_dir) / "index.html");
-  html << "<!doctype html><html><head><meta charset='utf-8'><title>azimuth paper</title></head>"
-          "<body style='font-family:sans-serif'><h1>Chu et al. 2017, reproduced on the "
-          "simulator</h1><pre>"
-       << r.html.str() << "</pre>";
-  for (const char* p : {"fig1", "fig2", "fig3_yaw", "fig3_pitch", "fig3_roll", "fig4_yaw",
-                        "fig4_pitch", "fig4_roll", "fig5_yaw", "fig5_pitch", "fig5_roll"})
-    html << "<img src='plots/" << p << ".svg'><br>\n";
-  html << "<p>Data: <a href='fig1_characteristic_curves.csv'>Fig. 1 characteristic "
-          "curves</a></p></body></html>\n";
-  os << "\nwrote " << o.out_dir << "/index.html (tables and Figs. 1-5 as SVG)\n";
+  {
+    eval::HtmlTable t;
+    t.caption = "Maximum pitch / roll errors [deg]";
+    t.header = {"mode", "measured", "q-KF (paper)", "EKF", "CF", "qkf (Azimuth default)", "paper"};
+    const char* paper_att[3] = {"about 0.1 (q-KF)", "roll 1.8 with q-KF, 2.5 measured",
+                                "pitch 0.3 with q-KF, 2.5 measured"};
+    for (size_t mi = 0; mi < modes.size(); ++mi) {
+      std::vector<eval::HtmlCell> row{text(modes[mi].title)};
+      const auto pr = [](const ModeResult& m) {
+        return eval::HtmlCell{f("%.2f", m.pitch) + " / " + f("%.2f", m.roll), false, true, false};
+      };
+      row.push_back(pr(measured[mi]));
+      for (const char* n : {"qkf-paper", "ekf", "cf", "qkf"}) row.push_back(pr(results[n][mi]));
+      row.push_back({paper_att[mi], false, false, true});
+      t.rows.push_back(row);
+    }
+    // The paper reports the axis held still: pitch in Mode 2(a), roll in Mode 2(b).
+    shown["attitude_qkf_paper_static"] = t.rows[0][2].text;
+    t.note = "The paper reports the error of the axis held still while the other is moved by hand: "
+             "0.3 deg (pitch, Mode 2(a)) and 1.8 deg (roll, Mode 2(b)) with its q-KF, 2.5 deg "
+             "measured. Here the held axis stays within " +
+             f("%.2f", results["qkf-paper"][2].pitch) + " and " +
+             f("%.2f", results["qkf-paper"][1].roll) + " deg with the q-KF and " +
+             f("%.2f", measured[2].pitch) + " / " + f("%.2f", measured[1].roll) +
+             " deg measured; the moved axis, which the paper could not observe (its platform's "
+             "reading was unknown while moving), is within " +
+             f("%.2f", std::max(results["qkf-paper"][1].pitch, results["qkf-paper"][2].roll)) +
+             " deg, where the accelerations of the hand on the 10 cm lever arm reach the "
+             "measured attitude (" + f("%.1f", std::max(measured[1].pitch, measured[2].roll)) +
+             " deg).";
+    r.table(t);
+  }
+  {
+    nlohmann::json j;
+    j["seed"] = o.seed;
+    for (size_t mi = 0; mi < modes.size(); ++mi) {
+      j["table5"][modes[mi].scenario]["measured"] = measured[mi].yaw;
+      for (const auto& fl : filters) j["table5"][modes[mi].scenario][fl.first] = results[fl.first][mi].yaw;
+    }
+    j["units"] = "deg";
+    j["shown"] = shown;
+    std::ofstream js(fs::path(o.out_dir) / "summary.json");
+    js << j.dump(2) << "\n";
+  }
+  r.page.raw("<p>Data: <a href='fig1_characteristic_curves.csv'>Fig. 1 characteristic curves</a>, "
+             "<a href='summary.json'>summary.json</a> (Table 5's figures).</p>\n");
+  eval::writeFile((fs::path(o.out_dir) / "index.html").string(), r.page.str());
+  os << "\nwrote " << o.out_dir << "/index.html (Tables 1, 3, 4, 5, eq. 17 and Figs. 1-5)\n";
   return 0;
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <zlib.h>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -9,31 +10,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_support.hpp"
+
 namespace fs = std::filesystem;
+using namespace clitest;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;  // stdout + stderr
-};
-
-Result runCli(const std::string& args) {
-  const std::string cmd = std::string(AZIMUTH_CLI) + " " + args + " 2>&1";
-  Result r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "azimuth_cli_test";
-  fs::create_directories(d);
-  return d / name;
-}
-
 std::string header() {
   return "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n";
 }
@@ -46,12 +28,6 @@ fs::path writeFile(const std::string& name, const std::string& text) {
   const fs::path p = tmp(name);
   std::ofstream(p) << text;
   return p;
-}
-std::vector<std::string> lines(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
 }
 }  // namespace
 

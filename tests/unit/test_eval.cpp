@@ -1,11 +1,15 @@
 // Scoring on tiny synthetic recordings with hand-computed answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "azimuth/core/attitude.hpp"
 #include "azimuth/core/frames.hpp"
+#include "azimuth/eval/html.hpp"
+#include "azimuth/eval/plot.hpp"
 #include "azimuth/eval/report.hpp"
 
 using namespace azimuth;
@@ -176,4 +180,33 @@ TEST(Eval, GroupsBaselinesAndReportFiles) {
       header.rfind(
           "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg", 0),
       0u);
+}
+
+// Every text that goes into HTML or SVG is escaped by one function; a table cell such as Table 1's
+// "<x_m x_b" once opened a tag that swallowed the page.
+TEST(Html, TextIsEscapedInTablesPagesAndPlots) {
+  EXPECT_EQ(eval::escapeXml("<x_m & 'b' \"c\">"), "&lt;x_m &amp; &#39;b&#39; &quot;c&quot;&gt;");
+  eval::HtmlTable t;
+  t.caption = "a < b";
+  t.header = {"<h>"};
+  t.rows = {{{"<x_m x_b", true, false, false}}};
+  const std::string html = eval::toHtml(t);
+  EXPECT_EQ(html.find("<x_m"), std::string::npos);
+  EXPECT_NE(html.find("&lt;x_m x_b"), std::string::npos);
+  EXPECT_NE(html.find("class='best'"), std::string::npos);
+  eval::LineChart c{"t<1", "x&y", "y", {}, 400, 300};
+  c.series.push_back({"s<", {0, 1, 2, 3, 4}, {0, 1, std::nan(""), 3, 4}, "", false});
+  c.series.push_back({"pts", {0, 1}, {1, 2}, "", false, true});
+  const std::string svg = eval::toSvg(c);
+  EXPECT_EQ(svg.find("t<1"), std::string::npos);
+  EXPECT_NE(svg.find("t&lt;1"), std::string::npos);
+  // The NaN leaves a gap: the path moves twice (M) instead of drawing across.
+  const auto d = svg.find(" d='");
+  ASSERT_NE(d, std::string::npos);
+  const std::string path = svg.substr(d, svg.find('\'', d + 4) - d);
+  EXPECT_EQ(std::count(path.begin(), path.end(), 'M'), 2) << path;
+  // Markers are circles (two points and the legend's), without a line.
+  std::size_t circles = 0;
+  for (std::size_t i = 0; (i = svg.find("<circle", i)) != std::string::npos; ++i) ++circles;
+  EXPECT_EQ(circles, 3u);
 }

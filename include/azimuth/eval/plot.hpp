@@ -1,5 +1,6 @@
 // Minimal SVG charts (host side) for evaluation and paper reports: line charts with several
-// series and grouped bar charts, written as standalone .svg files a browser opens.
+// series (a NaN leaves a gap) and grouped bar charts, written as standalone .svg files a browser
+// opens. Every text is escaped (escapeXml).
 #pragma once
 
 #include <string>
@@ -12,6 +13,7 @@ struct Series {
   std::vector<double> x, y;
   std::string color;  ///< empty: picked from a palette
   bool dashed = false;
+  bool markers = false;  ///< points as markers, no line (measured data)
 };
 
 struct LineChart {

@@ -27,6 +27,10 @@ std::vector<GroupMean> groupMeans(const std::vector<TrialResult>& results,
 void printTables(std::ostream& os, const std::vector<TrialResult>& results,
                  const std::vector<GroupMean>& means, const Baselines& baselines);
 
+/// The label of a published baseline in tables and plots ("published:vqf"), so that it cannot be
+/// mistaken for one of this project's filters.
+std::string publishedLabel(const std::string& name);
+
 /// Writes results.csv, results.json, groups.csv, plots (SVG) and index.html into `dir`.
 void writeReport(const std::string& dir, const std::vector<TrialResult>& results,
                  const std::vector<GroupMean>& means, const Baselines& baselines);

@@ -13,6 +13,7 @@ option(AZIMUTH_BUILD_BENCHMARKS "Build the Google Benchmark benchmarks" ON)
 option(AZIMUTH_BUILD_APPS "Build the azimuth command-line tool" ON)
 option(AZIMUTH_WERROR "Treat warnings as errors" ON)
 option(AZIMUTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AZIMUTH_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -60,7 +61,7 @@ endfunction()
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # azimuth::io — streaming CSV (gzip, stdin) and IMU recordings.
-azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp
+azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp src/io/output.cpp
   PUBLIC azimuth_core PRIVATE ZLIB::ZLIB)
 # azimuth::run — filters chosen by name at run time, and streaming a recording through one.
 azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp
@@ -116,4 +117,7 @@ if(AZIMUTH_BUILD_TESTS)
 endif()
 if(AZIMUTH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(AZIMUTH_FUZZ)
+  add_subdirectory(fuzz)
 endif()

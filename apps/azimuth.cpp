@@ -17,6 +17,7 @@
 #include "azimuth/io/csv.hpp"
 #include "azimuth/paper/paper.hpp"
 #include "azimuth/run/any_filter.hpp"
+#include "azimuth/io/output.hpp"
 #include "azimuth/run/fuse.hpp"
 #include "azimuth/sim/simulator.hpp"
 #include "azimuth/sim/zoo.hpp"
@@ -39,6 +40,28 @@ constexpr const char* kStatusHelp =
     "  131072 gap (samples lost before this row)     262144 gyro saturated (clipped)\n"
     "  524288 implausible reading refused            1048576 tilt re-acquired\n"
     "  2097152 heading re-acquired";
+
+/// A finite number in [lo, hi] (CLI11's own range checks let NaN through).
+CLI::Validator finiteIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        double v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(s, &used);
+          if (used != s.size()) return "'" + s + "' is not a number";
+        } catch (const std::exception&) {
+          return "'" + s + "' is not a number";
+        }
+        if (!std::isfinite(v) || v < lo || v > hi) {
+          char b[96];
+          std::snprintf(b, sizeof(b), "%s is outside [%g, %g]", s.c_str(), lo, hi);
+          return b;
+        }
+        return "";
+      },
+      "finite in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
 
 std::string filterHelp() {
   std::string s = "filters and their parameters (--param name=value):\n";
@@ -129,8 +152,10 @@ std::vector<int> requireCols(const azimuth::io::CsvReader& csv, const std::strin
 int runCalibrate(const CalibArgs& a) {
   namespace cb = azimuth::calib;
   using azimuth::rad2deg;
+  azimuth::io::refuseSameFile({a.session}, a.out);
   azimuth::io::CsvReader csv(a.session);
-  std::string doc = cb::readTextOrEmpty(a.out);
+  // An existing regular file is merged into; a device or a pipe (-o /dev/stdout) is only written.
+  std::string doc = azimuth::io::writesAtomically(a.out) ? cb::readTextOrEmpty(a.out) : "";
   const char* ax = "xyz";
   if (a.sensor == "mag") {
     const auto cols = requireCols(csv, "mag");
@@ -177,6 +202,10 @@ int runCalibrate(const CalibArgs& a) {
     }
     cb::AccelOptions o;
     o.min_samples = a.min_samples;
+    if (!a.positions.empty() && pc >= 0)
+      throw std::invalid_argument(
+          "--positions orders an unlabelled session, but " + a.session +
+          " has a 'position' column: its labels are used; drop --positions");
     if (!a.positions.empty()) {
       o.order.clear();
       std::stringstream ss(a.positions);
@@ -222,9 +251,7 @@ int runCalibrate(const CalibArgs& a) {
     std::printf("quality: residual %.4f deg/s\n", c.fit_dps.residual_rms);
     doc = cb::withGyroscope(doc, c);
   }
-  std::ofstream f(a.out);
-  f << doc;
-  if (!f) throw std::runtime_error(a.out + ": cannot write");
+  azimuth::io::writeFileAtomic(a.out, doc);
   std::printf("wrote %s\n", a.out.c_str());
   return 0;
 }
@@ -252,16 +279,30 @@ int runEval(const EvalArgs& a) {
   o.jobs = a.jobs;
   o.imu_lag = a.imu_lag;
   o.progress = true;
-  auto results = ev::evaluate(files, specs, o);
-  if (a.late_reference > 0) {
-    // After each trial's filters, the reference itself, N rows late.
-    std::vector<ev::TrialResult> merged;
-    for (std::size_t i = 0; i < files.size(); ++i) {
-      for (std::size_t j = 0; j < specs.size(); ++j)
-        merged.push_back(std::move(results[i * specs.size() + j]));
-      merged.push_back(ev::scoreDelayedReference(files[i], a.late_reference, o));
+  // Every file that can be scored is; every failure is reported (file and reason), in the
+  // summary and results.json, and makes the exit status non-zero.
+  auto run = ev::evaluateEach(files, specs, o);
+  std::vector<ev::TrialResult> results;
+  std::vector<ev::EvalFailure> failures;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    bool any_ok = false;
+    for (std::size_t j = 0; j < specs.size(); ++j) {
+      const std::size_t k = i * specs.size() + j;
+      if (run.errors[k].empty()) {
+        results.push_back(std::move(run.results[k]));
+        any_ok = true;
+      } else {
+        failures.push_back({run.results[k].trial, run.results[k].filter, run.errors[k]});
+      }
     }
-    results = std::move(merged);
+    // After each trial's filters, the reference itself, N rows late.
+    if (a.late_reference > 0 && any_ok) {
+      try {
+        results.push_back(ev::scoreDelayedReference(files[i], a.late_reference, o));
+      } catch (const std::exception& e) {
+        failures.push_back({ev::trialName(files[i]), ev::delayedReferenceLabel(a.late_reference), e.what()});
+      }
+    }
   }
   ev::Baselines baselines;
   if (!a.baselines.empty()) baselines = ev::loadBaselines(a.baselines);
@@ -273,9 +314,16 @@ int runEval(const EvalArgs& a) {
     groups[t].insert(groups[t].end(), g.begin(), g.end());
   const auto means = ev::groupMeans(results, groups, baselines);
   ev::printTables(std::cout, results, means, baselines);
-  ev::writeReport(a.out, results, means, baselines);
+  ev::writeReport(a.out, results, means, baselines, failures);
   std::cout << "\nwrote " << a.out
             << "/results.csv, results.json, groups.csv, plots/*.svg, index.html\n";
+  if (!failures.empty()) {
+    std::fprintf(stderr, "eval: %zu of %zu runs failed:\n", failures.size(),
+                 files.size() * specs.size());
+    for (const auto& f : failures)
+      std::fprintf(stderr, "  %s, %s: %s\n", f.trial.c_str(), f.filter.c_str(), f.reason.c_str());
+    return 1;
+  }
   return 0;
 }
 
@@ -304,7 +352,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   fuse->add_option("--rate", rate,
                    "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
-      ->check(CLI::PositiveNumber);
+      ->check(finiteIn(0.1, 1e5));
   fuse->add_flag("--6d", six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
   fuse->footer(std::string(kStatusHelp) + "\n" + filterHelp());
 
@@ -325,13 +373,16 @@ int main(int argc, char** argv) {
   calc->add_option("--method", ca.method, "magnetometer method")
       ->check(CLI::IsMember({"error-separation", "ellipsoid", "traditional"}))
       ->capture_default_str();
-  calc->add_option("--dip-deg", ca.dip_deg, "magnetic inclination if known (else estimated)");
+  calc->add_option("--dip-deg", ca.dip_deg, "magnetic inclination if known (else estimated)")
+      ->check(finiteIn(-90, 90));
   calc->add_option("--field-uT", ca.field_uT,
-                   "field magnitude: express the magnetometer output in uT");
+                   "field magnitude: express the magnetometer output in uT")
+      ->check(finiteIn(1, 1000));
   calc->add_option(
       "--positions", ca.positions,
       "accelerometer: order of the positions for automatic segmentation (comma-separated)");
   calc->add_option("--min-samples", ca.min_samples, "accelerometer: samples per position")
+      ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
 
   // ---- simulate ----
@@ -351,9 +402,12 @@ int main(int argc, char** argv) {
   simc->add_option("--truth", truth_out,
                    "truth in the BROAD layout (SI readings, reference in ENU)");
   simc->add_option("--seed", seed, "random seed")->capture_default_str();
-  simc->add_option("--duration", duration, "duration [s] of the motion scenarios (0 = default)");
+  simc->add_option("--duration", duration, "duration [s] of the motion scenarios (0 = default)")
+      ->check(finiteIn(0, 86400));
   int zoo_count = 36;
-  simc->add_option("--count", zoo_count, "zoo: number of members")->capture_default_str();
+  simc->add_option("--count", zoo_count, "zoo: number of members")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   simc->footer(scen_help);
 
   // ---- paper ----
@@ -382,17 +436,20 @@ int main(int argc, char** argv) {
   evalc->add_option("--ref-frame", ea.ref_frame, "earth frame of the reference")
       ->check(CLI::IsMember({"ned", "enu"}))
       ->capture_default_str();
-  evalc->add_option("--rate", ea.rate, "sample rate [Hz]: dt = 1/rate")->check(CLI::PositiveNumber);
-  evalc->add_option("--jobs", ea.jobs, "worker threads (default: the machine's cores)");
+  evalc->add_option("--rate", ea.rate, "sample rate [Hz]: dt = 1/rate")->check(finiteIn(0.1, 1e5));
+  evalc->add_option("--jobs", ea.jobs, "worker threads (default: the machine's cores)")
+      ->check(CLI::Range(0u, 256u));
   evalc
       ->add_option("--imu-lag", ea.imu_lag,
                    "the IMU rows lag the reference by this many rows: score row k's estimate "
                    "against row k-N's reference (default 0, as published figures are)")
+      ->check(CLI::Range(0u, 1000u))
       ->capture_default_str();
   evalc
       ->add_option("--late-reference", ea.late_reference,
                    "also score the reference itself N rows late: the error floor that a "
                    "synchronisation offset of N rows sets for every filter (0 = off)")
+      ->check(CLI::Range(0u, 1000u))
       ->capture_default_str();
   evalc->footer(filterHelp());
 
@@ -404,7 +461,7 @@ int main(int argc, char** argv) {
   double abl_rate = 0;
   ablc->add_option("--data", abl_dirs, "directory of recordings (repeatable)")->required();
   ablc->add_option("--filter", abl_filter, "filter")->capture_default_str();
-  ablc->add_option("--rate", abl_rate, "sample rate [Hz]: dt = 1/rate")->check(CLI::PositiveNumber);
+  ablc->add_option("--rate", abl_rate, "sample rate [Hz]: dt = 1/rate")->check(finiteIn(0.1, 1e5));
 
   // ---- filters ----
   auto* filters = app.add_subcommand("filters", "list the filters and their parameters");

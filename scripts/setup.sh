@@ -3,18 +3,21 @@
 #   setup.sh [main]    the library and the command line (what ./scripts/run.sh needs)
 #   setup.sh test      + GoogleTest, Google Benchmark, chromium (the report pages' browser test)
 #   setup.sh embedded  + the arm-none-eabi toolchain (the Cortex-M4F build of the core)
+#   setup.sh fuzz      + clang and libFuzzer (the fuzz tier, and the clang build)
 #   setup.sh all       everything above
 set -euo pipefail
 what=${1:-main}
 main=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev)
 test=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
 embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib)
+fuzz=(clang libclang-rt-14-dev libgtest-dev libgmock-dev)
 case "$what" in
   main) pkgs=("${main[@]}") ;;
   test) pkgs=("${main[@]}" "${test[@]}") ;;
   embedded) pkgs=("${main[@]}" "${embedded[@]}") ;;
+  fuzz) pkgs=("${main[@]}" "${fuzz[@]}") ;;
   all) pkgs=("${main[@]}" "${test[@]}" "${embedded[@]}") ;;
-  *) echo "setup.sh: unknown set '$what' (main, test, embedded, all)" >&2; exit 2 ;;
+  *) echo "setup.sh: unknown set '$what' (main, test, embedded, fuzz, all)" >&2; exit 2 ;;
 esac
 missing=()
 for p in "${pkgs[@]}"; do

@@ -11,7 +11,7 @@ function(azimuth_test kind)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*.cpp)
   add_executable(test_${kind} ${srcs})
   target_link_libraries(test_${kind} PRIVATE azimuth_test_support azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval
-                        azimuth_io azimuth_core nlohmann_json::nlohmann_json GTest::gtest_main)
+                        azimuth_io azimuth_core nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
   target_compile_options(test_${kind} PRIVATE ${AZIMUTH_WARNINGS})
   target_compile_definitions(test_${kind} PRIVATE
     AZIMUTH_BROAD_DIR="${AZIMUTH_BROAD_DIR}"

@@ -1,5 +1,10 @@
 #include "azimuth/calib/calibration_file.hpp"
 
+#include "azimuth/io/output.hpp"
+
+#include <Eigen/SVD>
+#include <cstdint>
+
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -49,7 +54,10 @@ json linearSection(const LinearFit& f, const std::string& formula, const std::st
           {"residual_unit", unit},  {"equations", f.equations}};
 }
 
-// Validating readers: each names the field it could not read.
+// Validating readers: each names the field it could not read. Entries beyond this magnitude
+// (in the file's units: SI or uT per LSB, SI or uT) are no sensor's calibration.
+constexpr double kMaxCalibrationValue = 1e6;
+constexpr double kMaxCalibrationCondition = 1e3;
 const json& field(const json& j, const std::string& path, const std::string& key) {
   if (!j.is_object() || !j.contains(key))
     throw CalibrationError("calibration file: field '" + path + key + "' missing");
@@ -71,14 +79,29 @@ Mat3<double> readMat(const json& j, const std::string& path) {
       m(i, k) = row[static_cast<size_t>(k)].get<double>();
     }
   }
-  if (!m.allFinite() || std::fabs(m.determinant()) < 1e-300)
-    throw CalibrationError("calibration file: field '" + path + "' is singular or not finite");
+  if (!m.allFinite())
+    throw CalibrationError("calibration file: field '" + path + "' is not finite");
+  if (m.cwiseAbs().maxCoeff() > kMaxCalibrationValue)
+    throw CalibrationError("calibration file: field '" + path + "' has an entry beyond " +
+                           std::to_string(kMaxCalibrationValue) + ": not a sensor's calibration");
+  // A sensor's calibration is close to a scaled rotation; a condition number far above 1 turns
+  // the readings into noise (and a singular one loses an axis).
+  const Eigen::JacobiSVD<Mat3<double>> svd(m);
+  const auto sv = svd.singularValues();
+  if (!(sv(2) > 0.0) || sv(0) / sv(2) > kMaxCalibrationCondition)
+    throw CalibrationError("calibration file: field '" + path + "' is singular or ill-conditioned "
+                           "(condition number " + (sv(2) > 0.0 ? std::to_string(sv(0) / sv(2)) : std::string("infinite")) +
+                           ", at most " + std::to_string(static_cast<int>(kMaxCalibrationCondition)) + " accepted)");
   return m;
 }
 Vec3<double> readVec(const json& j, const std::string& path) {
   if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
     throw CalibrationError("calibration file: field '" + path + "' must be an array of 3 numbers");
-  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+  const Vec3<double> v(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+  if (!v.allFinite() || v.cwiseAbs().maxCoeff() > kMaxCalibrationValue)
+    throw CalibrationError("calibration file: field '" + path + "' is not finite or beyond " +
+                           std::to_string(kMaxCalibrationValue));
+  return v;
 }
 LinearSensorModel<double> readLinear(const json& sec, const std::string& name) {
   LinearSensorModel<double> m;
@@ -89,11 +112,7 @@ LinearSensorModel<double> readLinear(const json& sec, const std::string& name) {
 }  // namespace
 
 std::string readTextOrEmpty(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return "";
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  return io::readRegularFile(path, kMaxCalibrationFileBytes);
 }
 
 std::string withMagnetometer(const std::string& doc, const MagCalibration& c) {
@@ -154,7 +173,9 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
     if (field(j, "", "schema") != kSchema)
       throw CalibrationError("calibration file: field 'schema' must be \"azimuth-calibration\"");
     const json& v = field(j, "", "version");
-    if (!v.is_number_integer() || v.get<int>() != kVersion)
+    // Compared as the exact integer it is (4294967297 must not read as 1).
+    if (!v.is_number_integer() || v.get<std::int64_t>() != kVersion ||
+        (v.is_number_unsigned() && v.get<std::uint64_t>() != static_cast<std::uint64_t>(kVersion)))
       throw CalibrationError("calibration file: field 'version' must be 1");
     SensorCalibration<double> c;
     if (j.contains("gyroscope")) {
@@ -178,6 +199,8 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
     const std::string prefix = "calibration file";
     if (msg.rfind(prefix, 0) == 0) msg = name + msg.substr(prefix.size());
     throw CalibrationError(msg);
+  } catch (const json::exception& e) {
+    throw CalibrationError(name + ": " + e.what());
   }
 }
 

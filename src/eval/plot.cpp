@@ -1,6 +1,7 @@
 #include "azimuth/eval/plot.hpp"
 
 #include "azimuth/eval/html.hpp"
+#include "azimuth/io/output.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -164,10 +165,6 @@ std::string toSvg(const BarChart& c) {
   return o.str();
 }
 
-void writeFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  if (!f) throw std::runtime_error(path + ": cannot write");
-}
+void writeFile(const std::string& path, const std::string& text) { io::writeFileAtomic(path, text); }
 
 }  // namespace azimuth::eval

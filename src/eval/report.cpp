@@ -8,6 +8,7 @@
 #include <fstream>
 #include <ostream>
 #include <set>
+#include <sstream>
 
 #include "azimuth/core/types.hpp"
 #include "azimuth/eval/html.hpp"
@@ -145,12 +146,13 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
 }
 
 void writeReport(const std::string& dir, const std::vector<TrialResult>& results,
-                 const std::vector<GroupMean>& means, const Baselines& baselines) {
+                 const std::vector<GroupMean>& means, const Baselines& baselines,
+                 const std::vector<EvalFailure>& failures) {
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(dir) / "plots");
   // results.csv
   {
-    std::ofstream f(fs::path(dir) / "results.csv");
+    std::ostringstream f;
     f << "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg,"
          "heading_max_deg,inclination_max_deg,tilt_excursion_s,scored_samples,rows\n";
     for (const auto& r : results) {
@@ -160,15 +162,16 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
         << fmt("%.4f,%.4f,%.4f", deg(r.max.total), deg(r.max.heading), deg(r.max.inclination))
         << "," << fmt1("%.3f", r.tilt_excursion_s) << "," << r.scored << "," << r.rows << "\n";
     }
-    if (!f) throw std::runtime_error(dir + "/results.csv: cannot write");
+    writeFile((fs::path(dir) / "results.csv").string(), f.str());
   }
   {
-    std::ofstream f(fs::path(dir) / "groups.csv");
+    std::ostringstream f;
     f << "group,filter,trials,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,published\n";
     for (const auto& m : means)
       f << csvField(m.group) << "," << csvField(m.filter) << "," << m.trials << ","
         << fmt("%.4f,%.4f,%.4f", deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination))
         << "," << (m.baseline ? 1 : 0) << "\n";
+    writeFile((fs::path(dir) / "groups.csv").string(), f.str());
   }
   // results.json
   {
@@ -194,8 +197,10 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
                              {"total_rmse_deg", deg(m.rmse.total)},
                              {"heading_rmse_deg", deg(m.rmse.heading)},
                              {"inclination_rmse_deg", deg(m.rmse.inclination)}});
-    std::ofstream f(fs::path(dir) / "results.json");
-    f << j.dump(2) << "\n";
+    j["failures"] = nlohmann::json::array();
+    for (const auto& f : failures)
+      j["failures"].push_back({{"trial", f.trial}, {"filter", f.filter}, {"reason", f.reason}});
+    writeFile((fs::path(dir) / "results.json").string(), j.dump(2) + "\n");
   }
   // Plots: error over time per trial, group means per filter.
   std::vector<std::string> pages;
@@ -334,6 +339,14 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
            "with the data set, not computed here. &#9733; marks the lowest total of a row. Files: "
            "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>, "
            "<a href='groups.csv'>groups.csv</a>.</p>\n");
+  if (!failures.empty()) {
+    HtmlTable ft;
+    ft.caption = std::to_string(failures.size()) + " runs could not be scored";
+    ft.header = {"trial", "filter", "reason"};
+    for (const auto& f : failures) ft.rows.push_back({{f.trial}, {f.filter}, {f.reason}});
+    page.h2("Failures");
+    page.raw(toHtml(ft));
+  }
   page.h2("Group means");
   page.raw(toHtml(gt));
   page.raw(figureHtml("Mean total RMSE per group; heading and inclination over all trials",
@@ -345,9 +358,7 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
       "Total orientation error of each filter, the maximum of each plotted bin; gaps where no "
       "sample is scored.");
   for (size_t k = 0; k < pages.size(); ++k) page.raw(figureHtml(trials[k], {pages[k]}));
-  std::ofstream html(fs::path(dir) / "index.html");
-  html << page.str();
-  if (!html) throw std::runtime_error(dir + "/index.html: cannot write");
+  writeFile((fs::path(dir) / "index.html").string(), page.str());
 }
 
 std::string publishedLabel(const std::string& name) { return "published:" + name; }

@@ -186,9 +186,20 @@ std::string delayedReferenceLabel(unsigned delay) {
 
 std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
                                   const std::vector<FilterSpec>& filters, const EvalOptions& o) {
+  EvalRun run = evaluateEach(files, filters, o);
+  for (const auto& e : run.errors)
+    if (!e.empty()) throw std::runtime_error(e);
+  return std::move(run.results);
+}
+
+EvalRun evaluateEach(const std::vector<std::string>& files, const std::vector<FilterSpec>& filters,
+                     const EvalOptions& o) {
   const std::size_t n = files.size() * filters.size();
-  std::vector<TrialResult> out(n);
-  std::vector<std::string> errors(n);
+  EvalRun run;
+  run.results.resize(n);
+  run.errors.resize(n);
+  auto& out = run.results;
+  auto& errors = run.errors;
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex io_mutex;
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
@@ -212,9 +223,12 @@ std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
   std::vector<std::thread> pool;
   for (unsigned k = 0; k < jobs; ++k) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (!e.empty()) throw std::runtime_error(e);
-  return out;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!errors[i].empty()) {
+      out[i].trial = trialName(files[i / filters.size()]);
+      out[i].filter = filters[i % filters.size()].label;
+    }
+  return run;
 }
 
 std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path) {

@@ -206,7 +206,7 @@ int run(const Options& o, std::ostream& os) {
     r.table(t);
   }
   {  // Fig. 1 data and plot: raw points as markers, the fit as a line.
-    std::ofstream c(fs::path(o.out_dir) / "fig1_characteristic_curves.csv");
+    std::ostringstream c;
     c << "axis,field_he,raw_lsb,fitted_lsb\n";
     eval::LineChart ch{"Fig. 1: magnetometer outputs vs the field along each sensing axis",
                        "field along axis [H_e]",
@@ -233,6 +233,7 @@ int run(const Options& o, std::ostream& os) {
       ch.series.push_back(fit);
       ch.series.push_back(raw);
     }
+    eval::writeFile((fs::path(o.out_dir) / "fig1_characteristic_curves.csv").string(), c.str());
     eval::writeFile((fs::path(o.out_dir) / "plots/fig1.svg").string(), eval::toSvg(ch));
     r.figure("Fig. 1: characteristic curves of the three magnetometer axes", {"plots/fig1.svg"},
              "Each axis's raw output (markers) against the field along it on the turntable "
@@ -579,8 +580,7 @@ int run(const Options& o, std::ostream& os) {
     }
     j["units"] = "deg";
     j["shown"] = shown;
-    std::ofstream js(fs::path(o.out_dir) / "summary.json");
-    js << j.dump(2) << "\n";
+    eval::writeFile((fs::path(o.out_dir) / "summary.json").string(), j.dump(2) + "\n");
   }
   r.page.raw("<p>Data: <a href='fig1_characteristic_curves.csv'>Fig. 1 characteristic curves</a>, "
              "<a href='summary.json'>summary.json</a> (Table 5's figures).</p>\n");

@@ -1,5 +1,7 @@
 #include "azimuth/run/fuse.hpp"
 
+#include "azimuth/io/output.hpp"
+
 #include <cmath>
 
 #include "azimuth/core/status.hpp"
@@ -52,6 +54,7 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
 
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options) {
+  io::refuseSameFile({in_path}, out_path);  // before anything is opened
   io::ImuCsvReader in(in_path);
   io::CsvWriter out(out_path);
   out.writeHeader({"t_s", "qw", "qx", "qy", "qz", "yaw_deg", "pitch_deg", "roll_deg", "heading_deg",

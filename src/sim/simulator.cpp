@@ -42,6 +42,17 @@ std::vector<Sample> simulate(const Trajectory& traj, double duration_s, const Se
     return s.noise ? Vec3<double>(sigma * n01(rng), sigma * n01(rng), sigma * n01(rng))
                    : Vec3<double>::Zero();
   };
+  // A duration or rate that cannot be simulated is refused before it is converted to a count
+  // (a float-to-integer overflow is undefined behaviour).
+  if (!(std::isfinite(duration_s) && duration_s >= 0 && duration_s <= kMaxSimDuration))
+    throw std::invalid_argument("simulate: duration " + std::to_string(duration_s) +
+                                " s outside [0, " + std::to_string(kMaxSimDuration) + "]");
+  if (!(std::isfinite(s.rate_hz) && s.rate_hz > 0 && s.rate_hz <= kMaxSimRate))
+    throw std::invalid_argument("simulate: rate " + std::to_string(s.rate_hz) + " Hz outside (0, " +
+                                std::to_string(kMaxSimRate) + "]");
+  if (duration_s * s.rate_hz > kMaxSimSamples)
+    throw std::invalid_argument("simulate: " + std::to_string(duration_s * s.rate_hz) +
+                                " samples, more than " + std::to_string(kMaxSimSamples));
   const double dt = 1.0 / s.rate_hz;
   const auto n = static_cast<long>(std::floor(duration_s * s.rate_hz + 1e-9)) + 1;
   const Vec3<double> h_n = field.ned(), g_n(0, 0, kStandardGravity<double>);
@@ -247,6 +258,11 @@ Scenario runScenario(const std::string& name, const SensorConfig& s, const Earth
     throw std::invalid_argument("unknown scenario '" + name + "' (scenarios: " + known + ")");
   }
   auto dur = [&](double d) { return duration_s > 0 ? duration_s : d; };
+  // The calibration sessions follow the paper's procedure: their length is the procedure's.
+  if (duration_s != 0 && (name == "mag-turntable" || name == "mag-free-rotation" ||
+                          name == "accel-six-position" || name == "gyro-rates"))
+    throw std::invalid_argument("--duration does not apply to the session scenario '" + name +
+                                "' (its length is the calibration procedure's)");
   if (name == "mag-turntable") {
     const Sequence seq = turntableSequence();
     sc.samples = simulate(seq.trajectory(), seq.duration(), s, f, {}, [&seq](Sample& x) {

@@ -289,3 +289,104 @@ TEST(Cli, ParameterDocsAreGeneratedFromTheCoreTables) {
     EXPECT_NE(md.out.find("| `" + name + "`"), std::string::npos) << name;
   }
 }
+
+// An output that is the input is refused before anything is opened: the recording survives.
+TEST(Cli, OutputEqualToTheInputIsRefusedAndTheInputSurvives) {
+  std::string text = header();
+  for (int i = 0; i < 20; ++i) text += restRow(0.01 * i);
+  const fs::path in = writeFile("rec.csv", text);
+  for (const std::string& out : {in.string(), (in.parent_path() / "." / "rec.csv").string()}) {
+    const Result r = runCli("fuse " + in.string() + " -o " + out);
+    EXPECT_NE(r.code, 0) << out;
+    EXPECT_NE(r.out.find("the output is the input"), std::string::npos) << r.out;
+    EXPECT_EQ(readText(in), text) << "the input was changed";
+  }
+  const Result c = runCli("calibrate mag " + in.string() + " -o " + in.string());
+  EXPECT_NE(c.code, 0);
+  EXPECT_EQ(readText(in), text);
+}
+
+// A failed run leaves the existing output as it was (written beside it, renamed when complete),
+// and leaves no temporary file behind.
+TEST(Cli, AFailedRunLeavesTheExistingOutputUntouched) {
+  std::string text = header();
+  for (int i = 0; i < 20; ++i) text += restRow(0.01 * i);
+  text += "0.5,0,0,0,0,0,-9.81,20,0\n";  // a short row: the run fails at its end
+  const fs::path in = writeFile("bad.csv", text);
+  const fs::path out = writeFile("out.csv", "precious\n");
+  const Result r = runCli("fuse " + in.string() + " -o " + out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(readText(out), "precious\n");
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// calibrate -o to a device writes without reading it first (it used to block on /dev/stdout) and a
+// full device is an error.
+TEST(Cli, CalibrateWritesToDevicesWithoutReadingThem) {
+  const fs::path d = tmp("sess");
+  ASSERT_EQ(runCli("simulate mag-turntable -o " + (d.string() + ".csv")).code, 0);
+  const Result r = runCli("calibrate mag " + d.string() + ".csv --dip-deg 60 --field-uT 50 -o /dev/stdout");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"magnetometer\""), std::string::npos);
+  if (fs::exists("/dev/full")) {
+    const Result full = runCli("calibrate mag " + d.string() + ".csv --dip-deg 60 --field-uT 50 -o /dev/full");
+    EXPECT_NE(full.code, 0);
+  }
+}
+
+// eval scores every file it can: one broken file and one without a reference among good ones are
+// reported by name and reason, the rest is written, the exit status says that something failed.
+TEST(Cli, EvalScoresWhatItCanAndReportsEveryFailure) {
+  const fs::path dir = tmp("mixed");
+  fs::create_directories(dir);
+  const std::string head = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz\n";
+  std::string good = head;
+  for (int i = 0; i < 30; ++i)
+    good += std::to_string(0.01 * i) + ",0,0,0,0,0,-9.81,20,0,40,0,0.7071067811865476,0.7071067811865476,0\n";
+  std::ofstream(dir / "a_good.csv") << good;
+  std::ofstream(dir / "b_broken.csv") << head << "0,0,0\n";
+  std::ofstream(dir / "c_noref.csv") << header() << restRow(0) << restRow(0.01);
+  const fs::path out = tmp("out");
+  const Result r = runCli("eval --data " + dir.string() + " --filter qkf --out " + out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("2 of 3 runs failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("b_broken"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("c_noref"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no reference columns"), std::string::npos) << r.out;
+  const std::string results = readText(out / "results.csv");
+  EXPECT_NE(results.find("a_good,qkf"), std::string::npos) << results;
+  const std::string json = readText(out / "results.json");
+  EXPECT_NE(json.find("\"failures\""), std::string::npos);
+  EXPECT_NE(json.find("b_broken"), std::string::npos);
+}
+
+// Numeric options are range-checked (NaN and infinity too), options that do not apply are
+// refused: each used to be accepted silently or to end in undefined behaviour.
+TEST(Cli, NumericOptionsAreRangeCheckedAndInapplicableOnesRefused) {
+  const std::string x = tmp("x.csv").string();
+  const std::string ex = std::string(AZIMUTH_SOURCE_DIR) + "/examples/synthetic_rotation.csv.gz";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"simulate mode1-static --duration 1e300 -o " + x, "--duration"},
+      {"simulate mode1-static --duration inf -o " + x, "--duration"},
+      {"simulate mode1-static --duration nan -o " + x, "--duration"},
+      {"simulate mode1-static --duration -1 -o " + x, "--duration"},
+      {"simulate mag-turntable --duration 5 -o " + x, "does not apply to the session scenario"},
+      {"simulate zoo --count 0 -o " + x, "--count"},
+      {"fuse " + ex + " --rate 1e-300 -o " + x, "--rate"},
+      {"fuse " + ex + " --rate nan -o " + x, "--rate"},
+      {"fuse " + ex + " --param declination_deg=1e308 -o " + x, "declination_deg"},
+      {"calibrate mag " + ex + " --dip-deg 200 -o " + x, "--dip-deg"},
+  };
+  for (const auto& [args, needle] : cases) {
+    const Result r = runCli(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_NE(r.out.find(needle), std::string::npos) << args << "\n" << r.out;
+  }
+  // --positions on a session that labels its positions.
+  const fs::path sess = tmp("acc.csv");
+  ASSERT_EQ(runCli("simulate accel-six-position -o " + sess.string()).code, 0);
+  const Result p = runCli("calibrate accel " + sess.string() + " --positions z_up,z_down -o " + x);
+  EXPECT_NE(p.code, 0);
+  EXPECT_NE(p.out.find("drop --positions"), std::string::npos) << p.out;
+}

@@ -3,13 +3,18 @@
 // Loading an invalid or incomplete file throws CalibrationError naming the field.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "azimuth/calib/fits.hpp"
 
 namespace azimuth::calib {
 
-/// Reads `path`; an absent file gives an empty document (for `calibrate ... -o` to add to).
+/// A calibration file is a few kB; a larger one is not read.
+constexpr std::size_t kMaxCalibrationFileBytes = 1 << 20;
+
+/// Reads `path`; an absent file gives an empty document (for `calibrate ... -o` to add to). Only a
+/// regular file of at most kMaxCalibrationFileBytes is read (never a device or a pipe).
 std::string readTextOrEmpty(const std::string& path);
 
 /// Adds (replaces) one sensor's section in the JSON text `doc` (empty: a new file) and returns

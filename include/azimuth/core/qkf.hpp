@@ -16,6 +16,8 @@
 // shortest rotation that aligns its gravity with the measured one, with a free heading.
 #pragma once
 
+#include <limits>
+
 #include "azimuth/core/filter_common.hpp"
 #include "azimuth/core/linalg.hpp"
 #include "azimuth/core/params.hpp"
@@ -282,20 +284,28 @@ std::uint32_t Qkf<T>::correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b) {
 
 template <typename T>
 std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
-                             T dt) {
-  std::uint32_t flags = 0;
+                             T dt_in) {
+  // Samples beyond the physically possible are treated as missing (NaN), a refused dt as no
+  // prediction: nothing impossible reaches the state.
+  const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt_in);
+  const Vec3<T> missing = Vec3<T>::Constant(std::numeric_limits<T>::quiet_NaN());
+  const Vec3<T> g = (use.flags & kStatusGyrMissing) ? missing : gyr_b;
+  const Vec3<T> a = (use.flags & kStatusAccMissing) ? missing : acc_b;
+  const Vec3<T> m = (use.flags & kStatusMagMissing) ? missing : mag_b;
+  const T dt = (use.flags & kStatusBadDt) ? T(0) : dt_in;
+  std::uint32_t flags = use.flags & (kStatusImplausible | kStatusBadDt);
   diag_.innovation.setZero();
   diag_.innovation_angle = T(0);
   if (!state_.initialised) {
-    if (!gyr_b.allFinite()) flags |= kStatusGyrMissing;
-    if (!mag_b.allFinite()) flags |= kStatusMagMissing;
-    if (!initialise(acc_b, mag_b, flags)) {
+    if (!g.allFinite()) flags |= kStatusGyrMissing;
+    if (!m.allFinite()) flags |= kStatusMagMissing;
+    if (!initialise(a, m, flags)) {
       flags |= kStatusNotInitialised;
-      if (!acc_b.allFinite()) flags |= kStatusAccMissing;
+      if (!a.allFinite()) flags |= kStatusAccMissing;
     }
   } else {
-    flags |= predict(gyr_b, dt);
-    flags |= correct(acc_b, mag_b);
+    flags |= predict(g, dt);
+    flags |= correct(a, m);
     if (!state_.heading_initialised) flags |= kStatusHeadingUnknown;
   }
   return this->finish(flags);

@@ -31,8 +31,10 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
 /// mistaken for one of this project's filters.
 std::string publishedLabel(const std::string& name);
 
-/// Writes results.csv, results.json, groups.csv, plots (SVG) and index.html into `dir`.
+/// Writes results.csv, results.json, groups.csv, plots (SVG) and index.html into `dir`; the
+/// failures go into results.json and the page.
 void writeReport(const std::string& dir, const std::vector<TrialResult>& results,
-                 const std::vector<GroupMean>& means, const Baselines& baselines);
+                 const std::vector<GroupMean>& means, const Baselines& baselines,
+                 const std::vector<EvalFailure>& failures = {});
 
 }  // namespace azimuth::eval

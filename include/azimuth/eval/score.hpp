@@ -57,9 +57,25 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& filter, con
 TrialResult scoreDelayedReference(const std::string& file, unsigned delay, const EvalOptions& o);
 std::string delayedReferenceLabel(unsigned delay);
 
-/// Every filter on every file, in parallel; results ordered by file, then filter.
+/// Every filter on every file, in parallel; results ordered by file, then filter. Throws the
+/// first error.
 std::vector<TrialResult> evaluate(const std::vector<std::string>& files,
                                   const std::vector<FilterSpec>& filters, const EvalOptions& o);
+
+/// The same, going on past failures: results[i] and errors[i] for file i / filters.size(),
+/// filter i % filters.size(); errors[i] is empty where the run succeeded (else results[i] holds
+/// only the trial and filter names).
+struct EvalRun {
+  std::vector<TrialResult> results;
+  std::vector<std::string> errors;
+};
+EvalRun evaluateEach(const std::vector<std::string>& files, const std::vector<FilterSpec>& filters,
+                     const EvalOptions& o);
+
+/// A recording (or a filter on it) that could not be scored, and why.
+struct EvalFailure {
+  std::string trial, filter, reason;
+};
 
 /// trial -> group names, from a CSV with columns `trial` and `groups` ('|'-separated), such as
 /// ../shared/data/broad/baselines.csv.

@@ -24,9 +24,13 @@ class InputError : public std::runtime_error {
 };
 
 /// Reads a CSV file with one header line. Fields are separated by ','; surrounding whitespace
-/// is trimmed; "#" starts a comment line only before the header.
+/// is trimmed; "#" starts a comment line only before the header. Lines end in LF, CR LF or CR;
+/// a UTF-8 byte-order mark is skipped; a line longer than kMaxLineBytes, a NUL byte, duplicate
+/// or unnamed columns, corrupt or truncated gzip data and data after the gzip stream are
+/// errors (InputError naming the file and line).
 class CsvReader {
  public:
+  static constexpr std::size_t kMaxLineBytes = 1 << 20;
   explicit CsvReader(const std::string& path);
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
@@ -60,7 +64,10 @@ class CsvReader {
 };
 
 /// Writes CSV rows to a file or standard output ("-"); a path ending in ".gz" is gzip-compressed.
-/// Rows are formatted into a buffer and written in blocks; flush() pushes what is buffered.
+/// Rows are formatted into a buffer and written in blocks; flush() pushes what is buffered. A
+/// regular file is written under a temporary name beside it and renamed into place by close();
+/// a writer destroyed without close() (an error) discards what it wrote and leaves the target
+/// as it was.
 class CsvWriter {
  public:
   explicit CsvWriter(const std::string& path);
@@ -80,7 +87,9 @@ class CsvWriter {
  private:
   void separator();
   void write(const char* data, std::size_t n);
+  void commit();
   std::string path_;
+  std::string temp_;  ///< the temporary file being written, renamed to path_ by close()
   std::FILE* f_ = nullptr;
   void* gz_ = nullptr;  // gzFile when compressing
   bool owns_ = false;

@@ -71,6 +71,10 @@ struct Sample {
 };
 
 /// Simulates `duration_s` of a trajectory. `annotate` may fill the session columns.
+/// Limits of one simulation: refused with std::invalid_argument beyond them.
+constexpr double kMaxSimDuration = 86400;  ///< [s]
+constexpr double kMaxSimRate = 1e5;        ///< [Hz]
+constexpr double kMaxSimSamples = 2e8;
 std::vector<Sample> simulate(const Trajectory& traj, double duration_s, const SensorConfig& s,
                              const EarthField& field, const FieldDisturbance& disturbance = {},
                              const std::function<void(Sample&)>& annotate = {});

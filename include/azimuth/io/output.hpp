@@ -1,0 +1,31 @@
+// Safe output (host side): a file is written beside its target under a temporary name and renamed
+// into place only when complete, so that a failed run never leaves a half-written file nor
+// destroys the one that was there; an output that is one of the inputs is refused before
+// anything is opened. Devices and pipes (/dev/stdout, a FIFO) are written directly.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace azimuth::io {
+
+/// Throws std::runtime_error when `output` names the same file as any of `inputs` (same path or
+/// the same file through another path or a link). "-" (standard input / output) is never equal.
+void refuseSameFile(const std::vector<std::string>& inputs, const std::string& output);
+
+/// True when `path` should be written through a temporary file and a rename: it does not exist
+/// yet or is a regular file.
+bool writesAtomically(const std::string& path);
+
+/// A temporary path in the directory of `path`, unique to this process and call.
+std::string temporaryBeside(const std::string& path);
+
+/// Writes `text` to `path` atomically (see above). Throws std::runtime_error naming the file.
+void writeFileAtomic(const std::string& path, const std::string& text);
+
+/// Reads a whole regular file of at most `max_bytes`; "" when it does not exist. Throws when it is
+/// not a regular file (a device, a FIFO: never read to the end) or is larger.
+std::string readRegularFile(const std::string& path, std::size_t max_bytes);
+
+}  // namespace azimuth::io

@@ -14,9 +14,10 @@ void run(const double* rec, std::size_t n) {
   F f;
   for (std::size_t i = 0; i < n; ++i) {
     const double* r = rec + 10 * i;
-    const azimuth::Vec3<T> g(T(r[0]), T(r[1]), T(r[2])), a(T(r[3]), T(r[4]), T(r[5])),
-        m(T(r[6]), T(r[7]), T(r[8]));
-    f.update(g, a, m, T(r[9]));
+    const azimuth::Vec3<T> g{static_cast<T>(r[0]), static_cast<T>(r[1]), static_cast<T>(r[2])};
+    const azimuth::Vec3<T> a{static_cast<T>(r[3]), static_cast<T>(r[4]), static_cast<T>(r[5])};
+    const azimuth::Vec3<T> m{static_cast<T>(r[6]), static_cast<T>(r[7]), static_cast<T>(r[8])};
+    f.update(g, a, m, static_cast<T>(r[9]));
     const auto& q = f.quaternion();
     const T norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
     if (!(std::isfinite(norm) && std::fabs(norm - T(1)) < T(1e-3))) std::abort();

@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
-#include <regex>
 
 #include "cli_support.hpp"
 
@@ -152,11 +151,14 @@ TEST(ReportPages, EvalPageShowsItsTablesInTheBrowser) {
   std::string line;
   int found = 0;
   while (std::getline(csv, line)) {
-    std::smatch m;
-    if (!std::regex_search(line, m, std::regex("^[^,]+,qkf,([0-9.]+),([0-9.]+),([0-9.]+),"))) continue;
+    // trial,filter,total,heading,inclination,...
+    std::vector<std::string> f;
+    std::istringstream fields(line);
+    for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+    if (f.size() < 5 || f[1] != "qkf") continue;
     char want[64];
-    std::snprintf(want, sizeof(want), "%.2f / %.2f / %.2f", std::stod(m[1]), std::stod(m[2]),
-                  std::stod(m[3]));
+    std::snprintf(want, sizeof(want), "%.2f / %.2f / %.2f", std::stod(f[2]), std::stod(f[3]),
+                  std::stod(f[4]));
     EXPECT_NE(page.text.find(want), std::string::npos) << want;
     ++found;
   }

@@ -33,8 +33,9 @@ endif()
 # azimuth::core — heap-free, exception-free, I/O-free: math, sensor models, filters.
 # Header templates for float and double; the library holds their explicit instantiations and is
 # compiled with -fno-exceptions -fno-rtti so any throw or typeid in the core fails the build.
-add_library(azimuth_core STATIC
-  src/core/instantiate.cpp)
+set(AZIMUTH_CORE_SOURCES src/core/instantiate.cpp src/core/instantiate_paper.cpp
+  src/core/instantiate_others.cpp)
+add_library(azimuth_core STATIC ${AZIMUTH_CORE_SOURCES})
 add_library(azimuth::core ALIAS azimuth_core)
 set_target_properties(azimuth_core PROPERTIES EXPORT_NAME core OUTPUT_NAME azimuth_core)
 target_include_directories(azimuth_core PUBLIC

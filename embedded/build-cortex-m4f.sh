@@ -16,6 +16,7 @@ flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -flto -std
        -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -DAZIMUTH_INLINE=inline -DEIGEN_UNROLLING_LIMIT=0 -I"$root/include" -isystem /usr/include/eigen3)
 link=(-specs=nano.specs -specs=nosys.specs -Wl,--gc-sections)
 arm-none-eabi-g++ "${flags[@]}" -c "$root/src/core/instantiate.cpp" -o "$out/instantiate.o"
+arm-none-eabi-g++ "${flags[@]}" -c "$root/src/core/instantiate_paper.cpp" -o "$out/instantiate_paper.o"
 echo 'int main() { return 0; }' >"$out/empty.cpp"
 arm-none-eabi-g++ "${flags[@]}" "${link[@]}" "$out/empty.cpp" -o "$out/empty.elf"
 flash() { arm-none-eabi-size "$1" | awk 'NR == 2 { print $1 + $2 }'; }
@@ -25,7 +26,7 @@ for filter in Qkf AdaptiveQkf; do
   unit="${filter}_float_update"
   arm-none-eabi-g++ "${flags[@]}" -DAZIMUTH_EMBEDDED_FILTER="$filter" -c "$here/filter_update.cpp" -o "$out/$unit.o"
   # Link a freestanding image so that nothing undefined (malloc, exceptions) hides.
-  arm-none-eabi-g++ "${flags[@]}" "${link[@]}" -Wl,-Map,"$out/$unit.map" "$out/$unit.o" "$out/instantiate.o" -o "$out/$unit.elf"
+  arm-none-eabi-g++ "${flags[@]}" "${link[@]}" -Wl,-Map,"$out/$unit.map" "$out/$unit.o" "$out/instantiate.o" "$out/instantiate_paper.o" -o "$out/$unit.elf"
   if arm-none-eabi-nm "$out/$unit.elf" | grep -Eq ' (malloc|_Znwj|_Znaj|__cxa_throw|__cxa_allocate_exception)$'; then
     echo "$unit pulls in heap or exception symbols:" >&2
     arm-none-eabi-nm "$out/$unit.elf" | grep -E ' (malloc|_Znwj|_Znaj|__cxa_throw)$' >&2

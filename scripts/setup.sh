@@ -1,23 +1,26 @@
 #!/usr/bin/env bash
 # Installs the Debian packages a task needs, if missing. Nothing is downloaded at build time.
 #   setup.sh [main]    the library and the command line (what ./scripts/run.sh needs)
+#   setup.sh quick     + GoogleTest (the quick and sanitizer tiers)
 #   setup.sh test      + GoogleTest, Google Benchmark, chromium (the report pages' browser test)
-#   setup.sh embedded  + the arm-none-eabi toolchain (the Cortex-M4F build of the core)
+#   setup.sh embedded  + the arm-none-eabi toolchain and qemu (the Cortex-M4F tier)
 #   setup.sh fuzz      + clang and libFuzzer (the fuzz tier, and the clang build)
 #   setup.sh all       everything above
 set -euo pipefail
 what=${1:-main}
 main=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev)
+quick=(libgtest-dev libgmock-dev)
 test=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
-embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib)
+embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
 fuzz=(clang libclang-rt-14-dev libgtest-dev libgmock-dev)
 case "$what" in
   main) pkgs=("${main[@]}") ;;
+  quick) pkgs=("${main[@]}" "${quick[@]}") ;;
   test) pkgs=("${main[@]}" "${test[@]}") ;;
   embedded) pkgs=("${main[@]}" "${embedded[@]}") ;;
   fuzz) pkgs=("${main[@]}" "${fuzz[@]}") ;;
   all) pkgs=("${main[@]}" "${test[@]}" "${embedded[@]}") ;;
-  *) echo "setup.sh: unknown set '$what' (main, test, embedded, fuzz, all)" >&2; exit 2 ;;
+  *) echo "setup.sh: unknown set '$what' (main, quick, test, embedded, fuzz, all)" >&2; exit 2 ;;
 esac
 missing=()
 for p in "${pkgs[@]}"; do

@@ -1,13 +1,30 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs every test; then rebuilds with AddressSanitizer + UBSan and runs the
-# unit, property, scenario, CLI and real-data tests again.
+# The full tier (the README's test command and CI): sets up, builds (Release) and runs every ctest
+# test (unit, property, scenario, zoo, real data, command line, install), then the sanitizer tier
+# (scripts/test-sanitize.sh) and the embedded tier (scripts/test-embedded.sh), and ends with a
+# summary of every tier: counts, skip reasons and times.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+source "$root/scripts/lib/tier.sh"
+start=$(date +%s)
 "$root/scripts/setup.sh" all
+mkdir -p "$root/build"
+export AZIMUTH_TIER_SUMMARY="$root/build/tier-summary.txt"
+: >"$AZIMUTH_TIER_SUMMARY"
+echo "== full tier: Release build into build/"
+t0=$(date +%s)
 "$root/scripts/build.sh"
-(cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
+echo "build: $(( $(date +%s) - t0 )) s" >>"$AZIMUTH_TIER_SUMMARY"
+status=0
+ctest_tier full "$root/build" || status=1
 if [ "${AZIMUTH_SKIP_SANITIZERS:-0}" != 1 ]; then
-  BUILD_DIR="$root/build-asan" BUILD_TYPE=RelWithDebInfo "$root/scripts/build.sh" \
-    -DAZIMUTH_SANITIZE=ON -DAZIMUTH_BUILD_BENCHMARKS=OFF
-  (cd "$root/build-asan" && ctest --output-on-failure -j"$(nproc)" -LE 'install|embedded|zoo')
+  echo "== sanitizer tier (a second build, with AddressSanitizer + UBSan, into build-asan/)"
+  "$root/scripts/test-sanitize.sh" || status=1
 fi
+echo "== embedded tier"
+"$root/scripts/test-embedded.sh" || status=1
+echo
+echo "==================== summary ===================="
+cat "$AZIMUTH_TIER_SUMMARY"
+echo "total: $(( $(date +%s) - start )) s; $([ $status = 0 ] && echo "all tiers passed" || echo "FAILURES above")"
+exit $status

@@ -6,12 +6,13 @@ target_include_directories(azimuth_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(azimuth_test_support PUBLIC azimuth_sim azimuth_core)
 target_compile_options(azimuth_test_support PRIVATE ${AZIMUTH_WARNINGS})
 
-# One executable per kind of test; ctest labels them by kind.
+# One executable per kind of test; ctest labels them by kind. Each links only what it uses, so
+# that a change rebuilds and relinks only the tests that depend on it.
 function(azimuth_test kind)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*.cpp)
   add_executable(test_${kind} ${srcs})
-  target_link_libraries(test_${kind} PRIVATE azimuth_test_support azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval
-                        azimuth_io azimuth_core nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
+  target_link_libraries(test_${kind} PRIVATE ${ARGN} GTest::gtest_main)
+  target_include_directories(test_${kind} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(test_${kind} PRIVATE ${AZIMUTH_WARNINGS})
   target_compile_definitions(test_${kind} PRIVATE
     AZIMUTH_BROAD_DIR="${AZIMUTH_BROAD_DIR}"
@@ -20,17 +21,19 @@ function(azimuth_test kind)
   gtest_discover_tests(test_${kind} PROPERTIES LABELS ${kind} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-azimuth_test(unit)
-azimuth_test(property)
-azimuth_test(scenario)
-azimuth_test(realdata)
-azimuth_test(cli)
-azimuth_test(zoo)
+azimuth_test(unit azimuth_eval azimuth_io azimuth_core ZLIB::ZLIB)
+azimuth_test(property azimuth_eval azimuth_core)
+azimuth_test(scenario azimuth_test_support azimuth_calib azimuth_sim azimuth_eval azimuth_run azimuth_core)
+azimuth_test(realdata azimuth_eval azimuth_run azimuth_io azimuth_core)
+azimuth_test(cli nlohmann_json::nlohmann_json ZLIB::ZLIB)
+azimuth_test(zoo azimuth_sim azimuth_eval azimuth_core)
+add_dependencies(test_cli azimuth)
 
 # Heap-use check of the core's update: this executable compiles the core's instantiations itself
 # with Eigen's runtime malloc guard, and wraps malloc/calloc/realloc and operator new to count
 # every allocation made while a filter updates.
-add_executable(test_no_alloc alloc/test_no_alloc.cpp ${PROJECT_SOURCE_DIR}/src/core/instantiate.cpp)
+list(TRANSFORM AZIMUTH_CORE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE core_sources)
+add_executable(test_no_alloc alloc/test_no_alloc.cpp ${core_sources})
 target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(test_no_alloc PRIVATE Eigen3::Eigen GTest::gtest_main)
 target_compile_definitions(test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
@@ -49,11 +52,8 @@ add_test(NAME install_consumer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS install)
 
-# The core for a Cortex-M4F with arm-none-eabi-g++, -fno-exceptions -fno-rtti (skipped when the
-# cross compiler is absent).
-add_test(NAME core_cortex_m4f
-  COMMAND ${PROJECT_SOURCE_DIR}/embedded/build-cortex-m4f.sh ${CMAKE_CURRENT_BINARY_DIR}/cortex_m4f)
-set_tests_properties(core_cortex_m4f PROPERTIES LABELS embedded SKIP_RETURN_CODE 77)
+# The core on a Cortex-M4F (code size, and a run under qemu against the host) is its own tier:
+# scripts/test-embedded.sh, not a ctest test.
 
 # Regenerates the bundled example recording (examples/synthetic_rotation.csv.gz).
 add_executable(make_example support/make_example.cpp)

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <new>
 
-#include "azimuth/core/qkf.hpp"
+#include "azimuth/core/filters.hpp"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -49,10 +49,11 @@ void operator delete(void* p, size_t) noexcept {
   std::free(p);
 }
 
-template <typename T>
+template <typename F>
 long allocationsDuringUpdates() {
+  using T = typename F::Scalar;
   using V = azimuth::Vec3<T>;
-  azimuth::Qkf<T> f;
+  F f;
   const V gyr(T(0.1), T(-0.2), T(0.05)), acc(T(0.3), T(-0.2), T(-9.7)), mag(T(20), T(3), T(40));
   const T nan = std::numeric_limits<T>::quiet_NaN();
   f.update(gyr, acc, mag, T(0.01));
@@ -63,9 +64,12 @@ long allocationsDuringUpdates() {
     f.update(gyr, acc, mag, T(0.01));
     f.update(gyr, acc, V(nan, nan, nan), T(0.01));  // tilt-only
     f.update(V(nan, nan, nan), acc, mag, T(0.01));  // gyro missing
+    f.update(gyr, acc, mag, T(0.5));                // a gap
   }
   (void)f.euler();
   (void)f.heading();
+  f.reset();
+  f.update(gyr, acc, mag, T(0.01));
   Eigen::internal::set_is_malloc_allowed(true);
   g_counting = false;
   return g_allocations.load();
@@ -86,9 +90,14 @@ TEST(NoAlloc, GuardsWork) {
 #endif
 }
 
-TEST(NoAlloc, QkfUpdateDoubleDoesNotAllocate) {
-  EXPECT_EQ(allocationsDuringUpdates<double>(), 0);
-}
-TEST(NoAlloc, QkfUpdateFloatDoesNotAllocate) {
-  EXPECT_EQ(allocationsDuringUpdates<float>(), 0);
-}
+// Every filter of the core, the default one first, float and double.
+template <typename F>
+class NoAllocFilter : public ::testing::Test {};
+using AllFilters =
+    ::testing::Types<azimuth::AdaptiveQkf<float>, azimuth::AdaptiveQkf<double>, azimuth::Qkf<float>,
+                     azimuth::Qkf<double>, azimuth::Ekf<float>, azimuth::Ekf<double>,
+                     azimuth::Complementary<float>, azimuth::Complementary<double>,
+                     azimuth::Madgwick<float>, azimuth::Madgwick<double>, azimuth::Mahony<float>,
+                     azimuth::Mahony<double>>;
+TYPED_TEST_SUITE(NoAllocFilter, AllFilters);
+TYPED_TEST(NoAllocFilter, UpdatesDoNotAllocate) { EXPECT_EQ(allocationsDuringUpdates<TypeParam>(), 0); }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "azimuth/core/so3.hpp"
@@ -17,6 +18,12 @@ fs::path broadDir() {
   const char* env = std::getenv("AZIMUTH_BROAD_DIR");
   return env ? fs::path(env) : fs::path(AZIMUTH_BROAD_DIR);
 }
+/// AZIMUTH_BROAD_TRIALS=N limits the tests to the first N recordings (the sanitizer tier runs
+/// two); the assertions on the means over all trials then do not apply.
+std::size_t trialLimit() {
+  const char* env = std::getenv("AZIMUTH_BROAD_TRIALS");
+  return env ? static_cast<std::size_t>(std::strtoul(env, nullptr, 10)) : 0;
+}
 std::vector<fs::path> trials() {
   std::vector<fs::path> out;
   const fs::path d = broadDir();
@@ -26,6 +33,7 @@ std::vector<fs::path> trials() {
         e.path().string().substr(e.path().string().size() - 7) == ".csv.gz")
       out.push_back(e.path());
   std::sort(out.begin(), out.end());
+  if (trialLimit() > 0 && out.size() > trialLimit()) out.resize(trialLimit());
   return out;
 }
 }  // namespace
@@ -85,6 +93,16 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   for (const auto& [k, v] : mean)
     std::printf("%-10s total %5.2f heading %5.2f inclination %5.2f deg\n", k.c_str(),
                 rad2deg(v.total), rad2deg(v.heading), rad2deg(v.inclination));
+  // No recording more than 1 deg worse than VQF's (measured: at most 0.59 deg, trial 04).
+  const auto& vqf = baselines.at("vqf");
+  for (const auto& r : results) {
+    if (r.filter != "qkf" || !vqf.count(r.trial)) continue;
+    EXPECT_LT(rad2deg(r.rmse.total), vqf.at(r.trial).total + 1.0) << r.trial;  // [deg]
+  }
+  if (trialLimit() > 0) {
+    std::printf("AZIMUTH_BROAD_TRIALS=%zu: per-trial checks only\n", trialLimit());
+    return;
+  }
   // Same algorithms and parameters as published (Madgwick beta 0.12, Mahony Kp 0.74, Ki 0.0012):
   // means within 0.5 deg (our Madgwick fixes the field-reference factor of two).
   EXPECT_NEAR(rad2deg(mean["madgwick"].total), rad2deg(mean["madgwick*"].total), 0.5);
@@ -96,12 +114,6 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   EXPECT_LT(mean["qkf"].total, 0.5 * mean["qkf-paper"].total);
   EXPECT_LT(mean["qkf"].total, mean["vqf*"].total);
   EXPECT_LT(mean["qkf"].heading, mean["vqf*"].heading);
-  // No recording more than 1 deg worse than VQF's (measured: at most 0.59 deg, trial 04).
-  const auto& vqf = baselines.at("vqf");
-  for (const auto& r : results) {
-    if (r.filter != "qkf" || !vqf.count(r.trial)) continue;
-    EXPECT_LT(rad2deg(r.rmse.total), vqf.at(r.trial).total + 1.0) << r.trial;  // [deg]
-  }
   EXPECT_LT(rad2deg(mean["qkf"].inclination), 0.8);
   EXPECT_LE(rad2deg(mean["qkf"].total), 1.85);  // the goal of issue 12; measured 1.79
 }

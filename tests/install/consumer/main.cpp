@@ -1,13 +1,35 @@
-// Uses the installed core: one q-KF update at rest, level, heading north.
-#include <azimuth/core/qkf.hpp>
+// Uses the installed core as a firmware or host project would: every filter of the core, the
+// default one first, float and double, resting level and facing magnetic north.
+#include <azimuth/core/filters.hpp>
 #include <cstdio>
 
+namespace {
+template <typename F>
+int check(const char* name) {
+  using T = typename F::Scalar;
+  F f;
+  const azimuth::Vec3<T> gyr(T(0), T(0), T(0)), acc(T(0), T(0), T(-9.81)), mag(T(20), T(0), T(40));
+  for (int i = 0; i < 200; ++i) f.update(gyr, acc, mag, T(0.01));
+  const double h = static_cast<double>(azimuth::rad2deg(f.heading()));
+  const double off = h > 180 ? 360 - h : h;
+  std::printf("%-24s heading %.3f deg\n", name, h);
+  return off < 0.5 ? 0 : 1;
+}
+}  // namespace
+
 int main() {
-  azimuth::Qkf<float> f;
-  const azimuth::Vec3<float> gyr(0, 0, 0), acc(0, 0, -9.81f), mag(20, 0, 40);
-  f.update(gyr, acc, mag, 0.01f);
-  f.update(gyr, acc, mag, 0.01f);
-  const float h = azimuth::rad2deg(f.heading());
-  std::printf("heading %.3f deg\n", static_cast<double>(h));
-  return (h < 0.01f || h > 359.99f) ? 0 : 1;
+  int bad = 0;
+  bad += check<azimuth::AdaptiveQkf<float>>("AdaptiveQkf<float>");
+  bad += check<azimuth::AdaptiveQkf<double>>("AdaptiveQkf<double>");
+  bad += check<azimuth::Qkf<float>>("Qkf<float>");
+  bad += check<azimuth::Qkf<double>>("Qkf<double>");
+  bad += check<azimuth::Ekf<float>>("Ekf<float>");
+  bad += check<azimuth::Ekf<double>>("Ekf<double>");
+  bad += check<azimuth::Complementary<float>>("Complementary<float>");
+  bad += check<azimuth::Complementary<double>>("Complementary<double>");
+  bad += check<azimuth::Madgwick<float>>("Madgwick<float>");
+  bad += check<azimuth::Madgwick<double>>("Madgwick<double>");
+  bad += check<azimuth::Mahony<float>>("Mahony<float>");
+  bad += check<azimuth::Mahony<double>>("Mahony<double>");
+  return bad == 0 ? 0 : 1;
 }

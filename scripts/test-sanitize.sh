@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The sanitizer tier: the quick tier's tests and two BROAD recordings, built with AddressSanitizer
+# (and LeakSanitizer) + UBSan into build-asan/.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+source "$root/scripts/lib/tier.sh"
+"$root/scripts/setup.sh" quick
+build="$root/build-asan"
+echo "sanitizer tier: building with AddressSanitizer + UBSan into $build"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAZIMUTH_SANITIZE=ON \
+  -DAZIMUTH_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" -j"$(nproc)" --target test_unit test_property test_scenario test_realdata
+[ -n "${AZIMUTH_TIER_SUMMARY:-}" ] || : >"$(tier_summary_file)"
+AZIMUTH_BROAD_TRIALS=2 ctest_tier sanitize "$build" -L 'unit|property|scenario|realdata' -E '^NoAlloc'

@@ -14,6 +14,10 @@ option(AZIMUTH_BUILD_APPS "Build the azimuth command-line tool" ON)
 option(AZIMUTH_WERROR "Treat warnings as errors" ON)
 option(AZIMUTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AZIMUTH_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+option(AZIMUTH_PYTHON "Build the Python extension azimuth._core (pybind11) into build/python" OFF)
+if(AZIMUTH_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static libraries go into a shared module
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -121,4 +125,21 @@ if(AZIMUTH_BUILD_BENCHMARKS)
 endif()
 if(AZIMUTH_FUZZ)
   add_subdirectory(fuzz)
+endif()
+if(AZIMUTH_PYTHON)
+  # The package in build/python/azimuth: the extension and the pure-Python layer.
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(azimuth_python MODULE python/src/module.cpp)
+  target_link_libraries(azimuth_python PRIVATE azimuth_calib azimuth_sim azimuth_eval azimuth_run
+    azimuth_io azimuth_core)
+  target_compile_options(azimuth_python PRIVATE ${AZIMUTH_WARNINGS})
+  set_target_properties(azimuth_python PROPERTIES OUTPUT_NAME _core
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/azimuth)
+  file(GLOB azimuth_py CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/azimuth/*)
+  foreach(f ${azimuth_py})
+    get_filename_component(n ${f} NAME)
+    add_custom_command(TARGET azimuth_python POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${PROJECT_BINARY_DIR}/python/azimuth/${n})
+  endforeach()
 endif()

@@ -110,13 +110,14 @@ std::string filterMarkdown() {
 
 int runFuse(const std::string& input, const std::string& output, const std::string& filter_name,
             const std::vector<std::string>& params, const std::string& frame, double rate,
-            bool six_d, const std::string& calibration) {
+            bool six_d, const std::string& calibration, int digits) {
   auto filter = azimuth::run::makeFilter(filter_name, azimuth::run::parseParamList(params));
   azimuth::run::FuseOptions opt;
   if (!calibration.empty()) opt.calibration = azimuth::calib::loadCalibration(calibration);
   opt.frame = frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
   opt.rate_hz = rate;
   opt.ignore_mag = six_d;
+  opt.digits = digits;
   const auto sum = azimuth::run::fuseToCsv(input, output, *filter, opt);
   std::fprintf(stderr,
                "fuse: %ld rows, filter %s, frame %s; tilt fused %ld, heading fused %ld; "
@@ -354,6 +355,10 @@ int main(int argc, char** argv) {
                    "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
       ->check(finiteIn(0.1, 1e5));
   fuse->add_flag("--6d", six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
+  int digits = 9;
+  fuse->add_option("--digits", digits, "significant digits of the quaternion (17: all of a double)")
+      ->check(CLI::Range(3, 17))
+      ->capture_default_str();
   fuse->footer(std::string(kStatusHelp) + "\n" + filterHelp());
 
   fuse->add_option(
@@ -472,7 +477,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*fuse)
-      return runFuse(input, output, filter_name, params, frame, rate, six_d, calibration_file);
+      return runFuse(input, output, filter_name, params, frame, rate, six_d, calibration_file, digits);
     if (*calc) return runCalibrate(ca);
     if (*simc && scenario == "zoo") {
       const int n = azimuth::sim::writeZoo(raw_out, seed, zoo_count);

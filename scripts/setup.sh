@@ -4,6 +4,7 @@
 #   setup.sh quick     + GoogleTest (the quick and sanitizer tiers)
 #   setup.sh test      + GoogleTest, Google Benchmark, chromium (the report pages' browser test)
 #   setup.sh embedded  + the arm-none-eabi toolchain and qemu (the Cortex-M4F tier)
+#   setup.sh python    + python3-dev, numpy, pybind11, pytest (the Python package and its tests)
 #   setup.sh fuzz      + clang and libFuzzer (the fuzz tier, and the clang build)
 #   setup.sh all       everything above
 set -euo pipefail
@@ -13,14 +14,17 @@ quick=(libgtest-dev libgmock-dev)
 test=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
 embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
 fuzz=(clang libclang-rt-14-dev libgtest-dev libgmock-dev)
+python=(python3-dev python3-numpy python3-pybind11 pybind11-dev python3-pytest python3-setuptools
+        python3-venv python3-pip)
 case "$what" in
   main) pkgs=("${main[@]}") ;;
   quick) pkgs=("${main[@]}" "${quick[@]}") ;;
   test) pkgs=("${main[@]}" "${test[@]}") ;;
   embedded) pkgs=("${main[@]}" "${embedded[@]}") ;;
   fuzz) pkgs=("${main[@]}" "${fuzz[@]}") ;;
-  all) pkgs=("${main[@]}" "${test[@]}" "${embedded[@]}") ;;
-  *) echo "setup.sh: unknown set '$what' (main, quick, test, embedded, fuzz, all)" >&2; exit 2 ;;
+  python) pkgs=("${main[@]}" "${python[@]}") ;;
+  all) pkgs=("${main[@]}" "${test[@]}" "${embedded[@]}" "${python[@]}") ;;
+  *) echo "setup.sh: unknown set '$what' (main, quick, test, embedded, python, fuzz, all)" >&2; exit 2 ;;
 esac
 missing=()
 for p in "${pkgs[@]}"; do

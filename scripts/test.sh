@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The full tier (the README's test command and CI): sets up, builds (Release) and runs every ctest
-# test (unit, property, scenario, zoo, real data, command line, install), then the sanitizer tier
+# test (unit, property, scenario, zoo, real data, command line, install), the Python tier
+# (scripts/test-python.sh), then the sanitizer tier
 # (scripts/test-sanitize.sh) and the embedded tier (scripts/test-embedded.sh), and ends with a
 # summary of every tier: counts, skip reasons and times.
 set -euo pipefail
@@ -13,10 +14,12 @@ export AZIMUTH_TIER_SUMMARY="$root/build/tier-summary.txt"
 : >"$AZIMUTH_TIER_SUMMARY"
 echo "== full tier: Release build into build/"
 t0=$(date +%s)
-"$root/scripts/build.sh"
+"$root/scripts/build.sh" -DAZIMUTH_PYTHON=ON -DPython_EXECUTABLE=/usr/bin/python3
 echo "build: $(( $(date +%s) - t0 )) s" >>"$AZIMUTH_TIER_SUMMARY"
 status=0
 ctest_tier full "$root/build" || status=1
+echo "== python tier (pip install --no-build-isolation . into a fresh venv, then pytest)"
+"$root/scripts/test-python.sh" || status=1
 if [ "${AZIMUTH_SKIP_SANITIZERS:-0}" != 1 ]; then
   echo "== sanitizer tier (a second build, with AddressSanitizer + UBSan, into build-asan/)"
   "$root/scripts/test-sanitize.sh" || status=1

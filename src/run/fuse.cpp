@@ -9,46 +9,54 @@
 
 namespace azimuth::run {
 
+Fuser::Fuser(AnyFilter& filter, const FuseOptions& options) : filter_(filter), options_(options) {
+  filter_.reset();
+}
+
+FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_b, double dt) {
+  const double nan = std::nan("");
+  FusedRow row;
+  options_.calibration.apply(gyr_b, acc_b, mag_b);
+  if (options_.ignore_mag) mag_b.setConstant(nan);
+  row.status = filter_.update(gyr_b, acc_b, mag_b, dt);
+  ++sum_.rows;
+  if (row.status & kStatusNotInitialised) {
+    ++sum_.not_initialised;
+    row.q_nb = Quaternion<double>(nan, nan, nan, nan);
+    row.euler = {nan, nan, nan};
+    row.heading = nan;
+  } else {
+    const Quaternion<double> q_ned = filter_.quaternion();
+    row.q_nb = nedToFrame(q_ned, options_.frame);
+    row.euler = eulerFromQuat(row.q_nb);
+    const double yaw_ned = options_.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
+    row.heading = wrapTwoPi(yaw_ned);
+  }
+  row.gyr_bias_b = filter_.gyroBias();
+  if (row.status & kStatusGyrMissing) ++sum_.gyr_missing;
+  if (row.status & kStatusAccMissing) ++sum_.acc_missing;
+  if (row.status & kStatusMagMissing) ++sum_.mag_missing;
+  if (row.status & kStatusTiltUpdate) ++sum_.tilt_updates;
+  if (row.status & kStatusHeadingUpdate) ++sum_.heading_updates;
+  return row;
+}
+
+FusedRow Fuser::next(const io::ImuSample& s) {
+  const double dt = first_ ? 0.0 : (options_.rate_hz > 0 ? 1.0 / options_.rate_hz : s.t - t_prev_);
+  first_ = false;
+  t_prev_ = s.t;
+  FusedRow row = update(s.gyr_b, s.acc_b, s.mag_b, dt);
+  row.in = &s;
+  return row;
+}
+
 FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOptions& options,
                        const std::function<void(const FusedRow&)>& sink) {
-  filter.reset();
-  FuseSummary sum;
-  sum.has_mag = in.hasMag() && !options.ignore_mag;
+  Fuser fuser(filter, options);
   io::ImuSample s;
-  double t_prev = 0;
-  bool first = true;
-  const double nan = std::nan("");
-  while (in.next(s)) {
-    const double dt = first ? 0.0 : (options.rate_hz > 0 ? 1.0 / options.rate_hz : s.t - t_prev);
-    first = false;
-    t_prev = s.t;
-    FusedRow row;
-    row.in = &s;
-    options.calibration.apply(s.gyr_b, s.acc_b, s.mag_b);
-    if (options.ignore_mag) s.mag_b.setConstant(nan);
-    row.status = filter.update(s.gyr_b, s.acc_b, s.mag_b, dt);
-    ++sum.rows;
-    if (row.status & kStatusNotInitialised) {
-      ++sum.not_initialised;
-      row.q_nb = Quaternion<double>(nan, nan, nan, nan);
-      row.euler = {nan, nan, nan};
-      row.heading = nan;
-    } else {
-      const Quaternion<double> q_ned = filter.quaternion();
-      row.q_nb = nedToFrame(q_ned, options.frame);
-      row.euler = eulerFromQuat(row.q_nb);
-      const double yaw_ned =
-          options.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
-      row.heading = wrapTwoPi(yaw_ned);
-    }
-    row.gyr_bias_b = filter.gyroBias();
-    if (row.status & kStatusGyrMissing) ++sum.gyr_missing;
-    if (row.status & kStatusAccMissing) ++sum.acc_missing;
-    if (row.status & kStatusMagMissing) ++sum.mag_missing;
-    if (row.status & kStatusTiltUpdate) ++sum.tilt_updates;
-    if (row.status & kStatusHeadingUpdate) ++sum.heading_updates;
-    sink(row);
-  }
+  while (in.next(s)) sink(fuser.next(s));
+  FuseSummary sum = fuser.summary();
+  sum.has_mag = in.hasMag() && !options.ignore_mag;
   return sum;
 }
 
@@ -59,12 +67,13 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   io::CsvWriter out(out_path);
   out.writeHeader({"t_s", "qw", "qx", "qy", "qz", "yaw_deg", "pitch_deg", "roll_deg", "heading_deg",
                    "bias_x", "bias_y", "bias_z", "status"});
-  const FuseSummary sum = fuseStream(in, filter, options, [&out](const FusedRow& r) {
+  const int dq = options.digits;
+  const FuseSummary sum = fuseStream(in, filter, options, [&out, dq](const FusedRow& r) {
     out.field(r.in->t, 12);
-    out.field(r.q_nb.w);
-    out.field(r.q_nb.x);
-    out.field(r.q_nb.y);
-    out.field(r.q_nb.z);
+    out.field(r.q_nb.w, dq);
+    out.field(r.q_nb.x, dq);
+    out.field(r.q_nb.y, dq);
+    out.field(r.q_nb.z, dq);
     out.field(rad2deg(r.euler.yaw), 8);
     out.field(rad2deg(r.euler.pitch), 8);
     out.field(rad2deg(r.euler.roll), 8);

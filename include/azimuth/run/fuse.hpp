@@ -17,6 +17,8 @@ struct FuseOptions {
   bool ignore_mag = false;          ///< 6D: the magnetometer columns are not used
   /// Models applied to the readings first (raw LSB in, SI out); none by default.
   SensorCalibration<double> calibration;
+  /// Significant digits of the quaternion in the CSV output (17: every bit of a double).
+  int digits = 9;
 };
 
 /// One output row. q_nb is in the frame of FuseOptions; euler is ZYX of that q [rad];
@@ -36,6 +38,27 @@ struct FuseSummary {
   long gyr_missing = 0, acc_missing = 0, mag_missing = 0;
   long tilt_updates = 0, heading_updates = 0;
   bool has_mag = false;
+};
+
+/// One recording's samples through a filter, one at a time, as `azimuth fuse` does: calibration
+/// applied, the magnetometer dropped for 6D, the output in the chosen frame, NaN before the filter
+/// is initialised. The command line, the evaluation and the Python package share it.
+class Fuser {
+ public:
+  /// Resets `filter`; both must outlive the Fuser.
+  Fuser(AnyFilter& filter, const FuseOptions& options);
+  /// One sample with an explicit dt [s] (0 on the first sample: no prediction).
+  FusedRow update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_b, double dt);
+  /// One sample of a recording: dt from the time stamps (or 1 / rate_hz); row.in = &s.
+  FusedRow next(const io::ImuSample& s);
+  const FuseSummary& summary() const { return sum_; }
+
+ private:
+  AnyFilter& filter_;
+  FuseOptions options_;
+  FuseSummary sum_;
+  double t_prev_ = 0;
+  bool first_ = true;
 };
 
 /// Runs `filter` (reset first) over every sample of `in`, calling `sink` once per input row.

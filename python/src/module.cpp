@@ -1,0 +1,547 @@
+// The Python extension azimuth._core (pybind11): the filters, calibration fits, simulator and
+// error metrics of the C++ library, numpy in and numpy out. Built from the same sources as the
+// C++ library; the pure-Python layer (python/azimuth/__init__.py) arranges it into the package.
+// Units are SI (rad, rad/s, m/s^2, s; the magnetometer in any unit); quaternions Hamilton,
+// scalar first (w, x, y, z), sensor to navigation frame.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "azimuth/calib/calibration_file.hpp"
+#include "azimuth/calib/fits.hpp"
+#include "azimuth/core/status.hpp"
+#include "azimuth/eval/metrics.hpp"
+#include "azimuth/run/any_filter.hpp"
+#include "azimuth/run/fuse.hpp"
+#include "azimuth/sim/simulator.hpp"
+
+namespace py = pybind11;
+using namespace azimuth;
+using V = Vec3<double>;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+namespace {
+
+NavFrame parseFrame(const std::string& f) {
+  if (f == "ned") return NavFrame::kNed;
+  if (f == "enu") return NavFrame::kEnu;
+  throw py::value_error("frame must be 'ned' or 'enu', not '" + f + "'");
+}
+
+/// An (N, cols) float array from a Python object; ValueError naming the argument otherwise.
+/// C-contiguous float64 input is used as it is (no copy).
+Array matrix(const py::object& obj, const char* name, py::ssize_t cols, py::ssize_t rows = -1) {
+  const py::array raw = py::array::ensure(obj);
+  if (!raw) throw py::value_error(std::string(name) + ": expected an array of numbers");
+  const char kind = raw.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::value_error(std::string(name) + ": expected numbers, got dtype " +
+                          std::string(py::str(raw.dtype())));
+  Array a = Array::ensure(raw);
+  if (!a) throw py::value_error(std::string(name) + ": cannot be read as float64");
+  if (a.ndim() != 2 || a.shape(1) != cols)
+    throw py::value_error(std::string(name) + ": expected shape (N, " + std::to_string(cols) +
+                          "), got " + std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
+                                          a.shape(), a.shape() + a.ndim()))))));
+  if (rows >= 0 && a.shape(0) != rows)
+    throw py::value_error(std::string(name) + ": expected " + std::to_string(rows) + " rows, got " +
+                          std::to_string(a.shape(0)));
+  return a;
+}
+Array vector1(const py::object& obj, const char* name, py::ssize_t rows) {
+  const py::array raw = py::array::ensure(obj);
+  if (!raw || (raw.dtype().kind() != 'f' && raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
+    throw py::value_error(std::string(name) + ": expected an array of numbers");
+  Array a = Array::ensure(raw);
+  if (a.ndim() != 1 || a.shape(0) != rows)
+    throw py::value_error(std::string(name) + ": expected shape (" + std::to_string(rows) + ",)");
+  return a;
+}
+V vec3(const py::object& obj, const char* name) {
+  if (obj.is_none()) return V::Constant(std::nan(""));
+  const Array a = Array::ensure(py::array::ensure(obj));
+  if (!a || a.ndim() != 1 || a.shape(0) != 3)
+    throw py::value_error(std::string(name) + ": expected 3 numbers");
+  return {a.at(0), a.at(1), a.at(2)};
+}
+py::array_t<double> toArray(const V& v) {
+  py::array_t<double> a(3);
+  for (int i = 0; i < 3; ++i) a.mutable_at(i) = v(i);
+  return a;
+}
+
+std::map<std::string, double> paramsFrom(const py::dict& kw) {
+  std::map<std::string, double> out;
+  for (const auto& [k, v] : kw) {
+    const std::string name = py::str(k);
+    if (py::isinstance<py::bool_>(v))
+      out[name] = v.cast<bool>() ? 1.0 : 0.0;
+    else
+      out[name] = v.cast<double>();
+  }
+  return out;
+}
+
+/// A filter by name: streaming and batch. Everything goes through run::Fuser, as in `azimuth fuse`.
+class PyFilter {
+ public:
+  PyFilter(const std::string& name, double rate, const std::string& frame, const py::dict& params)
+      : name_(name), rate_(rate) {
+    if (!(rate >= 0) || !std::isfinite(rate)) throw py::value_error("rate must be a positive number [Hz]");
+    try {
+      filter_ = run::makeFilter(name, paramsFrom(params));
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    options_.frame = parseFrame(frame);
+    resetFuser();
+  }
+  void resetFuser() {
+    fuser_ = std::make_unique<run::Fuser>(*filter_, options_);
+    first_ = true;
+    row_ = run::FusedRow();
+    const double nan = std::nan("");
+    row_.q_nb = Quaternion<double>(nan, nan, nan, nan);
+    row_.euler = {nan, nan, nan};
+    row_.heading = nan;
+    row_.gyr_bias_b = filter_->gyroBias();
+    row_.status = kStatusNotInitialised;
+  }
+  double dtFor(const py::object& dt) const {
+    if (!dt.is_none()) return dt.cast<double>();
+    if (rate_ > 0) return 1.0 / rate_;
+    throw py::value_error("dt is required when the filter has no rate");
+  }
+  std::uint32_t update(const py::object& gyr, const py::object& acc, const py::object& mag,
+                       const py::object& dt) {
+    const double d = first_ ? 0.0 : dtFor(dt);
+    first_ = false;
+    row_ = fuser_->update(vec3(gyr, "gyr"), vec3(acc, "acc"), vec3(mag, "mag"), d);
+    return row_.status;
+  }
+  py::dict updateBatch(const py::object& gyr_o, const py::object& acc_o, const py::object& mag_o,
+                       const py::object& t_o, const py::object& dt_o) {
+    const Array gyr = matrix(gyr_o, "gyr", 3);
+    const py::ssize_t n = gyr.shape(0);
+    const Array acc = matrix(acc_o, "acc", 3, n);
+    Array mag;
+    const bool has_mag = !mag_o.is_none();
+    if (has_mag) mag = matrix(mag_o, "mag", 3, n);
+    if (!t_o.is_none() && !dt_o.is_none()) throw py::value_error("give t or dt, not both");
+    Array t, dts;
+    const int time_mode = !t_o.is_none() ? 1 : (!dt_o.is_none() ? 2 : 0);
+    if (time_mode == 1) t = vector1(t_o, "t", n);
+    if (time_mode == 2) {
+      if (py::isinstance<py::float_>(dt_o) || py::isinstance<py::int_>(dt_o)) {
+        dts = Array(n);
+        for (py::ssize_t k = 0; k < n; ++k) dts.mutable_at(k) = dt_o.cast<double>();
+      } else {
+        dts = vector1(dt_o, "dt", n);
+      }
+    }
+    if (time_mode == 0 && !(rate_ > 0)) throw py::value_error("give t or dt, or a rate to the filter");
+    if (time_mode == 1)
+      for (py::ssize_t k = 1; k < n; ++k)
+        if (!(t.at(k) >= t.at(k - 1)))
+          throw py::value_error("t: time goes backwards at row " + std::to_string(k));
+    py::array_t<double> q({n, py::ssize_t(4)}), e({n, py::ssize_t(3)}), h(n), b({n, py::ssize_t(3)});
+    py::array_t<std::uint32_t> st(n);
+    {
+      const double* g = gyr.data();
+      const double* a = acc.data();
+      const double* m = has_mag ? mag.data() : nullptr;
+      double* qo = q.mutable_data();
+      double* eo = e.mutable_data();
+      double* ho = h.mutable_data();
+      double* bo = b.mutable_data();
+      std::uint32_t* so = st.mutable_data();
+      const double* tp = time_mode == 1 ? t.data() : nullptr;
+      const double* dp = time_mode == 2 ? dts.data() : nullptr;
+      const double nan = std::nan("");
+      py::gil_scoped_release release;  // the loop runs in C++ only
+      run::Fuser& fuser = *fuser_;
+      const bool first = first_;
+      const double t_last = t_last_, step = rate_ > 0 ? 1.0 / rate_ : 0.0;
+      run::FusedRow row = row_;
+      for (py::ssize_t k = 0; k < n; ++k) {
+        double dt = 0;
+        if (!(first && k == 0)) {
+          if (tp) dt = k == 0 ? tp[0] - t_last : tp[k] - tp[k - 1];
+          else if (dp) dt = dp[k];
+          else dt = step;
+        }
+        const V mv = m ? V(m[3 * k], m[3 * k + 1], m[3 * k + 2]) : V::Constant(nan);
+        row = fuser.update(V(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
+                           V(a[3 * k], a[3 * k + 1], a[3 * k + 2]), mv, dt);
+        qo[4 * k] = row.q_nb.w;
+        qo[4 * k + 1] = row.q_nb.x;
+        qo[4 * k + 2] = row.q_nb.y;
+        qo[4 * k + 3] = row.q_nb.z;
+        eo[3 * k] = row.euler.yaw;
+        eo[3 * k + 1] = row.euler.pitch;
+        eo[3 * k + 2] = row.euler.roll;
+        ho[k] = row.heading;
+        for (int i = 0; i < 3; ++i) bo[3 * k + i] = row.gyr_bias_b(i);
+        so[k] = row.status;
+      }
+      row_ = row;
+      if (n > 0) first_ = false;
+      if (tp && n > 0) t_last_ = tp[n - 1];
+    }
+    py::dict out;
+    out["quaternion"] = q;
+    out["euler"] = e;
+    out["heading"] = h;
+    out["bias"] = b;
+    out["status"] = st;
+    return out;
+  }
+  py::array_t<double> quaternion() const {
+    py::array_t<double> a(4);
+    a.mutable_at(0) = row_.q_nb.w;
+    a.mutable_at(1) = row_.q_nb.x;
+    a.mutable_at(2) = row_.q_nb.y;
+    a.mutable_at(3) = row_.q_nb.z;
+    return a;
+  }
+  py::array_t<double> euler() const { return toArray(V(row_.euler.yaw, row_.euler.pitch, row_.euler.roll)); }
+  double heading() const { return row_.heading; }
+  py::array_t<double> bias() const { return toArray(row_.gyr_bias_b); }
+  std::uint32_t status() const { return row_.status; }
+  std::string name() const { return name_; }
+  double rate() const { return rate_; }
+  std::map<std::string, double> parameters() const { return filter_->parameters(); }
+  void reset() { resetFuser(); }
+
+ private:
+  std::string name_;
+  double rate_ = 0;
+  run::FuseOptions options_;
+  std::unique_ptr<run::AnyFilter> filter_;
+  std::unique_ptr<run::Fuser> fuser_;
+  run::FusedRow row_;
+  bool first_ = true;
+  double t_last_ = 0;
+};
+
+std::vector<V> rows3(const py::object& obj, const char* name) {
+  const Array a = matrix(obj, name, 3);
+  std::vector<V> out(static_cast<std::size_t>(a.shape(0)));
+  for (py::ssize_t k = 0; k < a.shape(0); ++k) out[static_cast<std::size_t>(k)] = V(a.at(k, 0), a.at(k, 1), a.at(k, 2));
+  return out;
+}
+py::array_t<double> mat3(const Mat3<double>& m) {
+  py::array_t<double> a({3, 3});
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a.mutable_at(i, j) = m(i, j);
+  return a;
+}
+py::dict linear(const LinearSensorModel<double>& m) {
+  py::dict d;
+  d["M"] = mat3(m.M);
+  d["o"] = toArray(m.o);
+  return d;
+}
+template <typename Fn>
+auto calibErrors(Fn&& fn) {
+  try {
+    return fn();
+  } catch (const calib::CalibrationError& e) {
+    throw py::value_error(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(e.what());
+  }
+}
+
+py::dict magFit(const calib::MagCalibration& c) {
+  py::dict d;
+  d["method"] = calib::magMethodName(c.method);
+  d["linear"] = linear(c.linear);
+  d["k"] = toArray(c.model.k);
+  d["C"] = mat3(c.model.C);
+  d["b"] = toArray(c.model.b);
+  d["axis_angles_deg"] = mat3(c.model.axisAngles() * (180.0 / kPi<double>));
+  d["dip_deg"] = c.dip_deg;
+  d["residual_rms_lsb"] = c.residual_rms_lsb;
+  d["k_std"] = toArray(c.k_std);
+  d["b_std"] = toArray(c.b_std);
+  d["coverage"] = c.coverage;
+  d["norm_spread"] = c.norm_spread;
+  d["field_unit"] = c.field_unit;
+  d["_json"] = calib::withMagnetometer("", c);
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "Azimuth's C++ core and host libraries (use the azimuth package, not this module)";
+
+  // Status bits, named as in include/azimuth/core/status.hpp.
+  py::dict flags;
+  flags["INITIALISED"] = static_cast<std::uint32_t>(kStatusInitialised);
+  flags["NOT_INITIALISED"] = static_cast<std::uint32_t>(kStatusNotInitialised);
+  flags["GYR_MISSING"] = static_cast<std::uint32_t>(kStatusGyrMissing);
+  flags["ACC_MISSING"] = static_cast<std::uint32_t>(kStatusAccMissing);
+  flags["MAG_MISSING"] = static_cast<std::uint32_t>(kStatusMagMissing);
+  flags["ACC_UNUSABLE"] = static_cast<std::uint32_t>(kStatusAccUnusable);
+  flags["MAG_UNUSABLE"] = static_cast<std::uint32_t>(kStatusMagUnusable);
+  flags["TILT_UPDATE"] = static_cast<std::uint32_t>(kStatusTiltUpdate);
+  flags["HEADING_UPDATE"] = static_cast<std::uint32_t>(kStatusHeadingUpdate);
+  flags["BAD_DT"] = static_cast<std::uint32_t>(kStatusBadDt);
+  flags["HEADING_UNKNOWN"] = static_cast<std::uint32_t>(kStatusHeadingUnknown);
+  flags["NUMERICAL_ERROR"] = static_cast<std::uint32_t>(kStatusNumericalError);
+  flags["REST"] = static_cast<std::uint32_t>(kStatusRest);
+  flags["ACC_REJECTED"] = static_cast<std::uint32_t>(kStatusAccRejected);
+  flags["MAG_REJECTED"] = static_cast<std::uint32_t>(kStatusMagRejected);
+  flags["MAG_NEW_FIELD"] = static_cast<std::uint32_t>(kStatusMagNewField);
+  flags["HARD_IRON"] = static_cast<std::uint32_t>(kStatusHardIron);
+  flags["GAP"] = static_cast<std::uint32_t>(kStatusGap);
+  flags["GYR_SATURATED"] = static_cast<std::uint32_t>(kStatusGyrSaturated);
+  flags["IMPLAUSIBLE"] = static_cast<std::uint32_t>(kStatusImplausible);
+  flags["TILT_REACQUIRED"] = static_cast<std::uint32_t>(kStatusTiltReacquired);
+  flags["HEADING_REACQUIRED"] = static_cast<std::uint32_t>(kStatusHeadingReacquired);
+  m.attr("STATUS_FLAGS") = flags;
+
+  m.def("filters", [] {
+    py::list out;
+    for (const auto& f : run::availableFilters()) {
+      py::list params;
+      for (const auto& p : f.params) {
+        py::dict d;
+        d["name"] = p.name;
+        d["unit"] = p.unit;
+        d["default"] = p.default_value;
+        d["min"] = p.min;
+        d["max"] = p.max;
+        d["zero_is_off"] = p.zero_is_off;
+        d["switch"] = p.is_switch;
+        d["advanced"] = p.advanced;
+        d["help"] = p.help;
+        params.append(d);
+      }
+      py::dict d;
+      d["name"] = f.name;
+      d["description"] = f.description;
+      d["params"] = params;
+      out.append(d);
+    }
+    return out;
+  }, "The filters and their parameters, from the core's parameter tables.");
+
+  py::class_<PyFilter>(m, "Filter")
+      .def(py::init<const std::string&, double, const std::string&, const py::dict&>(),
+           py::arg("name"), py::arg("rate"), py::arg("frame"), py::arg("params"))
+      .def("update", &PyFilter::update, py::arg("gyr"), py::arg("acc"), py::arg("mag") = py::none(),
+           py::arg("dt") = py::none())
+      .def("update_batch", &PyFilter::updateBatch, py::arg("gyr"), py::arg("acc"),
+           py::arg("mag") = py::none(), py::arg("t") = py::none(), py::arg("dt") = py::none())
+      .def("reset", &PyFilter::reset)
+      .def_property_readonly("quaternion", &PyFilter::quaternion)
+      .def_property_readonly("euler", &PyFilter::euler)
+      .def_property_readonly("heading", &PyFilter::heading)
+      .def_property_readonly("bias", &PyFilter::bias)
+      .def_property_readonly("status_bits", &PyFilter::status)
+      .def_property_readonly("name", &PyFilter::name)
+      .def_property_readonly("rate", &PyFilter::rate)
+      .def_property_readonly("parameters", &PyFilter::parameters);
+
+  // For the benchmark (bench/python_bench.py): the same loop as update_batch through run::Fuser,
+  // writing nothing back: what the C++ loop alone costs on the arrays.
+  m.def("_loop_only", [](const std::string& name, const py::object& gyr_o, const py::object& acc_o,
+                         const py::object& mag_o, double rate) {
+    const Array gyr = matrix(gyr_o, "gyr", 3);
+    const Array acc = matrix(acc_o, "acc", 3, gyr.shape(0));
+    const Array mag = matrix(mag_o, "mag", 3, gyr.shape(0));
+    auto filter = run::makeFilter(name);
+    run::FuseOptions o;
+    run::Fuser fuser(*filter, o);
+    double sink = 0;
+    py::gil_scoped_release release;
+    const double* g = gyr.data();
+    const double* a = acc.data();
+    const double* mm = mag.data();
+    for (py::ssize_t k = 0; k < gyr.shape(0); ++k) {
+      const auto row = fuser.update(V(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
+                                    V(a[3 * k], a[3 * k + 1], a[3 * k + 2]),
+                                    V(mm[3 * k], mm[3 * k + 1], mm[3 * k + 2]), k == 0 ? 0.0 : 1.0 / rate);
+      sink += row.q_nb.w;
+    }
+    return sink;
+  });
+
+  // ---- calibration ----
+  m.def("mag_fit", [](const py::object& raw, const py::object& platform_deg, const std::string& method,
+                      const py::object& dip_deg, double field_uT) {
+    return calibErrors([&] {
+      calib::MagSession s;
+      s.raw = rows3(raw, "raw");
+      if (!platform_deg.is_none()) {
+        s.platform_deg = rows3(platform_deg, "platform_deg");
+        if (s.platform_deg.size() != s.raw.size())
+          throw py::value_error("platform_deg: expected as many rows as raw");
+      } else {
+        s.platform_deg.assign(s.raw.size(), V::Constant(std::nan("")));
+      }
+      calib::MagOptions o;
+      if (!dip_deg.is_none()) o.dip_deg = dip_deg.cast<double>();
+      o.field_uT = field_uT;
+      return magFit(calib::calibrateMag(s, calib::magMethodFromName(method), o));
+    });
+  });
+  m.def("accel_fit", [](const py::object& raw, const std::vector<std::string>& position,
+                        std::size_t min_samples) {
+    return calibErrors([&] {
+      calib::AccelSession s;
+      s.raw = rows3(raw, "raw");
+      s.position = position.empty() ? std::vector<std::string>(s.raw.size()) : position;
+      if (s.position.size() != s.raw.size()) throw py::value_error("position: expected one label per row");
+      calib::AccelOptions o;
+      o.min_samples = min_samples;
+      const auto c = calib::calibrateAccel(s, o);
+      py::dict d;
+      d["linear"] = linear(c.fit.model);
+      d["residual_rms"] = c.fit.residual_rms;
+      d["norm_spread"] = c.norm_spread;
+      d["positions"] = c.positions.size();
+      d["_json"] = calib::withAccelerometer("", c);
+      return d;
+    });
+  });
+  m.def("gyro_fit", [](const py::object& raw, const py::object& rate_dps,
+                       const std::vector<std::string>& axis) {
+    return calibErrors([&] {
+      calib::GyroSession s;
+      s.raw = rows3(raw, "raw");
+      const auto n = static_cast<py::ssize_t>(s.raw.size());
+      if (!rate_dps.is_none()) {
+        const Array r = vector1(rate_dps, "rate_dps", n);
+        for (py::ssize_t k = 0; k < n; ++k) s.rate_dps.push_back(r.at(k));
+        s.axis = axis;
+        if (static_cast<py::ssize_t>(s.axis.size()) != n) throw py::value_error("axis: expected one label per row");
+      } else {
+        s.rate_dps.assign(s.raw.size(), std::nan(""));
+        s.axis.assign(s.raw.size(), "");
+      }
+      const auto c = calib::calibrateGyro(s);
+      py::dict d;
+      d["linear"] = linear(c.fit.model);
+      py::array_t<double> K({4, 3});
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 3; ++j) K.mutable_at(i, j) = c.fit_dps.K(i, j);
+      d["K_deg_s"] = K;
+      d["residual_rms"] = c.fit.residual_rms;
+      d["runs"] = c.runs;
+      d["_json"] = calib::withGyroscope("", c);
+      return d;
+    });
+  });
+  m.def("parse_calibration", [](const std::string& text, const std::string& name) {
+    return calibErrors([&] {
+      const auto c = calib::parseCalibration(text, name);
+      py::dict d;
+      if (c.has_gyr) d["gyroscope"] = linear(c.gyr);
+      if (c.has_acc) d["accelerometer"] = linear(c.acc);
+      if (c.has_mag) d["magnetometer"] = linear(c.mag);
+      return d;
+    });
+  });
+  // ---- simulation ----
+  m.def("simulate", [](const std::string& scenario, unsigned seed, double duration) {
+    sim::SensorConfig s = sim::SensorConfig::paper();
+    s.seed = seed;
+    sim::Scenario sc;
+    try {
+      sc = sim::runScenario(scenario, s, {}, duration);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    const auto n = static_cast<py::ssize_t>(sc.samples.size());
+    py::array_t<double> t(n), q({n, py::ssize_t(4)});
+    py::array_t<double> gr({n, py::ssize_t(3)}), ar({n, py::ssize_t(3)}), mr({n, py::ssize_t(3)});
+    py::array_t<double> g({n, py::ssize_t(3)}), a({n, py::ssize_t(3)}), mm({n, py::ssize_t(3)});
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const auto& x = sc.samples[static_cast<std::size_t>(k)];
+      t.mutable_at(k) = x.t;
+      q.mutable_at(k, 0) = x.q_nb.w;
+      q.mutable_at(k, 1) = x.q_nb.x;
+      q.mutable_at(k, 2) = x.q_nb.y;
+      q.mutable_at(k, 3) = x.q_nb.z;
+      for (int i = 0; i < 3; ++i) {
+        gr.mutable_at(k, i) = x.gyr_raw(i);
+        ar.mutable_at(k, i) = x.acc_raw(i);
+        mr.mutable_at(k, i) = x.mag_raw(i);
+        g.mutable_at(k, i) = x.gyr_b(i);
+        a.mutable_at(k, i) = x.acc_b(i);
+        mm.mutable_at(k, i) = x.mag_b(i);
+      }
+    }
+    // Session annotations: the platform's encoder angles, the gyro table's rate and axis, the
+    // accelerometer's position labels (NaN / "" where they do not apply).
+    py::array_t<double> plat({n, py::ssize_t(3)}), rate(n);
+    py::list axis, position;
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const auto& x = sc.samples[static_cast<std::size_t>(k)];
+      for (int i = 0; i < 3; ++i) plat.mutable_at(k, i) = x.platform_deg(i);
+      rate.mutable_at(k) = x.rate_dps;
+      axis.append(x.axis);
+      position.append(x.position);
+    }
+    // The simulated sensors' true error models: what a calibration should recover.
+    py::dict truth;
+    truth["mag_k"] = toArray(s.mag.k);
+    truth["mag_C"] = mat3(s.mag.C);
+    truth["mag_b"] = toArray(s.mag.b);
+    truth["acc"] = linear(s.acc);
+    truth["gyr"] = linear(s.gyr);
+    py::dict d;
+    d["platform_deg"] = plat;
+    d["rate_dps"] = rate;
+    d["axis"] = axis;
+    d["position"] = position;
+    d["truth"] = truth;
+    d["name"] = sc.name;
+    d["description"] = sc.description;
+    d["t"] = t;
+    d["q_nb"] = q;
+    d["gyr_raw"] = gr;
+    d["acc_raw"] = ar;
+    d["mag_raw"] = mr;
+    d["gyr"] = g;
+    d["acc"] = a;
+    d["mag"] = mm;
+    d["rate"] = s.rate_hz;
+    return d;
+  });
+  m.def("scenarios", [] { return sim::scenarioList(); });
+
+  // ---- evaluation ----
+  m.def("errors", [](const py::object& est, const py::object& ref, const std::string& est_frame,
+                     const std::string& ref_frame) {
+    const Array qe = matrix(est, "q_est", 4);
+    const Array qr = matrix(ref, "q_ref", 4, qe.shape(0));
+    const NavFrame fe = parseFrame(est_frame), fr = parseFrame(ref_frame);
+    const py::ssize_t n = qe.shape(0);
+    py::array_t<double> total(n), heading(n), incl(n);
+    for (py::ssize_t k = 0; k < n; ++k) {
+      Quaternion<double> a(qe.at(k, 0), qe.at(k, 1), qe.at(k, 2), qe.at(k, 3));
+      const Quaternion<double> b(qr.at(k, 0), qr.at(k, 1), qr.at(k, 2), qr.at(k, 3));
+      // NED <-> ENU is a half turn, its own inverse: the same map converts either way.
+      if (fe != fr) a = nedToFrame(a, NavFrame::kEnu);
+      const auto e = eval::orientationError(a, b);
+      total.mutable_at(k) = e.total;
+      heading.mutable_at(k) = e.heading;
+      incl.mutable_at(k) = e.inclination;
+    }
+    py::dict d;
+    d["total"] = total;
+    d["heading"] = heading;
+    d["inclination"] = incl;
+    return d;
+  });
+}

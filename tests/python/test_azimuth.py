@@ -1,0 +1,206 @@
+"""The Python package as a user sees it: numpy in, numpy out, the same numbers as the command line.
+
+Run by the full tier (scripts/test-python.sh) with the package built from this checkout;
+AZIMUTH_CLI names the azimuth executable, AZIMUTH_SOURCE_DIR the checkout.
+"""
+import gzip
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import azimuth
+
+SOURCE = pathlib.Path(os.environ.get("AZIMUTH_SOURCE_DIR", pathlib.Path(__file__).parents[2]))
+CLI = os.environ.get("AZIMUTH_CLI", str(SOURCE / "build" / "azimuth"))
+EXAMPLE = SOURCE / "examples" / "synthetic_rotation.csv.gz"
+BROAD = pathlib.Path(os.environ.get("AZIMUTH_BROAD_DIR", SOURCE.parent / "shared" / "data" / "broad"))
+
+
+def load_csv(path):
+    opener = gzip.open if str(path).endswith(".gz") else open
+    with opener(path, "rt") as fh:
+        header = fh.readline().strip().split(",")
+        data = np.loadtxt(fh, delimiter=",", ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def columns(d, *names):
+    return np.column_stack([d[n] for n in names])
+
+
+def fuse_cli(path, tmp_path, filter_name, frame):
+    out = tmp_path / f"{filter_name}.csv"
+    subprocess.run([CLI, "fuse", str(path), "--filter", filter_name, "--frame", frame, "--digits", "17",
+                    "-o", str(out)], check=True, capture_output=True)
+    return load_csv(out)
+
+
+@pytest.mark.parametrize("name", [f["name"] for f in azimuth.filters()])
+def test_batch_equals_the_command_line(name, tmp_path):
+    d = load_csv(EXAMPLE)
+    f = azimuth.Filter(name, frame="enu")
+    out = f.update_batch(columns(d, "gyr_x", "gyr_y", "gyr_z"), columns(d, "acc_x", "acc_y", "acc_z"),
+                         columns(d, "mag_x", "mag_y", "mag_z"), t=d["t_s"])
+    ref = fuse_cli(EXAMPLE, tmp_path, name, "enu")
+    q_ref = columns(ref, "qw", "qx", "qy", "qz")
+    assert out.quaternion.shape == q_ref.shape
+    assert np.array_equal(np.isnan(out.quaternion), np.isnan(q_ref))
+    ok = ~np.isnan(q_ref)
+    assert np.max(np.abs(out.quaternion[ok] - q_ref[ok])) <= 1e-12
+    assert np.array_equal(out.status, ref["status"].astype(np.uint32))
+
+
+def test_batch_equals_the_command_line_on_a_broad_recording(tmp_path):
+    files = sorted(BROAD.glob("*.csv.gz"))
+    if not files:
+        pytest.skip(f"BROAD data not found at {BROAD}: skipped")
+    d = load_csv(files[1] if len(files) > 1 else files[0])
+    f = azimuth.Filter("qkf", frame="enu")
+    out = f.update_batch(columns(d, "gyr_x", "gyr_y", "gyr_z"), columns(d, "acc_x", "acc_y", "acc_z"),
+                         columns(d, "mag_x", "mag_y", "mag_z"), t=d["t_s"])
+    ref = fuse_cli(files[1] if len(files) > 1 else files[0], tmp_path, "qkf", "enu")
+    q_ref = columns(ref, "qw", "qx", "qy", "qz")
+    ok = ~np.isnan(q_ref)
+    assert np.max(np.abs(out.quaternion[ok] - q_ref[ok])) <= 1e-12
+    # Scored the BROAD way against the optical reference.
+    q_opt = columns(d, "qw", "qx", "qy", "qz")
+    mask = (d["movement"] == 1) & np.isfinite(q_opt).all(axis=1)
+    total, heading, incl = azimuth.eval.errors(out.quaternion, q_opt, frame="enu").rmse_deg(mask)
+    assert total < 3.0
+
+
+def test_streaming_and_batch_agree():
+    sim = azimuth.simulate("random-motion", seed=3, duration=20)
+    batch = azimuth.Filter("qkf", rate=sim.rate).update_batch(sim.gyr, sim.acc, sim.mag)
+    f = azimuth.Filter("qkf", rate=sim.rate)
+    q = np.array([(f.update(sim.gyr[k], sim.acc[k], sim.mag[k]), f.quaternion)[1] for k in range(len(sim.t))])
+    assert np.array_equal(q, batch.quaternion)
+    assert f.status == batch.flags(len(sim.t) - 1)
+    assert isinstance(f.status, azimuth.Status)
+    # A second batch continues where the first stopped, as one would.
+    g = azimuth.Filter("qkf", rate=sim.rate)
+    half = len(sim.t) // 2
+    g.update_batch(sim.gyr[:half], sim.acc[:half], sim.mag[:half])
+    rest = g.update_batch(sim.gyr[half:], sim.acc[half:], sim.mag[half:])
+    assert np.array_equal(rest.quaternion, batch.quaternion[half:])
+
+
+def test_the_filter_tracks_a_simulated_truth_in_both_frames():
+    sim = azimuth.simulate("random-motion", seed=4, duration=60)
+    for frame in ("ned", "enu"):
+        out = azimuth.Filter("qkf", rate=sim.rate, frame=frame).update_batch(sim.gyr, sim.acc, sim.mag)
+        e = azimuth.eval.errors(out.quaternion, sim.q_nb, frame="ned", est_frame=frame)
+        total, heading, incl = e.rmse_deg(sim.t > 10)
+        assert total < 1.0, frame
+
+
+def test_nan_samples_are_flagged_not_dropped():
+    sim = azimuth.simulate("random-motion", seed=5, duration=5)
+    acc = sim.acc.copy()
+    acc[200] = np.nan
+    out = azimuth.Filter("qkf", rate=sim.rate).update_batch(sim.gyr, acc, sim.mag)
+    assert len(out.quaternion) == len(sim.t)
+    assert out.flags(200) & azimuth.Status.ACC_MISSING
+    assert np.isfinite(out.quaternion[200]).all()
+    assert out.flags(0) & azimuth.Status.INITIALISED
+
+
+def test_bad_input_raises_value_errors_naming_the_argument():
+    f = azimuth.Filter("qkf", rate=100.0)
+    good = np.zeros((5, 3))
+    with pytest.raises(ValueError, match="gyr: expected shape"):
+        f.update_batch(np.zeros((5, 2)), good)
+    with pytest.raises(ValueError, match="acc: expected 5 rows"):
+        f.update_batch(good, np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="mag: expected numbers"):
+        f.update_batch(good, good, np.array([["a", "b", "c"]] * 5))
+    with pytest.raises(ValueError, match="t: time goes backwards"):
+        f.update_batch(good, good, t=np.array([0, 1, 2, 1.5, 3.0]))
+    with pytest.raises(ValueError, match="no parameter 'nope'"):
+        azimuth.Filter("qkf", nope=1)
+    with pytest.raises(ValueError, match="declination_deg"):
+        azimuth.Filter("qkf", declination_deg=1e308)
+    with pytest.raises(ValueError, match="unknown filter"):
+        azimuth.Filter("vqf")
+    no_rate = azimuth.Filter("qkf")
+    no_rate.update([0, 0, 0], [0, 0, -9.8])  # the first sample needs no dt
+    with pytest.raises(ValueError, match="dt is required"):
+        no_rate.update([0, 0, 0], [0, 0, -9.8])
+    with pytest.raises(ValueError, match="give t or dt, or a rate"):
+        azimuth.Filter("qkf").update_batch(good, good)
+
+
+def test_help_lists_every_parameter_with_unit_and_default():
+    doc = azimuth.Filter.__doc__
+    for f in azimuth.filters():
+        assert f["name"] in doc
+        for p in f["params"]:
+            assert p["name"] in doc
+    assert "gyr_noise_deg = 0.007 deg/s/sqrt(Hz)" in doc
+
+
+def test_fits_recover_the_simulated_sensors():
+    mag = azimuth.simulate("mag-turntable", seed=1)
+    fit = azimuth.calib.error_separation(mag.mag_raw, mag.platform_deg, dip_deg=60, field_uT=50)
+    truth = mag.truth
+    assert np.allclose(fit["k"], truth["mag_k"], rtol=1e-3)
+    assert np.allclose(fit["b"], truth["mag_b"], atol=0.5)
+    acc = azimuth.simulate("accel-six-position", seed=1)
+    a = azimuth.calib.accelerometer_six_position(acc.acc_raw, acc.position)
+    assert np.allclose(a["linear"]["M"], truth["acc"]["M"], rtol=0, atol=1e-6)  # 0.06 % of the diagonal
+    assert np.allclose(a["linear"]["o"], truth["acc"]["o"], atol=5e-3)
+    gyr = azimuth.simulate("gyro-rates", seed=1)
+    g = azimuth.calib.gyroscope_rates(gyr.gyr_raw, gyr.rate_dps, gyr.axis)
+    assert g["runs"] == 18
+    assert np.allclose(g["linear"]["M"], truth["gyr"]["M"], rtol=0, atol=2e-6)
+    assert np.allclose(g["linear"]["o"], truth["gyr"]["o"], atol=1e-3)
+    free = azimuth.simulate("mag-free-rotation", seed=1)
+    for method in (azimuth.calib.ellipsoid, azimuth.calib.traditional):
+        m = method(free.mag_raw, field_uT=50)
+        corrected = free.mag_raw @ np.asarray(m["linear"]["M"]).T + m["linear"]["o"]
+        assert abs(np.median(np.linalg.norm(corrected, axis=1)) - 50) < 1.0
+    with pytest.raises(ValueError):
+        azimuth.calib.error_separation(np.zeros((3, 3)), np.zeros((3, 3)))
+
+
+def test_calibration_file_round_trip_with_the_command_line(tmp_path):
+    session = tmp_path / "gyro.csv"
+    cal_file = tmp_path / "cal.json"
+    subprocess.run([CLI, "simulate", "gyro-rates", "-o", str(session)], check=True, capture_output=True)
+    subprocess.run([CLI, "calibrate", "gyro", str(session), "-o", str(cal_file)], check=True,
+                   capture_output=True)
+    cal = azimuth.Calibration.load(str(cal_file))
+    sim = azimuth.simulate("gyro-rates", seed=1)
+    fit = azimuth.calib.gyroscope_rates(sim.gyr_raw, sim.rate_dps, sim.axis)
+    assert np.allclose(np.asarray(cal.document["gyroscope"]["M"]), fit["linear"]["M"], rtol=1e-9)
+    gyr, acc, mag = cal.apply(gyr=sim.gyr_raw[:10])
+    assert acc is None and mag is None
+    assert np.allclose(gyr, sim.gyr_raw[:10] @ np.asarray(fit["linear"]["M"]).T + fit["linear"]["o"])
+    out = tmp_path / "again.json"
+    cal.with_fit(azimuth.calib.accelerometer_six_position(
+        azimuth.simulate("accel-six-position").acc_raw,
+        azimuth.simulate("accel-six-position").position)).save(str(out))
+    again = azimuth.Calibration.load(str(out))
+    assert "accelerometer" in again.document and "gyroscope" in again.document
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"schema": "azimuth-calibration", "version": 4294967297}))
+    with pytest.raises(ValueError, match="bad.json"):
+        azimuth.Calibration.load(str(bad))
+
+
+def test_errors_the_broad_way():
+    q_ref = np.tile([1.0, 0, 0, 0], (3, 1))
+    h = np.radians(10)
+    q_est = np.array([[np.cos(h / 2), 0, 0, np.sin(h / 2)],   # 10 deg about the vertical
+                      [np.cos(h / 2), np.sin(h / 2), 0, 0],   # 10 deg of tilt
+                      [1.0, 0, 0, 0]])
+    e = azimuth.eval.errors(q_est, q_ref)
+    assert np.allclose(np.degrees(e.heading), [10, 0, 0], atol=1e-9)
+    assert np.allclose(np.degrees(e.inclination), [0, 10, 0], atol=1e-9)
+    assert np.allclose(np.degrees(e.total), [10, 10, 0], atol=1e-9)
+    with pytest.raises(ValueError, match="q_ref"):
+        azimuth.eval.errors(q_est, q_ref[:2])

@@ -99,5 +99,5 @@ using AllFilters =
                      azimuth::Complementary<float>, azimuth::Complementary<double>,
                      azimuth::Madgwick<float>, azimuth::Madgwick<double>, azimuth::Mahony<float>,
                      azimuth::Mahony<double>>;
-TYPED_TEST_SUITE(NoAllocFilter, AllFilters);
+TYPED_TEST_SUITE(NoAllocFilter, AllFilters, ::testing::internal::DefaultNameGenerator);
 TYPED_TEST(NoAllocFilter, UpdatesDoNotAllocate) { EXPECT_EQ(allocationsDuringUpdates<TypeParam>(), 0); }

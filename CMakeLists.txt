@@ -15,6 +15,10 @@ option(AZIMUTH_WERROR "Treat warnings as errors" ON)
 option(AZIMUTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AZIMUTH_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(AZIMUTH_PYTHON "Build the Python extension azimuth._core (pybind11) into build/python" OFF)
+if(AZIMUTH_FUZZ)
+  # Coverage instrumentation for libFuzzer in every library, not only in the fuzz targets.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(AZIMUTH_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static libraries go into a shared module
 endif()

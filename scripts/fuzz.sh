@@ -12,9 +12,13 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebI
   -DAZIMUTH_FUZZ=ON -DAZIMUTH_SANITIZE=ON -DAZIMUTH_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j"$(nproc)"
 echo "fuzz tier: quick tests of the clang build"
-(cd "$build" && ctest -j"$(nproc)" -L 'unit|property|scenario' --output-on-failure | tail -n 4)
-mkdir -p "$build/findings"
 status=0
+if ! (cd "$build" && ctest -j"$(nproc)" -L 'unit|property|scenario' --output-on-failure >"$build/ctest.log" 2>&1); then
+  status=1
+  echo "fuzz tier: quick tests of the clang build FAILED:"
+fi
+grep -E "tests passed|tests failed|\(Failed\)" "$build/ctest.log" || true
+mkdir -p "$build/findings"
 for t in csv calibration filters; do
   corpus="$build/corpus/$t"
   mkdir -p "$corpus"

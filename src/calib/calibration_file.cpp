@@ -166,7 +166,7 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e99999
     throw CalibrationError(name + ": not valid JSON: " + e.what());
   }
   try {

@@ -41,7 +41,7 @@ std::vector<fs::path> trials() {
 TEST(Broad, FuseEnuRunsOnEveryRecordingAndScores) {
   const auto files = trials();
   if (files.empty()) GTEST_SKIP() << "BROAD data not found at " << broadDir() << ": skipped";
-  EXPECT_EQ(files.size(), 20u);
+  EXPECT_EQ(files.size(), trialLimit() > 0 ? std::min<std::size_t>(trialLimit(), 20) : 20u);
   double sum_total = 0;
   for (const auto& file : files) {
     io::ImuCsvReader in(file.string());

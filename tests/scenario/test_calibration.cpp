@@ -262,6 +262,8 @@ TEST(Calibration, FileRoundTripAndInvalidFilesNameTheField) {
     }
   };
   bad("{", "not valid JSON");
+  bad(R"({"schema":"azimuth-calibration","version":1,"gyroscope":{"o":[-5.8e29964,0,0]}})",
+      "cal.json: not valid JSON");  // found by fuzz_calibration: a number beyond double
   bad(R"({"schema":"other","version":1})", "field 'schema'");
   bad(R"({"schema":"azimuth-calibration"})", "field 'version' missing");
   bad(R"({"schema":"azimuth-calibration","version":1,"gyroscope":{"o":[0,0,0]}})",

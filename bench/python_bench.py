@@ -1,5 +1,6 @@
 """Benchmark of the Python package (not a test): Filter.update_batch over one BROAD recording
-against the same loop in C++ alone (azimuth._core._loop_only, no output arrays), and per-sample
+against the same loop in C++ alone (azimuth._core._loop_only: every row kept in a std::vector, as a
+C++ program would), and per-sample
 Filter.update() calls from Python. Prints ns per sample, best of --repeat runs.
 
     python3 bench/python_bench.py [--data ../shared/data/broad] [--filter qkf] [--repeat 7]
@@ -53,9 +54,9 @@ def main():
 
     per_sample = best(streaming, max(1, a.repeat // 3))
     print(f"{files[0].name}: {n} samples, filter {a.filter}")
-    print(f"  C++ loop alone (run::Fuser):   {loop:8.1f} ns/sample")
-    print(f"  update_batch:                  {batch:8.1f} ns/sample  ({100 * (batch / loop - 1):+.1f} % vs the C++ loop)")
-    print(f"  update() per sample from Python: {per_sample:6.0f} ns/sample")
+    print(f"  C++ loop alone (run::Fuser, rows kept): {loop:8.1f} ns/sample")
+    print(f"  update_batch:                          {batch:8.1f} ns/sample  ({100 * (batch / loop - 1):+.1f} % vs the C++ loop)")
+    print(f"  update() per sample from Python:       {per_sample:8.0f} ns/sample")
     return 0
 
 

@@ -352,7 +352,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("parameters", &PyFilter::parameters);
 
   // For the benchmark (bench/python_bench.py): the same loop as update_batch through run::Fuser,
-  // writing nothing back: what the C++ loop alone costs on the arrays.
+  // as a C++ program would run it, keeping every row in a std::vector (the outputs update_batch
+  // returns, in C++'s own containers): what the loop costs without the binding.
   m.def("_loop_only", [](const std::string& name, const py::object& gyr_o, const py::object& acc_o,
                          const py::object& mag_o, double rate) {
     const Array gyr = matrix(gyr_o, "gyr", 3);
@@ -363,6 +364,8 @@ PYBIND11_MODULE(_core, m) {
     run::Fuser fuser(*filter, o);
     double sink = 0;
     py::gil_scoped_release release;
+    std::vector<run::FusedRow> rows;
+    rows.reserve(static_cast<std::size_t>(gyr.shape(0)));
     const double* g = gyr.data();
     const double* a = acc.data();
     const double* mm = mag.data();
@@ -370,8 +373,9 @@ PYBIND11_MODULE(_core, m) {
       const auto row = fuser.update(V(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
                                     V(a[3 * k], a[3 * k + 1], a[3 * k + 2]),
                                     V(mm[3 * k], mm[3 * k + 1], mm[3 * k + 2]), k == 0 ? 0.0 : 1.0 / rate);
-      sink += row.q_nb.w;
+      rows.push_back(row);
     }
+    for (const auto& r : rows) sink += r.q_nb.w;
     return sink;
   });
 

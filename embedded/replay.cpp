@@ -19,7 +19,9 @@ int semihost(int op, const void* arg) {
   asm volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
   return r0;
 }
-void writeText(const char* s) { semihost(0x04, s); }
+void writeText(const char* s) {
+  semihost(0x04, s);
+}
 [[noreturn]] void exitWith(int code) {
   // SYS_EXIT with ADP_Stopped_ApplicationExit (exit status 0) or ADP_Stopped_RunTimeErrorUnknown.
   semihost(0x18, reinterpret_cast<const void*>(code == 0 ? 0x20026u : 0x20023u));
@@ -35,8 +37,12 @@ void writeText(const char* s) { semihost(0x04, s); }
 #include <vector>
 namespace {
 std::FILE* g_out = stdout;
-void writeText(const char* s) { std::fputs(s, g_out); }
-[[noreturn]] void exitWith(int code) { std::exit(code); }
+void writeText(const char* s) {
+  std::fputs(s, g_out);
+}
+[[noreturn]] void exitWith(int code) {
+  std::exit(code);
+}
 }  // namespace
 #endif
 
@@ -135,12 +141,15 @@ int compare(const char* path, double tolerance) {
     for (const Row& t : target)
       if (std::strcmp(t.name, h.name) == 0 && t.k == h.k) {
         ++matched;
-        for (int i = 0; i < 4; ++i) worst = std::max(worst, std::fabs(double(t.q[i]) - double(h.q[i])));
+        for (int i = 0; i < 4; ++i)
+          worst = std::max(worst, std::fabs(double(t.q[i]) - double(h.q[i])));
       }
   }
   std::fclose(own);
-  std::printf("replay: %zu of %zu host rows on the target; largest quaternion difference %.3g "
-              "(tolerance %.3g)\n", matched, expected, worst, tolerance);
+  std::printf(
+      "replay: %zu of %zu host rows on the target; largest quaternion difference %.3g "
+      "(tolerance %.3g)\n",
+      matched, expected, worst, tolerance);
   return matched == expected && worst <= tolerance ? 0 : 1;
 }
 }  // namespace
@@ -148,7 +157,8 @@ int compare(const char* path, double tolerance) {
 
 int main(int argc, char** argv) {
 #if !defined(__arm__)
-  if (argc == 4 && std::strcmp(argv[1], "--compare") == 0) return compare(argv[2], std::atof(argv[3]));
+  if (argc == 4 && std::strcmp(argv[1], "--compare") == 0)
+    return compare(argv[2], std::atof(argv[3]));
 #else
   (void)argc;
   (void)argv;

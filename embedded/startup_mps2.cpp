@@ -17,9 +17,22 @@ void Default_Handler() {
 }
 
 __attribute__((section(".vectors"), used)) void (*const g_vectors[16])() = {
-    reinterpret_cast<void (*)()>(&__stack_top), Reset_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, nullptr, nullptr, nullptr, nullptr,
-    Default_Handler, Default_Handler, nullptr, Default_Handler, Default_Handler};
+    reinterpret_cast<void (*)()>(&__stack_top),
+    Reset_Handler,
+    Default_Handler,
+    Default_Handler,
+    Default_Handler,
+    Default_Handler,
+    Default_Handler,
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
+    Default_Handler,
+    Default_Handler,
+    nullptr,
+    Default_Handler,
+    Default_Handler};
 
 extern "C" __attribute__((naked, noreturn)) void Reset_Handler() {
   asm volatile(

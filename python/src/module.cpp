@@ -45,9 +45,10 @@ Array matrix(const py::object& obj, const char* name, py::ssize_t cols, py::ssiz
   Array a = Array::ensure(raw);
   if (!a) throw py::value_error(std::string(name) + ": cannot be read as float64");
   if (a.ndim() != 2 || a.shape(1) != cols)
-    throw py::value_error(std::string(name) + ": expected shape (N, " + std::to_string(cols) +
-                          "), got " + std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
-                                          a.shape(), a.shape() + a.ndim()))))));
+    throw py::value_error(
+        std::string(name) + ": expected shape (N, " + std::to_string(cols) + "), got " +
+        std::string(py::str(
+            py::tuple(py::cast(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))));
   if (rows >= 0 && a.shape(0) != rows)
     throw py::value_error(std::string(name) + ": expected " + std::to_string(rows) + " rows, got " +
                           std::to_string(a.shape(0)));
@@ -92,7 +93,8 @@ class PyFilter {
  public:
   PyFilter(const std::string& name, double rate, const std::string& frame, const py::dict& params)
       : name_(name), rate_(rate) {
-    if (!(rate >= 0) || !std::isfinite(rate)) throw py::value_error("rate must be a positive number [Hz]");
+    if (!(rate >= 0) || !std::isfinite(rate))
+      throw py::value_error("rate must be a positive number [Hz]");
     try {
       filter_ = run::makeFilter(name, paramsFrom(params));
     } catch (const std::invalid_argument& e) {
@@ -144,12 +146,14 @@ class PyFilter {
         dts = vector1(dt_o, "dt", n);
       }
     }
-    if (time_mode == 0 && !(rate_ > 0)) throw py::value_error("give t or dt, or a rate to the filter");
+    if (time_mode == 0 && !(rate_ > 0))
+      throw py::value_error("give t or dt, or a rate to the filter");
     if (time_mode == 1)
       for (py::ssize_t k = 1; k < n; ++k)
         if (!(t.at(k) >= t.at(k - 1)))
           throw py::value_error("t: time goes backwards at row " + std::to_string(k));
-    py::array_t<double> q({n, py::ssize_t(4)}), e({n, py::ssize_t(3)}), h(n), b({n, py::ssize_t(3)});
+    py::array_t<double> q({n, py::ssize_t(4)}), e({n, py::ssize_t(3)}), h(n),
+        b({n, py::ssize_t(3)});
     py::array_t<std::uint32_t> st(n);
     {
       const double* g = gyr.data();
@@ -171,9 +175,12 @@ class PyFilter {
       for (py::ssize_t k = 0; k < n; ++k) {
         double dt = 0;
         if (!(first && k == 0)) {
-          if (tp) dt = k == 0 ? tp[0] - t_last : tp[k] - tp[k - 1];
-          else if (dp) dt = dp[k];
-          else dt = step;
+          if (tp)
+            dt = k == 0 ? tp[0] - t_last : tp[k] - tp[k - 1];
+          else if (dp)
+            dt = dp[k];
+          else
+            dt = step;
         }
         const V mv = m ? V(m[3 * k], m[3 * k + 1], m[3 * k + 2]) : V::Constant(nan);
         row = fuser.update(V(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
@@ -209,7 +216,9 @@ class PyFilter {
     a.mutable_at(3) = row_.q_nb.z;
     return a;
   }
-  py::array_t<double> euler() const { return toArray(V(row_.euler.yaw, row_.euler.pitch, row_.euler.roll)); }
+  py::array_t<double> euler() const {
+    return toArray(V(row_.euler.yaw, row_.euler.pitch, row_.euler.roll));
+  }
   double heading() const { return row_.heading; }
   py::array_t<double> bias() const { return toArray(row_.gyr_bias_b); }
   std::uint32_t status() const { return row_.status; }
@@ -232,7 +241,8 @@ class PyFilter {
 std::vector<V> rows3(const py::object& obj, const char* name) {
   const Array a = matrix(obj, name, 3);
   std::vector<V> out(static_cast<std::size_t>(a.shape(0)));
-  for (py::ssize_t k = 0; k < a.shape(0); ++k) out[static_cast<std::size_t>(k)] = V(a.at(k, 0), a.at(k, 1), a.at(k, 2));
+  for (py::ssize_t k = 0; k < a.shape(0); ++k)
+    out[static_cast<std::size_t>(k)] = V(a.at(k, 0), a.at(k, 1), a.at(k, 2));
   return out;
 }
 py::array_t<double> mat3(const Mat3<double>& m) {
@@ -308,31 +318,34 @@ PYBIND11_MODULE(_core, m) {
   flags["HEADING_REACQUIRED"] = static_cast<std::uint32_t>(kStatusHeadingReacquired);
   m.attr("STATUS_FLAGS") = flags;
 
-  m.def("filters", [] {
-    py::list out;
-    for (const auto& f : run::availableFilters()) {
-      py::list params;
-      for (const auto& p : f.params) {
-        py::dict d;
-        d["name"] = p.name;
-        d["unit"] = p.unit;
-        d["default"] = p.default_value;
-        d["min"] = p.min;
-        d["max"] = p.max;
-        d["zero_is_off"] = p.zero_is_off;
-        d["switch"] = p.is_switch;
-        d["advanced"] = p.advanced;
-        d["help"] = p.help;
-        params.append(d);
-      }
-      py::dict d;
-      d["name"] = f.name;
-      d["description"] = f.description;
-      d["params"] = params;
-      out.append(d);
-    }
-    return out;
-  }, "The filters and their parameters, from the core's parameter tables.");
+  m.def(
+      "filters",
+      [] {
+        py::list out;
+        for (const auto& f : run::availableFilters()) {
+          py::list params;
+          for (const auto& p : f.params) {
+            py::dict d;
+            d["name"] = p.name;
+            d["unit"] = p.unit;
+            d["default"] = p.default_value;
+            d["min"] = p.min;
+            d["max"] = p.max;
+            d["zero_is_off"] = p.zero_is_off;
+            d["switch"] = p.is_switch;
+            d["advanced"] = p.advanced;
+            d["help"] = p.help;
+            params.append(d);
+          }
+          py::dict d;
+          d["name"] = f.name;
+          d["description"] = f.description;
+          d["params"] = params;
+          out.append(d);
+        }
+        return out;
+      },
+      "The filters and their parameters, from the core's parameter tables.");
 
   py::class_<PyFilter>(m, "Filter")
       .def(py::init<const std::string&, double, const std::string&, const py::dict&>(),
@@ -370,9 +383,9 @@ PYBIND11_MODULE(_core, m) {
     const double* a = acc.data();
     const double* mm = mag.data();
     for (py::ssize_t k = 0; k < gyr.shape(0); ++k) {
-      const auto row = fuser.update(V(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
-                                    V(a[3 * k], a[3 * k + 1], a[3 * k + 2]),
-                                    V(mm[3 * k], mm[3 * k + 1], mm[3 * k + 2]), k == 0 ? 0.0 : 1.0 / rate);
+      const auto row = fuser.update(
+          V(g[3 * k], g[3 * k + 1], g[3 * k + 2]), V(a[3 * k], a[3 * k + 1], a[3 * k + 2]),
+          V(mm[3 * k], mm[3 * k + 1], mm[3 * k + 2]), k == 0 ? 0.0 : 1.0 / rate);
       rows.push_back(row);
     }
     for (const auto& r : rows) sink += r.q_nb.w;
@@ -380,8 +393,8 @@ PYBIND11_MODULE(_core, m) {
   });
 
   // ---- calibration ----
-  m.def("mag_fit", [](const py::object& raw, const py::object& platform_deg, const std::string& method,
-                      const py::object& dip_deg, double field_uT) {
+  m.def("mag_fit", [](const py::object& raw, const py::object& platform_deg,
+                      const std::string& method, const py::object& dip_deg, double field_uT) {
     return calibErrors([&] {
       calib::MagSession s;
       s.raw = rows3(raw, "raw");
@@ -404,7 +417,8 @@ PYBIND11_MODULE(_core, m) {
       calib::AccelSession s;
       s.raw = rows3(raw, "raw");
       s.position = position.empty() ? std::vector<std::string>(s.raw.size()) : position;
-      if (s.position.size() != s.raw.size()) throw py::value_error("position: expected one label per row");
+      if (s.position.size() != s.raw.size())
+        throw py::value_error("position: expected one label per row");
       calib::AccelOptions o;
       o.min_samples = min_samples;
       const auto c = calib::calibrateAccel(s, o);
@@ -427,7 +441,8 @@ PYBIND11_MODULE(_core, m) {
         const Array r = vector1(rate_dps, "rate_dps", n);
         for (py::ssize_t k = 0; k < n; ++k) s.rate_dps.push_back(r.at(k));
         s.axis = axis;
-        if (static_cast<py::ssize_t>(s.axis.size()) != n) throw py::value_error("axis: expected one label per row");
+        if (static_cast<py::ssize_t>(s.axis.size()) != n)
+          throw py::value_error("axis: expected one label per row");
       } else {
         s.rate_dps.assign(s.raw.size(), std::nan(""));
         s.axis.assign(s.raw.size(), "");

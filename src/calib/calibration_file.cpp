@@ -89,9 +89,12 @@ Mat3<double> readMat(const json& j, const std::string& path) {
   const Eigen::JacobiSVD<Mat3<double>> svd(m);
   const auto sv = svd.singularValues();
   if (!(sv(2) > 0.0) || sv(0) / sv(2) > kMaxCalibrationCondition)
-    throw CalibrationError("calibration file: field '" + path + "' is singular or ill-conditioned "
-                           "(condition number " + (sv(2) > 0.0 ? std::to_string(sv(0) / sv(2)) : std::string("infinite")) +
-                           ", at most " + std::to_string(static_cast<int>(kMaxCalibrationCondition)) + " accepted)");
+    throw CalibrationError(
+        "calibration file: field '" + path +
+        "' is singular or ill-conditioned "
+        "(condition number " +
+        (sv(2) > 0.0 ? std::to_string(sv(0) / sv(2)) : std::string("infinite")) + ", at most " +
+        std::to_string(static_cast<int>(kMaxCalibrationCondition)) + " accepted)");
   return m;
 }
 Vec3<double> readVec(const json& j, const std::string& path) {

@@ -7,12 +7,23 @@ std::string escapeXml(const std::string& text) {
   o.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&#39;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      case '\'':
+        o += "&#39;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -57,7 +68,9 @@ std::string figureHtml(const std::string& caption, const std::vector<std::string
 std::string HtmlPage::str() const {
   return "<!doctype html>\n<html lang='en'><head><meta charset='utf-8'>\n"
          "<meta name='viewport' content='width=device-width, initial-scale=1'>\n"
-         "<title>" + escapeXml(title) + "</title>\n"
+         "<title>" +
+         escapeXml(title) +
+         "</title>\n"
          "<style>\n"
          "body{font-family:system-ui,sans-serif;max-width:1250px;margin:1em auto;padding:0 1em;"
          "color:#222;line-height:1.4}\n"
@@ -76,8 +89,8 @@ std::string HtmlPage::str() const {
          "p.reading{max-width:60em}\n"
          "@media print{body{max-width:none;font-size:10pt}figure,table{break-inside:avoid}"
          ".panels img{max-width:48%}}\n"
-         "</style></head>\n<body>\n<h1>" + escapeXml(title) + "</h1>\n" + body +
-         "</body></html>\n";
+         "</style></head>\n<body>\n<h1>" +
+         escapeXml(title) + "</h1>\n" + body + "</body></html>\n";
 }
 
 }  // namespace azimuth::eval

@@ -17,7 +17,9 @@ namespace {
 const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                           "#8c564b", "#e377c2", "#7f7f7f", "#17becf", "#bcbd22"};
 
-std::string esc(const std::string& s) { return escapeXml(s); }
+std::string esc(const std::string& s) {
+  return escapeXml(s);
+}
 std::string num(double v) {
   if (std::fabs(v) < 1e-9) v = 0.0;  // no "-0" tick labels
   char b[32];
@@ -165,6 +167,8 @@ std::string toSvg(const BarChart& c) {
   return o.str();
 }
 
-void writeFile(const std::string& path, const std::string& text) { io::writeFileAtomic(path, text); }
+void writeFile(const std::string& path, const std::string& text) {
+  io::writeFileAtomic(path, text);
+}
 
 }  // namespace azimuth::eval

@@ -118,9 +118,8 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
         auto it = per_trial.find(r.trial);
         if (it == per_trial.end()) continue;
         char buf[160];
-        std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f\n",
-                      publishedLabel(name).c_str(), it->second.total, it->second.heading,
-                      it->second.inclination);
+        std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f\n", publishedLabel(name).c_str(),
+                      it->second.total, it->second.heading, it->second.inclination);
         os << buf;
       }
     }
@@ -259,11 +258,12 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     b.y_label = "RMSE [deg]";
     b.categories = filters;
     Series h{"heading", {}, std::vector<double>(filters.size(), std::nan("")), "#1f77b4", false};
-    Series i{"inclination", {}, std::vector<double>(filters.size(), std::nan("")), "#ff7f0e", false};
+    Series i{
+        "inclination", {}, std::vector<double>(filters.size(), std::nan("")), "#ff7f0e", false};
     for (const auto& m : means) {
       if (m.group != "all") continue;
-      const size_t fi = static_cast<size_t>(
-          std::find(filters.begin(), filters.end(), label(m)) - filters.begin());
+      const size_t fi = static_cast<size_t>(std::find(filters.begin(), filters.end(), label(m)) -
+                                            filters.begin());
       h.y[fi] = deg(m.rmse.heading);
       i.y[fi] = deg(m.rmse.inclination);
     }
@@ -274,7 +274,9 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
 
   // Tables: rows = groups (then trials), columns = every filter and every baseline; each cell
   // total / heading / inclination, the lowest total of the row marked.
-  const auto cellText = [](double t, double h, double i) { return fmt("%.2f / %.2f / %.2f", t, h, i); };
+  const auto cellText = [](double t, double h, double i) {
+    return fmt("%.2f / %.2f / %.2f", t, h, i);
+  };
   HtmlTable gt;
   gt.caption = "Mean of per-trial RMSE per group, total / heading / inclination [deg]";
   gt.header = {"group", "trials"};
@@ -286,8 +288,8 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     int best_i = -1;
     for (const auto& m : means) {
       if (m.group != g) continue;
-      const size_t fi = static_cast<size_t>(
-          std::find(filters.begin(), filters.end(), label(m)) - filters.begin());
+      const size_t fi = static_cast<size_t>(std::find(filters.begin(), filters.end(), label(m)) -
+                                            filters.begin());
       auto& c = row[fi + 2];
       c.text = cellText(deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination));
       c.numeric = true;
@@ -326,7 +328,8 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     for (const auto& [name, per_trial] : baselines) {
       const auto it = per_trial.find(t);
       if (it != per_trial.end())
-        put(publishedLabel(name), it->second.total, it->second.heading, it->second.inclination, true);
+        put(publishedLabel(name), it->second.total, it->second.heading, it->second.inclination,
+            true);
     }
     if (best_i > 0) row[best_i].best = true;
     tt.rows.push_back(row);
@@ -334,11 +337,12 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
 
   HtmlPage page;
   page.title = "Orientation errors";
-  page.raw("<p>RMSE over the scored samples (movement = 1, valid reference), the BROAD recipe "
-           "(docs/evaluation.md). Columns named <i>published:&hellip;</i> are figures published "
-           "with the data set, not computed here. &#9733; marks the lowest total of a row. Files: "
-           "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>, "
-           "<a href='groups.csv'>groups.csv</a>.</p>\n");
+  page.raw(
+      "<p>RMSE over the scored samples (movement = 1, valid reference), the BROAD recipe "
+      "(docs/evaluation.md). Columns named <i>published:&hellip;</i> are figures published "
+      "with the data set, not computed here. &#9733; marks the lowest total of a row. Files: "
+      "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>, "
+      "<a href='groups.csv'>groups.csv</a>.</p>\n");
   if (!failures.empty()) {
     HtmlTable ft;
     ft.caption = std::to_string(failures.size()) + " runs could not be scored";
@@ -361,6 +365,8 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
   writeFile((fs::path(dir) / "index.html").string(), page.str());
 }
 
-std::string publishedLabel(const std::string& name) { return "published:" + name; }
+std::string publishedLabel(const std::string& name) {
+  return "published:" + name;
+}
 
 }  // namespace azimuth::eval

@@ -65,7 +65,8 @@ struct CsvReader::Impl {
     if (!gzip) {
       out_len = std::fread(out.data(), 1, out.size(), f);
       if (out_len == 0) {
-        if (std::ferror(f)) throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
+        if (std::ferror(f))
+          throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
         eof = true;
         return false;
       }
@@ -75,9 +76,11 @@ struct CsvReader::Impl {
       if (z.avail_in == 0) {
         z.next_in = in.data();
         z.avail_in = static_cast<uInt>(readRaw(in.data(), in.size()));
-        if (std::ferror(f)) throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
+        if (std::ferror(f))
+          throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
         if (z.avail_in == 0) {
-          if (!member_done) throw std::runtime_error("truncated gzip stream (the file ends inside it)");
+          if (!member_done)
+            throw std::runtime_error("truncated gzip stream (the file ends inside it)");
           eof = true;
           return false;
         }
@@ -95,8 +98,10 @@ struct CsvReader::Impl {
       out_len = out.size() - z.avail_out;
       if (rc == Z_STREAM_END) {
         member_done = true;
-      } else if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT || rc == Z_MEM_ERROR || rc == Z_STREAM_ERROR) {
-        throw std::runtime_error(std::string("corrupt gzip data: ") + (z.msg ? z.msg : "inflate failed"));
+      } else if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT || rc == Z_MEM_ERROR ||
+                 rc == Z_STREAM_ERROR) {
+        throw std::runtime_error(std::string("corrupt gzip data: ") +
+                                 (z.msg ? z.msg : "inflate failed"));
       }
     }
     return true;
@@ -283,7 +288,8 @@ void CsvWriter::commit() {
 }
 void CsvWriter::write(const char* data, std::size_t n) {
   if (gz_) {
-    if (n > 0 && gzwrite(static_cast<gzFile>(gz_), data, static_cast<unsigned>(n)) != static_cast<int>(n))
+    if (n > 0 &&
+        gzwrite(static_cast<gzFile>(gz_), data, static_cast<unsigned>(n)) != static_cast<int>(n))
       throw InputError(path_, 0, "", "write failed");
   } else if (f_ && n > 0 && std::fwrite(data, 1, n, f_) != n) {
     throw InputError(path_, 0, "", std::string("write failed: ") + std::strerror(errno));

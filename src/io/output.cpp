@@ -21,8 +21,9 @@ void refuseSameFile(const std::vector<std::string>& inputs, const std::string& o
   std::error_code ec;
   for (const auto& in : inputs) {
     if (in == "-" || in.empty()) continue;
-    const bool same = fs::absolute(in, ec).lexically_normal() == fs::absolute(output, ec).lexically_normal() ||
-                      (fs::exists(in, ec) && fs::exists(output, ec) && fs::equivalent(in, output, ec));
+    const bool same =
+        fs::absolute(in, ec).lexically_normal() == fs::absolute(output, ec).lexically_normal() ||
+        (fs::exists(in, ec) && fs::exists(output, ec) && fs::equivalent(in, output, ec));
     if (same)
       throw std::runtime_error(output + ": the output is the input " + in +
                                "; refused before anything was opened (nothing written)");

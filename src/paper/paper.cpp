@@ -77,7 +77,9 @@ struct Report {
 eval::HtmlCell num(const char* fmt, double v, bool reference = false) {
   return {f(fmt, v), false, true, reference};
 }
-eval::HtmlCell text(const std::string& s) { return {s, false, false, false}; }
+eval::HtmlCell text(const std::string& s) {
+  return {s, false, false, false};
+}
 
 // Table 4 / Fig. 2: heading by eqs. 1-2 from the calibrated magnetometer, with the tilt of the
 // calibrated accelerometer (eqs. 9-10), each held 1 s (averaged), over 24 headings.
@@ -130,7 +132,9 @@ int run(const Options& o, std::ostream& os) {
       "Chu et al., \"Magnetic Orientation System Based on Magnetometer, Accelerometer and "
       "Gyroscope\", CAAI Trans. Intell. Technol. 2017: its calibrations (section 3), heading "
       "accuracy (Table 4) and fusion modes (section 5) rerun on Azimuth's simulator of the sensors "
-      "and the 3-D rotation platform (seed " + std::to_string(o.seed) + "). The simulated sensors "
+      "and the 3-D rotation platform (seed " +
+      std::to_string(o.seed) +
+      "). The simulated sensors "
       "carry the paper's calibration results as their true errors; noise per sample: gyro " +
       f("%.3f", rad2deg(sensors.gyr_noise)) + " deg/s, accelerometer " +
       f("%.3f", sensors.acc_noise) + " m/s^2, magnetometer " + f("%.3f", sensors.mag_noise) +
@@ -179,8 +183,9 @@ int run(const Options& o, std::ostream& os) {
              " deg at most (" + f("%.1f", worst_sigmas) +
              " of its own standard deviations). The simulated truth is the paper's printed angles "
              "with each row normalised to a unit direction; where the printed rows are not unit "
-             "vectors the two differ, by up to " + f("%.2f", worst_printed) + " deg at (" +
-             printed_at + "): a printed angle that cannot belong to a unit sensing axis together "
+             "vectors the two differ, by up to " +
+             f("%.2f", worst_printed) + " deg at (" + printed_at +
+             "): a printed angle that cannot belong to a unit sensing axis together "
              "with the other two of its row (a typo of the extracted text, or of the paper).";
     r.table(t);
   }
@@ -197,12 +202,12 @@ int run(const Options& o, std::ostream& os) {
       db = std::max(db, std::fabs(sep.model.b(i) - truth.b(i)));
     }
     shown["table1_k_x"] = f("%.2f", sep.model.k(0));
-    t.note = "Sensitivities agree with the paper's to " + f("%.2f", dk) + " LSB per H_e and biases to " +
-             f("%.2f", db) + " LSB; the fit estimates the dip as " + f("%.3f", sep.dip_deg) +
-             " deg (simulated " + f("%.1f", field.dip_deg) + "), with a residual of " +
-             f("%.2f", sep.residual_rms_lsb) + " LSB, direction coverage " +
-             f("%.2f", sep.coverage) + " and a corrected field norm spread of " +
-             f("%.5f", sep.norm_spread) + ".";
+    t.note = "Sensitivities agree with the paper's to " + f("%.2f", dk) +
+             " LSB per H_e and biases to " + f("%.2f", db) + " LSB; the fit estimates the dip as " +
+             f("%.3f", sep.dip_deg) + " deg (simulated " + f("%.1f", field.dip_deg) +
+             "), with a residual of " + f("%.2f", sep.residual_rms_lsb) +
+             " LSB, direction coverage " + f("%.2f", sep.coverage) +
+             " and a corrected field norm spread of " + f("%.5f", sep.norm_spread) + ".";
     r.table(t);
   }
   {  // Fig. 1 data and plot: raw points as markers, the fit as a line.
@@ -267,12 +272,13 @@ int run(const Options& o, std::ostream& os) {
       dz = std::max(dz, std::fabs(A0(i) - t3.o(i)));
     }
     shown["table3_A10"] = f("%.7f", A0(0));
-    t.note = "The 12 coefficients of the six-position least squares: the matrix agrees with the "
-             "paper's to " + f("%.1e", dm) + " and the offsets to " + f("%.1e", dz) +
-             " g (" + f("%.2f", dz * 1000.0) +
-             " mg, the quantisation and noise of the simulated sensor). Residual " +
-             f("%.4f", acc.fit.residual_rms) + " m/s^2; the corrected |g| spreads by " +
-             f("%.4f", acc.norm_spread) + " m/s^2 over the six positions.";
+    t.note =
+        "The 12 coefficients of the six-position least squares: the matrix agrees with the "
+        "paper's to " +
+        f("%.1e", dm) + " and the offsets to " + f("%.1e", dz) + " g (" + f("%.2f", dz * 1000.0) +
+        " mg, the quantisation and noise of the simulated sensor). Residual " +
+        f("%.4f", acc.fit.residual_rms) + " m/s^2; the corrected |g| spreads by " +
+        f("%.4f", acc.norm_spread) + " m/s^2 over the six positions.";
     r.table(t);
   }
 
@@ -283,8 +289,8 @@ int run(const Options& o, std::ostream& os) {
   {
     eval::HtmlTable t;
     t.caption = "Eq. 17: gyroscope coefficients K (eq. 14 layout, deg/s)";
-    t.header = {"row", "column x fitted", "x paper", "column y fitted", "y paper",
-                "column z fitted", "z paper"};
+    t.header = {"row",     "column x fitted", "x paper", "column y fitted",
+                "y paper", "column z fitted", "z paper"};
     double dk = 0, d0 = 0;
     for (int i = 0; i < 4; ++i) {
       std::vector<eval::HtmlCell> row{text(i < 3 ? "K" + std::to_string(i + 1) : "K0 (bias)")};
@@ -297,9 +303,11 @@ int run(const Options& o, std::ostream& os) {
       t.rows.push_back(row);
     }
     shown["eq17_K0_x"] = f("%.7f", gyr.fit_dps.K(3, 0));
-    t.note = "Three positions at +-20, +-100 and +-300 deg/s: the scale and cross-axis terms agree "
-             "with eq. 17 to " + f("%.1e", dk) + " and the biases to " + f("%.4f", d0) +
-             " deg/s, within what 0.05 deg/s of noise per sample allows.";
+    t.note =
+        "Three positions at +-20, +-100 and +-300 deg/s: the scale and cross-axis terms agree "
+        "with eq. 17 to " +
+        f("%.1e", dk) + " and the biases to " + f("%.4f", d0) +
+        " deg/s, within what 0.05 deg/s of noise per sample allows.";
     r.table(t);
   }
 
@@ -308,8 +316,8 @@ int run(const Options& o, std::ostream& os) {
   {
     eval::HtmlTable t;
     t.caption = "Table 4: maximum heading error over 24 headings [deg]";
-    t.header = {"attitude", "error separation", "paper", "ellipsoid", "paper", "traditional",
-                "paper"};
+    t.header = {"attitude", "error separation", "paper", "ellipsoid",
+                "paper",    "traditional",      "paper"};
     const double paper4[3][3] = {{0.2, 0.4, 0.8}, {0.3, 0.8, 1.0}, {0.4, 1.2, 1.6}};
     const std::pair<double, double> att4[3] = {{0, 0}, {-30, -30}, {-60, 60}};
     bool ranked = true;
@@ -324,19 +332,23 @@ int run(const Options& o, std::ostream& os) {
           maxAbs(headingErrors(tra.linear, acc.fit.model, sensors, field, p, rl, nullptr));
       ranked = ranked && es < el && es < tr;
       es_max = std::max(es_max, es);
-      std::vector<eval::HtmlCell> row{
-          text("pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl)), num("%.2f", es),
-          num("%.1f", paper4[k][0], true), num("%.2f", el), num("%.1f", paper4[k][1], true),
-          num("%.2f", tr), num("%.1f", paper4[k][2], true)};
+      std::vector<eval::HtmlCell> row{text("pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl)),
+                                      num("%.2f", es),
+                                      num("%.1f", paper4[k][0], true),
+                                      num("%.2f", el),
+                                      num("%.1f", paper4[k][1], true),
+                                      num("%.2f", tr),
+                                      num("%.1f", paper4[k][2], true)};
       // The best of our three methods in this row.
       const int best = es <= el && es <= tr ? 1 : (el <= tr ? 3 : 5);
       row[static_cast<std::size_t>(best)].best = true;
       t.rows.push_back(row);
     }
     shown["table4_error_separation_level"] = t.rows[0][1].text;
-    t.note = std::string("Heading by eqs. 1-2 with the calibrated accelerometer's tilt (1 s "
-                         "averages); error separation fitted on the turntable session, ellipsoid "
-                         "and traditional on 60 s of free rotation. ") +
+    t.note = std::string(
+                 "Heading by eqs. 1-2 with the calibrated accelerometer's tilt (1 s "
+                 "averages); error separation fitted on the turntable session, ellipsoid "
+                 "and traditional on 60 s of free rotation. ") +
              (ranked ? "The paper's ranking holds: error separation is the most accurate at "
                        "every attitude. "
                      : "The paper's ranking does not hold at every attitude here. ") +
@@ -458,10 +470,18 @@ int run(const Options& o, std::ostream& os) {
     const char* labels[3] = {"yaw", "pitch", "roll"};
     for (int k = 0; k < 3; ++k) {
       const std::string label = labels[k];
-      eval::LineChart ch{modes[mi].paper_fig + ": " + modes[mi].title + ", " + label, "time [s]",
-                         label + " [deg]", {}, 600, 300};
+      eval::LineChart ch{modes[mi].paper_fig + ": " + modes[mi].title + ", " + label,
+                         "time [s]",
+                         label + " [deg]",
+                         {},
+                         600,
+                         300};
       eval::LineChart ce{modes[mi].paper_fig + ": " + label + " error (estimate - reference)",
-                         "time [s]", label + " error [deg]", {}, 600, 300};
+                         "time [s]",
+                         label + " error [deg]",
+                         {},
+                         600,
+                         300};
       ch.series.push_back({"measured (acc + mag)", t, angle["measured"][k], "#1f77b4", false});
       for (const auto& fl : filters) {
         const std::string& name = fl.first;
@@ -475,28 +495,32 @@ int run(const Options& o, std::ostream& os) {
       images.push_back(base + ".svg");
       images.push_back(base + "_error.svg");
     }
-    r.figure(modes[mi].paper_fig + ": " + modes[mi].title +
-                 ": yaw, pitch and roll of every filter against the reference, each with its error",
-             images,
-             "Left: the angle of the measured attitude (acc + mag alone), of each filter and of the "
-             "reference (dashed). Right: each filter's error, estimate minus reference, on a scale "
-             "that shows tenths of a degree (the measured attitude's error, up to " +
-                 f("%.1f", std::max({mres.yaw, mres.pitch, mres.roll})) +
-                 " deg, is left out of it; Table 5 gives its maxima).");
+    r.figure(
+        modes[mi].paper_fig + ": " + modes[mi].title +
+            ": yaw, pitch and roll of every filter against the reference, each with its error",
+        images,
+        "Left: the angle of the measured attitude (acc + mag alone), of each filter and of the "
+        "reference (dashed). Right: each filter's error, estimate minus reference, on a scale "
+        "that shows tenths of a degree (the measured attitude's error, up to " +
+            f("%.1f", std::max({mres.yaw, mres.pitch, mres.roll})) +
+            " deg, is left out of it; Table 5 gives its maxima).");
   }
   {
     eval::HtmlTable t;
     t.caption = "Table 5: maximum heading (yaw) error [deg]";
-    t.header = {"mode", "measured", "q-KF (paper)", "paper", "EKF", "paper", "CF", "paper",
-                "qkf (Azimuth default)"};
+    t.header = {"mode", "measured", "q-KF (paper)",         "paper", "EKF", "paper",
+                "CF",   "paper",    "qkf (Azimuth default)"};
     int paper_order = 0;
     for (size_t mi = 0; mi < modes.size(); ++mi) {
-      std::vector<eval::HtmlCell> row{
-          text(modes[mi].title),           num("%.2f", measured[mi].yaw),
-          num("%.2f", results["qkf-paper"][mi].yaw), num("%.1f", paper5[mi][0], true),
-          num("%.2f", results["ekf"][mi].yaw),       num("%.1f", paper5[mi][1], true),
-          num("%.2f", results["cf"][mi].yaw),        num("%.1f", paper5[mi][2], true),
-          num("%.2f", results["qkf"][mi].yaw)};
+      std::vector<eval::HtmlCell> row{text(modes[mi].title),
+                                      num("%.2f", measured[mi].yaw),
+                                      num("%.2f", results["qkf-paper"][mi].yaw),
+                                      num("%.1f", paper5[mi][0], true),
+                                      num("%.2f", results["ekf"][mi].yaw),
+                                      num("%.1f", paper5[mi][1], true),
+                                      num("%.2f", results["cf"][mi].yaw),
+                                      num("%.1f", paper5[mi][2], true),
+                                      num("%.2f", results["qkf"][mi].yaw)};
       std::size_t best = 1;
       for (std::size_t c : {2u, 4u, 6u, 8u})
         if (std::stod(row[c].text) < std::stod(row[best].text)) best = c;
@@ -511,7 +535,8 @@ int run(const Options& o, std::ostream& os) {
     for (size_t mi = 0; mi < modes.size(); ++mi) {
       worst_ratio = std::min(worst_ratio, measured[mi].yaw / results["qkf-paper"][mi].yaw);
       below_paper = below_paper && results["qkf-paper"][mi].yaw <= paper5[mi][0] &&
-                    results["ekf"][mi].yaw <= paper5[mi][1] && results["cf"][mi].yaw <= paper5[mi][2];
+                    results["ekf"][mi].yaw <= paper5[mi][1] &&
+                    results["cf"][mi].yaw <= paper5[mi][2];
     }
     const double static_qkf = results["qkf-paper"][0].yaw;
     shown["table5_qkf_paper_static"] = t.rows[0][2].text;
@@ -523,20 +548,24 @@ int run(const Options& o, std::ostream& os) {
         lo = std::min(lo, ratio);
         hi = std::max(hi, ratio);
       }
-    t.note = "The q-KF reduces the heading error of the measured attitude (acc + mag alone) at "
-             "least " + f("%.0f", worst_ratio) + "-fold in every mode (the paper: 0.4 to 0.1 static, "
-             "more than 10 to 2.8 and 6.5 to 2.5 dynamic); its static maximum, " +
-             f("%.2f", static_qkf) + " deg, " +
-             (std::fabs(static_qkf - paper5[0][0]) <= 0.05 ? "matches" : "is to be compared with") +
-             " the paper's 0.1 deg. " +
-             (below_paper ? "Every simulated error is at or below the paper's. "
-                          : "Some simulated errors exceed the paper's. ") +
-             "The paper ranks q-KF < EKF < CF in every mode; here that order holds in " +
-             std::to_string(paper_order) +
-             " of 3 modes. The simulated hand motion is smooth and the calibrated sensors are left "
-             "with white noise only, so the CF's fixed blend loses little, while the paper's "
-             "platform, moved by hand, adds vibration and errors no model here has; the paper's "
-             "dynamic figures are " + f("%.0f", lo) + "-" + f("%.0f", hi) + " times the simulated ones.";
+    t.note =
+        "The q-KF reduces the heading error of the measured attitude (acc + mag alone) at "
+        "least " +
+        f("%.0f", worst_ratio) +
+        "-fold in every mode (the paper: 0.4 to 0.1 static, "
+        "more than 10 to 2.8 and 6.5 to 2.5 dynamic); its static maximum, " +
+        f("%.2f", static_qkf) + " deg, " +
+        (std::fabs(static_qkf - paper5[0][0]) <= 0.05 ? "matches" : "is to be compared with") +
+        " the paper's 0.1 deg. " +
+        (below_paper ? "Every simulated error is at or below the paper's. "
+                     : "Some simulated errors exceed the paper's. ") +
+        "The paper ranks q-KF < EKF < CF in every mode; here that order holds in " +
+        std::to_string(paper_order) +
+        " of 3 modes. The simulated hand motion is smooth and the calibrated sensors are left "
+        "with white noise only, so the CF's fixed blend loses little, while the paper's "
+        "platform, moved by hand, adds vibration and errors no model here has; the paper's "
+        "dynamic figures are " +
+        f("%.0f", lo) + "-" + f("%.0f", hi) + " times the simulated ones.";
     r.table(t);
   }
   {
@@ -557,18 +586,19 @@ int run(const Options& o, std::ostream& os) {
     }
     // The paper reports the axis held still: pitch in Mode 2(a), roll in Mode 2(b).
     shown["attitude_qkf_paper_static"] = t.rows[0][2].text;
-    t.note = "The paper reports the error of the axis held still while the other is moved by hand: "
-             "0.3 deg (pitch, Mode 2(a)) and 1.8 deg (roll, Mode 2(b)) with its q-KF, 2.5 deg "
-             "measured. Here the held axis stays within " +
-             f("%.2f", results["qkf-paper"][2].pitch) + " and " +
-             f("%.2f", results["qkf-paper"][1].roll) + " deg with the q-KF and " +
-             f("%.2f", measured[2].pitch) + " / " + f("%.2f", measured[1].roll) +
-             " deg measured; the moved axis, which the paper could not observe (its platform's "
-             "reading was unknown while moving), is within " +
-             f("%.2f", std::max(results["qkf-paper"][1].pitch, results["qkf-paper"][2].roll)) +
-             " deg, where the accelerations of the hand on the 10 cm lever arm reach the "
-             "measured attitude (" + f("%.1f", std::max(measured[1].pitch, measured[2].roll)) +
-             " deg).";
+    t.note =
+        "The paper reports the error of the axis held still while the other is moved by hand: "
+        "0.3 deg (pitch, Mode 2(a)) and 1.8 deg (roll, Mode 2(b)) with its q-KF, 2.5 deg "
+        "measured. Here the held axis stays within " +
+        f("%.2f", results["qkf-paper"][2].pitch) + " and " +
+        f("%.2f", results["qkf-paper"][1].roll) + " deg with the q-KF and " +
+        f("%.2f", measured[2].pitch) + " / " + f("%.2f", measured[1].roll) +
+        " deg measured; the moved axis, which the paper could not observe (its platform's "
+        "reading was unknown while moving), is within " +
+        f("%.2f", std::max(results["qkf-paper"][1].pitch, results["qkf-paper"][2].roll)) +
+        " deg, where the accelerations of the hand on the 10 cm lever arm reach the "
+        "measured attitude (" +
+        f("%.1f", std::max(measured[1].pitch, measured[2].roll)) + " deg).";
     r.table(t);
   }
   {
@@ -576,14 +606,16 @@ int run(const Options& o, std::ostream& os) {
     j["seed"] = o.seed;
     for (size_t mi = 0; mi < modes.size(); ++mi) {
       j["table5"][modes[mi].scenario]["measured"] = measured[mi].yaw;
-      for (const auto& fl : filters) j["table5"][modes[mi].scenario][fl.first] = results[fl.first][mi].yaw;
+      for (const auto& fl : filters)
+        j["table5"][modes[mi].scenario][fl.first] = results[fl.first][mi].yaw;
     }
     j["units"] = "deg";
     j["shown"] = shown;
     eval::writeFile((fs::path(o.out_dir) / "summary.json").string(), j.dump(2) + "\n");
   }
-  r.page.raw("<p>Data: <a href='fig1_characteristic_curves.csv'>Fig. 1 characteristic curves</a>, "
-             "<a href='summary.json'>summary.json</a> (Table 5's figures).</p>\n");
+  r.page.raw(
+      "<p>Data: <a href='fig1_characteristic_curves.csv'>Fig. 1 characteristic curves</a>, "
+      "<a href='summary.json'>summary.json</a> (Table 5's figures).</p>\n");
   eval::writeFile((fs::path(o.out_dir) / "index.html").string(), r.page.str());
   os << "\nwrote " << o.out_dir << "/index.html (Tables 1, 3, 4, 5, eq. 17 and Figs. 1-5)\n";
   return 0;

@@ -29,7 +29,8 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
     const Quaternion<double> q_ned = filter_.quaternion();
     row.q_nb = nedToFrame(q_ned, options_.frame);
     row.euler = eulerFromQuat(row.q_nb);
-    const double yaw_ned = options_.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
+    const double yaw_ned =
+        options_.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
     row.heading = wrapTwoPi(yaw_ned);
   }
   row.gyr_bias_b = filter_.gyroBias();

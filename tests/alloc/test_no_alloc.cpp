@@ -100,4 +100,6 @@ using AllFilters =
                      azimuth::Madgwick<float>, azimuth::Madgwick<double>, azimuth::Mahony<float>,
                      azimuth::Mahony<double>>;
 TYPED_TEST_SUITE(NoAllocFilter, AllFilters, ::testing::internal::DefaultNameGenerator);
-TYPED_TEST(NoAllocFilter, UpdatesDoNotAllocate) { EXPECT_EQ(allocationsDuringUpdates<TypeParam>(), 0); }
+TYPED_TEST(NoAllocFilter, UpdatesDoNotAllocate) {
+  EXPECT_EQ(allocationsDuringUpdates<TypeParam>(), 0);
+}

@@ -37,7 +37,8 @@ inline Result runCli(const std::string& args) {
 /// A path in this test's own temporary directory (created; one per test and process).
 inline fs::path tmp(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
+  const std::string test =
+      info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
   const fs::path d =
       fs::temp_directory_path() / ("azimuth_cli_" + std::to_string(::getpid())) / test;
   fs::create_directories(d);

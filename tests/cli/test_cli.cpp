@@ -326,11 +326,13 @@ TEST(Cli, AFailedRunLeavesTheExistingOutputUntouched) {
 TEST(Cli, CalibrateWritesToDevicesWithoutReadingThem) {
   const fs::path d = tmp("sess");
   ASSERT_EQ(runCli("simulate mag-turntable -o " + (d.string() + ".csv")).code, 0);
-  const Result r = runCli("calibrate mag " + d.string() + ".csv --dip-deg 60 --field-uT 50 -o /dev/stdout");
+  const Result r =
+      runCli("calibrate mag " + d.string() + ".csv --dip-deg 60 --field-uT 50 -o /dev/stdout");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("\"magnetometer\""), std::string::npos);
   if (fs::exists("/dev/full")) {
-    const Result full = runCli("calibrate mag " + d.string() + ".csv --dip-deg 60 --field-uT 50 -o /dev/full");
+    const Result full =
+        runCli("calibrate mag " + d.string() + ".csv --dip-deg 60 --field-uT 50 -o /dev/full");
     EXPECT_NE(full.code, 0);
   }
 }
@@ -340,10 +342,12 @@ TEST(Cli, CalibrateWritesToDevicesWithoutReadingThem) {
 TEST(Cli, EvalScoresWhatItCanAndReportsEveryFailure) {
   const fs::path dir = tmp("mixed");
   fs::create_directories(dir);
-  const std::string head = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz\n";
+  const std::string head =
+      "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz\n";
   std::string good = head;
   for (int i = 0; i < 30; ++i)
-    good += std::to_string(0.01 * i) + ",0,0,0,0,0,-9.81,20,0,40,0,0.7071067811865476,0.7071067811865476,0\n";
+    good += std::to_string(0.01 * i) +
+            ",0,0,0,0,0,-9.81,20,0,40,0,0.7071067811865476,0.7071067811865476,0\n";
   std::ofstream(dir / "a_good.csv") << good;
   std::ofstream(dir / "b_broken.csv") << head << "0,0,0\n";
   std::ofstream(dir / "c_noref.csv") << header() << restRow(0) << restRow(0.01);

@@ -28,8 +28,9 @@ struct Rendered {
 };
 
 std::string unescape(std::string s) {
-  const std::pair<const char*, const char*> ents[] = {
-      {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&#39;", "'"}, {"&nbsp;", " "}, {"&amp;", "&"}};
+  const std::pair<const char*, const char*> ents[] = {{"&lt;", "<"},    {"&gt;", ">"},
+                                                      {"&quot;", "\""}, {"&#39;", "'"},
+                                                      {"&nbsp;", " "},  {"&amp;", "&"}};
   for (const auto& [from, to] : ents)
     for (std::size_t i = 0; (i = s.find(from, i)) != std::string::npos; i += std::string(to).size())
       s.replace(i, std::string(from).size(), to);
@@ -63,8 +64,7 @@ Rendered render(const std::string& browser, const fs::path& page) {
   const std::string cmd = browser +
                           " --headless --no-sandbox --disable-gpu --allow-file-access-from-files"
                           " --virtual-time-budget=10000 --dump-dom 'file://" +
-                          fs::absolute(probe).string() + "' > '" + dom.string() +
-                          "' 2>/dev/null";
+                          fs::absolute(probe).string() + "' > '" + dom.string() + "' 2>/dev/null";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const std::string out = readText(dom);
   fs::remove(probe);
@@ -127,7 +127,8 @@ TEST(ReportPages, EvalPageShowsItsTablesInTheBrowser) {
   std::vector<std::string> trials;
   for (const auto& e : fs::directory_iterator(data)) {
     const std::string n = e.path().filename().string();
-    if (n.size() > 7 && n.substr(n.size() - 7) == ".csv.gz") trials.push_back(n.substr(0, n.size() - 7));
+    if (n.size() > 7 && n.substr(n.size() - 7) == ".csv.gz")
+      trials.push_back(n.substr(0, n.size() - 7));
   }
   ASSERT_EQ(trials.size(), 2u);
   // Published figures for the first trial, in the BROAD baselines layout.
@@ -135,8 +136,9 @@ TEST(ReportPages, EvalPageShowsItsTablesInTheBrowser) {
       << "trial,groups,vqf_total_deg,vqf_heading_deg,vqf_inclination_deg\n"
       << trials[0] << ",demo,1.25,1.00,0.75\n";
   const fs::path out = tmp("evalout");
-  const Result r = runCli("eval --data " + data.string() + " --filter qkf --filter madgwick --baselines " +
-                          (data / "baselines.csv").string() + " --out " + out.string());
+  const Result r =
+      runCli("eval --data " + data.string() + " --filter qkf --filter madgwick --baselines " +
+             (data / "baselines.csv").string() + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const Rendered page = render(browser, out / "index.html");
   EXPECT_TRUE(page.errors.empty()) << page.errors.front();

@@ -275,16 +275,22 @@ TEST(Calibration, FileRoundTripAndInvalidFilesNameTheField) {
   // Finite but absurd: each refused by name, with the file name first (they used to be accepted
   // and give garbage with rc 0).
   const auto sec = [](const std::string& m, const std::string& o) {
-    return R"({"schema":"azimuth-calibration","version":1,"gyroscope":{"M":)" + m + R"(,"o":)" + o + "}}";
+    return R"({"schema":"azimuth-calibration","version":1,"gyroscope":{"M":)" + m + R"(,"o":)" + o +
+           "}}";
   };
-  bad(sec("[[1e308,0,0],[0,1e308,0],[0,0,1e308]]", "[0,0,0]"), "cal.json: field 'gyroscope.M' has an entry beyond");
-  bad(sec("[[1,0,0],[0,1,0],[0,0,1]]", "[1.7e308,0,0]"), "cal.json: field 'gyroscope.o' is not finite or beyond");
-  bad(sec("[[1,0,0],[0,1,0],[0,0,1e-400]]", "[0,0,0]"), "cal.json: field 'gyroscope.M' is singular");
+  bad(sec("[[1e308,0,0],[0,1e308,0],[0,0,1e308]]", "[0,0,0]"),
+      "cal.json: field 'gyroscope.M' has an entry beyond");
+  bad(sec("[[1,0,0],[0,1,0],[0,0,1]]", "[1.7e308,0,0]"),
+      "cal.json: field 'gyroscope.o' is not finite or beyond");
+  bad(sec("[[1,0,0],[0,1,0],[0,0,1e-400]]", "[0,0,0]"),
+      "cal.json: field 'gyroscope.M' is singular");
   bad(sec("[[1,0,0],[0,1,0],[0,0,1e-5]]", "[0,0,0]"), "ill-conditioned");
   bad(sec("[[1,1,0],[1,1.0000001,0],[0,0,1]]", "[0,0,0]"), "ill-conditioned");
   bad(R"({"schema":"azimuth-calibration","version":4294967297,"gyroscope":{"M":[[1,0,0],[0,1,0],[0,0,1]],"o":[0,0,0]}})",
       "cal.json: field 'version' must be 1");
-  bad(R"({"schema":"azimuth-calibration","version":1.0000001})", "cal.json: field 'version' must be 1");
+  bad(R"({"schema":"azimuth-calibration","version":1.0000001})",
+      "cal.json: field 'version' must be 1");
   // A sound one passes.
-  EXPECT_NO_THROW(calib::parseCalibration(sec("[[0.002,0,0],[0,0.002,0],[0,0,0.0021]]", "[0.01,0,0]"), "cal.json"));
+  EXPECT_NO_THROW(calib::parseCalibration(
+      sec("[[0.002,0,0],[0,0.002,0],[0,0,0.0021]]", "[0.01,0,0]"), "cal.json"));
 }

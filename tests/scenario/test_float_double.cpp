@@ -24,10 +24,11 @@ struct Pair {
       const double dt = k == 0 ? 0.0 : xs[k].t - xs[k - 1].t;
       d.update(xs[k].gyr_b, xs[k].acc_b, xs[k].mag_b, dt);
       f.update(xs[k].gyr_b.template cast<float>(), xs[k].acc_b.template cast<float>(),
-               xs[k].mag_b.template cast<float>(),
-               static_cast<float>(dt));
+               xs[k].mag_b.template cast<float>(), static_cast<float>(dt));
       if (k > 100)
-        worst = std::max(worst, eval::orientationError(d.quaternion(), f.quaternion().template cast<double>()).total);
+        worst = std::max(
+            worst,
+            eval::orientationError(d.quaternion(), f.quaternion().template cast<double>()).total);
     }
     return rad2deg(worst);
   }

@@ -35,15 +35,24 @@ TEST(HostileSamples, EveryFilterRefusesImpossibleSamplesAndStaysFinite) {
   ASSERT_GE(xs.size(), 60u);
   const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
   const std::vector<Case> cases = {
-      {Target::kGyr, nan, "gyr nan"},       {Target::kGyr, inf, "gyr inf"},
-      {Target::kGyr, 1e308, "gyr 1e308"},   {Target::kGyr, 1e200, "gyr 1e200"},
-      {Target::kAcc, nan, "acc nan"},       {Target::kAcc, -inf, "acc -inf"},
-      {Target::kAcc, 1e308, "acc 1e308"},   {Target::kAcc, 1e200, "acc 1e200"},
-      {Target::kMag, nan, "mag nan"},       {Target::kMag, inf, "mag inf"},
-      {Target::kMag, 1e308, "mag 1e308"},   {Target::kMag, 1e200, "mag 1e200"},
-      {Target::kDt, nan, "dt nan"},         {Target::kDt, -0.01, "dt -0.01"},
-      {Target::kDt, 1e308, "dt 1e308"},     {Target::kDt, 1e-310, "dt 1e-310"},
-      {Target::kGyr, 1e-310, "gyr subnormal"}, {Target::kAcc, 1e-310, "acc subnormal"},
+      {Target::kGyr, nan, "gyr nan"},
+      {Target::kGyr, inf, "gyr inf"},
+      {Target::kGyr, 1e308, "gyr 1e308"},
+      {Target::kGyr, 1e200, "gyr 1e200"},
+      {Target::kAcc, nan, "acc nan"},
+      {Target::kAcc, -inf, "acc -inf"},
+      {Target::kAcc, 1e308, "acc 1e308"},
+      {Target::kAcc, 1e200, "acc 1e200"},
+      {Target::kMag, nan, "mag nan"},
+      {Target::kMag, inf, "mag inf"},
+      {Target::kMag, 1e308, "mag 1e308"},
+      {Target::kMag, 1e200, "mag 1e200"},
+      {Target::kDt, nan, "dt nan"},
+      {Target::kDt, -0.01, "dt -0.01"},
+      {Target::kDt, 1e308, "dt 1e308"},
+      {Target::kDt, 1e-310, "dt 1e-310"},
+      {Target::kGyr, 1e-310, "gyr subnormal"},
+      {Target::kAcc, 1e-310, "acc subnormal"},
   };
   for (const auto& info : run::availableFilters()) {
     int failures = 0;
@@ -71,17 +80,26 @@ TEST(HostileSamples, EveryFilterRefusesImpossibleSamplesAndStaysFinite) {
         std::uint32_t want = 0;
         if (!subnormal) {
           switch (cs.target) {
-            case Target::kGyr: want = kStatusGyrMissing; break;
-            case Target::kAcc: want = kStatusAccMissing; break;
-            case Target::kMag: want = kStatusMagMissing; break;
-            case Target::kDt: want = pos == 0 ? 0u : std::uint32_t{kStatusBadDt}; break;
+            case Target::kGyr:
+              want = kStatusGyrMissing;
+              break;
+            case Target::kAcc:
+              want = kStatusAccMissing;
+              break;
+            case Target::kMag:
+              want = kStatusMagMissing;
+              break;
+            case Target::kDt:
+              want = pos == 0 ? 0u : std::uint32_t{kStatusBadDt};
+              break;
           }
         }
         // A finite value beyond the possible is flagged implausible besides.
         if (std::isfinite(cs.value) && std::fabs(cs.value) > 1 && cs.target != Target::kDt)
           want |= kStatusImplausible;
-        const bool flags_ok = (bad_status & want) == want &&
-                              (!subnormal || !(bad_status & (kStatusGyrMissing | kStatusAccMissing)));
+        const bool flags_ok =
+            (bad_status & want) == want &&
+            (!subnormal || !(bad_status & (kStatusGyrMissing | kStatusAccMissing)));
         EXPECT_TRUE(finite) << info.name << ": " << cs.name << " at row " << pos
                             << " left a non-finite or non-unit output";
         EXPECT_TRUE(flags_ok) << info.name << ": " << cs.name << " at row " << pos << ": status "

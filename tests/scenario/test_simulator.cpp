@@ -56,7 +56,8 @@ TEST(Simulator, EveryScenarioRuns) {
                          name == "accel-six-position" || name == "gyro-rates";
     // A calibration session's length is its procedure's: a duration is refused for it.
     if (session) {
-      EXPECT_THROW(sim::runScenario(name, sim::SensorConfig::paper(), {}, 5), std::invalid_argument);
+      EXPECT_THROW(sim::runScenario(name, sim::SensorConfig::paper(), {}, 5),
+                   std::invalid_argument);
     }
     const auto sc = sim::runScenario(name, sim::SensorConfig::paper(), {}, session ? 0.0 : 5.0);
     EXPECT_GT(sc.samples.size(), 100u) << name;

@@ -76,7 +76,8 @@ TEST(CsvReader, DuplicateAndUnnamedColumnsAreRefusedByName) {
 }
 
 TEST(CsvReader, NulBytesAndEndlessLinesAreErrors) {
-  const std::string nul = errorOf(file("nul.csv", std::string("a,b\n1,2\n3", 9) + '\0' + ",4\n5,6\n"));
+  const std::string nul =
+      errorOf(file("nul.csv", std::string("a,b\n1,2\n3", 9) + '\0' + ",4\n5,6\n"));
   EXPECT_NE(nul.find("NUL byte"), std::string::npos) << nul;
   EXPECT_NE(nul.find(":3"), std::string::npos) << nul;  // the line is named
   const std::string longline =

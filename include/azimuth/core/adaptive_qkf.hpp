@@ -60,9 +60,10 @@ struct AdaptiveQkfParams {
   /// Magnetic declination [rad], east positive: 0 gives magnetic north.
   T declination = T(0);
   bool rest_detection = true;  ///< measure the bias at rest
-  bool acc_rejection = true;   ///< down-weight, and for a bounded time reject, sustained accelerations
-  bool mag_rejection = true;   ///< reject a field whose norm or dip departs from the reference
-  bool hard_iron = true;       ///< estimate and subtract a magnet attached to the sensor
+  bool acc_rejection =
+      true;  ///< down-weight, and for a bounded time reject, sustained accelerations
+  bool mag_rejection = true;  ///< reject a field whose norm or dip departs from the reference
+  bool hard_iron = true;      ///< estimate and subtract a magnet attached to the sensor
   /// Heading errors of the magnetometer that are not noise [rad]: residual calibration errors,
   /// nearby iron. Innovations beyond it are weighted down (Cauchy) and, persisting while the field
   /// is clean, make the filter re-acquire its heading. 0 = plain Kalman weights.
@@ -87,7 +88,8 @@ struct AdaptiveQkfParams {
                      "gyro range (clipping); 0 = unknown, detect plateaus"),
         AZ_PARAM(P, acc_lowpass_tau, "s", 0.05, 30, true, false,
                  "low-pass of the specific force in n; 0 = raw accelerometer"),
-        AZ_PARAM(P, rest_min_time, "s", 0.3, 60, false, true, "rest lasts this long before the bias is measured"),
+        AZ_PARAM(P, rest_min_time, "s", 0.3, 60, false, true,
+                 "rest lasts this long before the bias is measured"),
         AZ_DECLINATION(P),
         AZ_SWITCH(P, rest_detection, false, "measure the gyro bias at rest"),
         AZ_SWITCH(P, acc_rejection, false, "down-weight and reject sustained accelerations"),
@@ -103,11 +105,11 @@ struct AdaptiveQkfParams {
 template <typename T>
 struct AdaptiveQkfCoefficients {
   bool ready = false;
-  T dt = T(0);            ///< the nominal sample period they were computed for [s]
-  int interval = 1;       ///< samples per measurement interval
-  T interval_dt = T(0);   ///< the interval's nominal length [s]
-  T phi = T(1);           ///< bias Gauss-Markov decay over an interval
-  T q_bias = T(0);        ///< bias variance added per interval [rad^2/s^2]
+  T dt = T(0);           ///< the nominal sample period they were computed for [s]
+  int interval = 1;      ///< samples per measurement interval
+  T interval_dt = T(0);  ///< the interval's nominal length [s]
+  T phi = T(1);          ///< bias Gauss-Markov decay over an interval
+  T q_bias = T(0);       ///< bias variance added per interval [rad^2/s^2]
   typename parts::RestDetector<T>::Params rest;
   typename parts::RestDetector<T>::Coefficients rest_c;
   typename parts::TiltMeasurement<T>::Params tilt;
@@ -123,15 +125,15 @@ struct AdaptiveQkfCoefficients {
 template <typename T>
 struct AdaptiveQkfInterval {
   int samples = 0;
-  T dt = T(0);                        ///< [s]
-  Mat3<T> G = Mat3<T>::Zero();         ///< sum R dt [s]
-  T q_att = T(0);                     ///< attitude noise gathered [rad^2]
-  Vec3<T> acc_n = Vec3<T>::Zero();    ///< sum R f dt
+  T dt = T(0);                      ///< [s]
+  Mat3<T> G = Mat3<T>::Zero();      ///< sum R dt [s]
+  T q_att = T(0);                   ///< attitude noise gathered [rad^2]
+  Vec3<T> acc_n = Vec3<T>::Zero();  ///< sum R f dt
   T acc_dt = T(0);
-  Vec3<T> mag_n = Vec3<T>::Zero();    ///< sum R m dt
-  Mat3<T> G_mag = Mat3<T>::Zero();    ///< sum R dt over the samples with a field
+  Vec3<T> mag_n = Vec3<T>::Zero();  ///< sum R m dt
+  Mat3<T> G_mag = Mat3<T>::Zero();  ///< sum R dt over the samples with a field
   T mag_dt = T(0);
-  Vec3<T> mag_b = Vec3<T>::Zero();    ///< last field sample (body frame)
+  Vec3<T> mag_b = Vec3<T>::Zero();  ///< last field sample (body frame)
   // Rest detector inputs.
   Vec3<T> gyr = Vec3<T>::Zero(), acc = Vec3<T>::Zero(), mag = Vec3<T>::Zero();
   T rest_n = T(0), mag_n_count = T(0);
@@ -158,13 +160,13 @@ struct AdaptiveQkfState {
   bool offset_in_use = false;
   T raw_norm = T(0), raw_sin_dip = T(0);  ///< low-passed raw field (offset not subtracted)
   T raw_clean_time = T(0);
-  T raw_disturbed_age = T(1e30);  ///< time since the field last failed a test [s]
+  T raw_disturbed_age = T(1e30);     ///< time since the field last failed a test [s]
   Vec3<T> last_w = Vec3<T>::Zero();  ///< last bias-corrected rate [rad/s] (held over a dropout)
   T blind_time = T(0);   ///< length of the current stretch with the gyro clipped or missing [s]
   T blind_rate2 = T(0);  ///< the rate's uncertainty over it [rad^2/s^2]
   bool restart_pending = false;  ///< restart the tilt low-pass when the gyro sees again
   std::uint32_t decisions = 0;   ///< status bits of the last measurement interval
-  bool mag_disturbed = false;  ///< the last interval's field failed the reference test
+  bool mag_disturbed = false;    ///< the last interval's field failed the reference test
   bool initialised = false;
   bool heading_known = false;
 };
@@ -175,8 +177,8 @@ struct AdaptiveQkfDiagnostics {
   bool rest = false;
   bool acc_rejected = false;
   bool mag_rejected = false;
-  T tilt_weight = T(1);          ///< 1 / the factor on the tilt noise
-  T heading_innovation = T(0);   ///< [rad]
+  T tilt_weight = T(1);         ///< 1 / the factor on the tilt noise
+  T heading_innovation = T(0);  ///< [rad]
   Vec3<T> mag_offset_b = Vec3<T>::Zero();
 };
 
@@ -210,9 +212,9 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   static constexpr T kSaturationExcess = T(1);
   /// Status bits that mark an event of one sample; the others describe a state that holds
   /// from one measurement interval to the next.
-  static constexpr std::uint32_t kEventFlags =
-      kStatusInitialised | kStatusMagNewField | kStatusTiltReacquired | kStatusHeadingReacquired |
-      kStatusNumericalError | kStatusNotInitialised;
+  static constexpr std::uint32_t kEventFlags = kStatusInitialised | kStatusMagNewField |
+                                               kStatusTiltReacquired | kStatusHeadingReacquired |
+                                               kStatusNumericalError | kStatusNotInitialised;
   /// An attitude possibly off by more than this [rad] restarts the tilt low-pass.
   static constexpr T kRestartAngle = deg2rad(T(3));
   /// Memory of the hard-iron sphere fit [s].
@@ -283,7 +285,8 @@ void AdaptiveQkf<T>::setup(T dt) {
   c.dt = dt;
   // ceil(rate / kMaxMeasurementRate), without the C library.
   const T per = T(1) / (dt * kMaxMeasurementRate) - T(1e-6);
-  c.interval = std::max(1, static_cast<int>(per) + (per > static_cast<T>(static_cast<int>(per)) ? 1 : 0));
+  c.interval =
+      std::max(1, static_cast<int>(per) + (per > static_cast<T>(static_cast<int>(per)) ? 1 : 0));
   const T di = dt * static_cast<T>(c.interval);
   c.interval_dt = di;
   // Bias: Gauss-Markov with variance bias_sigma^2 and random-walk intensity bias_drift^2, i.e.
@@ -328,9 +331,9 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
   bool heading = false;
   if (use_mag) {
     const Vec3<T> h = q.rotate(mag_b);
-    if (h.x() * h.x() + h.y() * h.y() >
-        parts::HeadingMeasurement<T>::kMinHorizontalFraction *
-            parts::HeadingMeasurement<T>::kMinHorizontalFraction * h.squaredNorm()) {
+    if (h.x() * h.x() + h.y() * h.y() > parts::HeadingMeasurement<T>::kMinHorizontalFraction *
+                                            parts::HeadingMeasurement<T>::kMinHorizontalFraction *
+                                            h.squaredNorm()) {
       const T az = fastAtan2(h.y(), h.x());
       q = so3::lplus(q, Vec3<T>(T(0), T(0), params_.declination - az));
       heading = true;
@@ -505,7 +508,8 @@ std::uint32_t AdaptiveQkf<T>::measure() {
       flags |= kStatusRest;
     }
     if (r.measurement) {
-      const T noise = params_.gyr_noise * params_.gyr_noise * (r.samples / di) / (r.samples * r.samples);
+      const T noise =
+          params_.gyr_noise * params_.gyr_noise * (r.samples / di) / (r.samples * r.samples);
       // Scalar measurements along the vertical and two horizontal axes (body frame), each with
       // the rotation its direction test cannot exclude.
       Vec3<T> axis[3];
@@ -575,11 +579,10 @@ std::uint32_t AdaptiveQkf<T>::measure() {
   // Magnetic field: reference and disturbance, hard iron, heading.
   if (iv.mag_dt > T(0)) {
     const Vec3<T> h_raw = iv.mag_n / iv.mag_dt;
-    const Vec3<T> h_n = s.offset_in_use
-                            ? Vec3<T>(h_raw - (iv.G_mag * s.mag_offset_b) / iv.mag_dt)
-                            : h_raw;
-    const auto m = MagReference<T>::update(coeffs_.mag, coeffs_.mag_c, s.mag, h_n,
-                                           s.last_w.norm(), tiltSigma(), di);
+    const Vec3<T> h_n =
+        s.offset_in_use ? Vec3<T>(h_raw - (iv.G_mag * s.mag_offset_b) / iv.mag_dt) : h_raw;
+    const auto m = MagReference<T>::update(coeffs_.mag, coeffs_.mag_c, s.mag, h_n, s.last_w.norm(),
+                                           tiltSigma(), di);
     if (m.new_field) flags |= kStatusMagNewField;
     if (params_.hard_iron) {
       hardIron(h_raw, m.disturbed, di);
@@ -601,7 +604,8 @@ std::uint32_t AdaptiveQkf<T>::measure() {
       }
       diag_.heading_innovation = h.y;
       if (h.usable) {
-        const T r = h.r * (coeffs_.interval_dt * iv.mag_dt > T(0) ? coeffs_.interval_dt / iv.mag_dt : T(1));
+        const T r =
+            h.r * (coeffs_.interval_dt * iv.mag_dt > T(0) ? coeffs_.interval_dt / iv.mag_dt : T(1));
         if (s.kf.headingUpdate(h.y, h.hx, h.hy, r)) {
           s.heading_known = true;
           flags |= kStatusHeadingUpdate;
@@ -614,7 +618,8 @@ std::uint32_t AdaptiveQkf<T>::measure() {
     }
   }
   // Apply the interval's corrections; the tilt low-pass's memory turns with the estimate.
-  TiltMeasurement<T>::rotate(coeffs_.tilt, s.tilt, s.kf.commit(kBiasBoundSigmas * params_.bias_sigma));
+  TiltMeasurement<T>::rotate(coeffs_.tilt, s.tilt,
+                             s.kf.commit(kBiasBoundSigmas * params_.bias_sigma));
   renew(iv);
   if (!s.kf.healthy()) {
     // Never propagate a broken state: start again from the next usable sample.

@@ -13,8 +13,8 @@ std::string escapeXml(const std::string& text);
 
 struct HtmlCell {
   std::string text;
-  bool best = false;     ///< marked as the best of its row
-  bool numeric = false;  ///< right-aligned
+  bool best = false;       ///< marked as the best of its row
+  bool numeric = false;    ///< right-aligned
   bool reference = false;  ///< a published / printed value, not computed here (styled apart)
 };
 

@@ -39,7 +39,8 @@ struct TrialResult {
   std::string trial, filter;
   OrientationError rmse, max;  ///< [rad]
   std::size_t scored = 0, rows = 0;
-  /// Longest stretch of scored samples with the inclination error above EvalOptions::tilt_limit [s].
+  /// Longest stretch of scored samples with the inclination error above EvalOptions::tilt_limit
+  /// [s].
   double tilt_excursion_s = 0;
   std::vector<double> t, total, heading, inclination;  ///< decimated error series [s], [rad]
 };

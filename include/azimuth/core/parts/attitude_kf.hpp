@@ -44,7 +44,8 @@ struct AttitudeKf {
   Vec3<T> dx_att = Vec3<T>::Zero(), dx_bias = Vec3<T>::Zero();  ///< corrections not yet applied
   T tilt_nis = T(0), heading_nis = T(0);  ///< y^T S^-1 y of the last tilt and heading updates
 
-  /// Starts at q with attitude variances (tilt, tilt, heading) [rad^2] and bias variance [rad^2/s^2].
+  /// Starts at q with attitude variances (tilt, tilt, heading) [rad^2] and bias variance
+  /// [rad^2/s^2].
   void reset(const Quaternion<T>& q, T tilt_var, T heading_var, T bias_var,
              const Vec3<T>& bias = Vec3<T>::Zero()) {
     q_nb = q;

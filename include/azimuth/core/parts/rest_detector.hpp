@@ -58,9 +58,9 @@ struct RestDetector {
   };
   struct Decision {
     bool rest = false;
-    bool measurement = false;            ///< a segment completed: mean_gyr is a bias measurement
-    Vec3<T> mean_gyr = Vec3<T>::Zero();  ///< [rad/s]
-    T samples = T(0);                    ///< in the segment
+    bool measurement = false;               ///< a segment completed: mean_gyr is a bias measurement
+    Vec3<T> mean_gyr = Vec3<T>::Zero();     ///< [rad/s]
+    T samples = T(0);                       ///< in the segment
     Vec3<T> vertical_b = Vec3<T>::UnitZ();  ///< gravity's direction in the body frame (unit)
     /// Rates the direction tests cannot exclude over the rest so far [rad/s], about the vertical
     /// and about the horizontal axes.
@@ -105,9 +105,9 @@ struct RestDetector {
     // Turned since the interval began? |anchor x v| = |v| sin(angle).
     const bool acc_turned = s.anchor_acc.cross(s.acc_lp).squaredNorm() >
                             p.acc_dir_tolerance * p.acc_dir_tolerance * s.acc_lp.squaredNorm();
-    const bool mag_turned = use_mag && s.anchor_mag.cross(s.mag_lp).squaredNorm() >
-                                           p.mag_dir_tolerance * p.mag_dir_tolerance *
-                                               s.mag_lp.squaredNorm();
+    const bool mag_turned =
+        use_mag && s.anchor_mag.cross(s.mag_lp).squaredNorm() >
+                       p.mag_dir_tolerance * p.mag_dir_tolerance * s.mag_lp.squaredNorm();
     if (acc_turned || mag_turned) {
       s.time = T(0);
       s.anchor_acc = s.acc_lp.normalized();

@@ -53,24 +53,24 @@ struct TiltMeasurement {
   static constexpr T kBiasLearnFactor = T(1.5);
   static constexpr T kMaxRejectTime = T(20);  ///< [s]
   static constexpr T kNormTolerance = T(0.003);
-  static constexpr T kConfirmTime = T(0.5);   ///< [s]
-  static constexpr T kNormTau = T(30);        ///< [s] learning of g_ref
-  static constexpr T kForgiveRate = T(0.5);   ///< [s of rejection per s accepted]
-  static constexpr T kWarmupTau = T(0.05);    ///< [s]
-  static constexpr T kWarmupSlope = T(0.5);   ///< warm-up time constant per second elapsed
+  static constexpr T kConfirmTime = T(0.5);  ///< [s]
+  static constexpr T kNormTau = T(30);       ///< [s] learning of g_ref
+  static constexpr T kForgiveRate = T(0.5);  ///< [s of rejection per s accepted]
+  static constexpr T kWarmupTau = T(0.05);   ///< [s]
+  static constexpr T kWarmupSlope = T(0.5);  ///< warm-up time constant per second elapsed
   /// Below this fraction of g the low-passed specific force has no direction (free fall).
   static constexpr T kMinGravityFraction = T(0.5);
   static constexpr T kSeriesCos = T(0.999);
 
   struct Params {
-    T lowpass_tau = T(2);        ///< [s]; 0 = the raw accelerometer
-    T noise_density = T(0.003);  ///< N_a [m/s^2/sqrt(Hz)]
-    bool robust = true;          ///< weight reduction and bounded rejection
+    T lowpass_tau = T(2);           ///< [s]; 0 = the raw accelerometer
+    T noise_density = T(0.003);     ///< N_a [m/s^2/sqrt(Hz)]
+    bool robust = true;             ///< weight reduction and bounded rejection
     T error_scale = deg2rad(T(1));  ///< [rad] residual linear acceleration after the low-pass
   };
   struct Coefficients {
     Butterworth2Coefficients<T> lp;
-    T k_norm = T(0);    ///< gain of the g_ref learning
+    T k_norm = T(0);     ///< gain of the g_ref learning
     T noise_var = T(0);  ///< N_a^2 / dt [m^2/s^4]
     T dt = T(0);
   };
@@ -80,22 +80,23 @@ struct TiltMeasurement {
     T elapsed = T(0);                ///< since the (re)start [s]
     T g_ref = T(0);                  ///< learnt norm of the low-passed specific force [m/s^2]
     Eigen::Matrix<T, 2, 3> J = Eigen::Matrix<T, 2, 3>::Zero();  ///< lag Jacobian (rows x, y) [s]
-    Eigen::Matrix<T, 2, 3> js1 = Eigen::Matrix<T, 2, 3>::Zero(), js2 = Eigen::Matrix<T, 2, 3>::Zero();
+    Eigen::Matrix<T, 2, 3> js1 = Eigen::Matrix<T, 2, 3>::Zero(),
+                           js2 = Eigen::Matrix<T, 2, 3>::Zero();
     Eigen::Matrix<T, 2, 3> J_pending = Eigen::Matrix<T, 2, 3>::Zero();  ///< lag handed over [s]
-    T error_time = T(0);             ///< large innovations with the norm of gravity [s]
+    T error_time = T(0);  ///< large innovations with the norm of gravity [s]
     T reject_time = T(0);
     bool started = false, warm_done = false;
   };
   struct Decision {
-    bool usable = false;    ///< y and r are a measurement
-    bool rejected = false;  ///< beyond kRejectSigmas: not fused
+    bool usable = false;     ///< y and r are a measurement
+    bool rejected = false;   ///< beyond kRejectSigmas: not fused
     bool learn_bias = true;  ///< clean enough to teach the bias
-    bool lost = false;      ///< rejected too long: forget the tilt
+    bool lost = false;       ///< rejected too long: forget the tilt
     bool warming_up = false;
     Eigen::Matrix<T, 2, 1> y = Eigen::Matrix<T, 2, 1>::Zero();  ///< (d + J e)_xy [rad]
     Eigen::Matrix<T, 2, 3> J = Eigen::Matrix<T, 2, 3>::Zero();  ///< bias columns of H [s]
-    T r = T(0);       ///< variance per axis [rad^2]
-    T weight = T(1);  ///< 1 / the factor on r
+    T r = T(0);                                                 ///< variance per axis [rad^2]
+    T weight = T(1);                                            ///< 1 / the factor on r
   };
 
   static Coefficients setup(const Params& p, T dt) {
@@ -173,7 +174,7 @@ struct TiltMeasurement {
     const T sn = std::sqrt(u.x() * u.x() + u.y() * u.y());
     // Below kSeriesCos's angle (2.6 deg), angle / sin(angle) = 1 + sin^2 / 6 to 1e-7.
     const T scale = (-u.z() > kSeriesCos) ? T(1) + sn * sn / T(6)
-                                       : (sn > T(0) ? fastAtan2(sn, -u.z()) / sn : T(1));
+                                          : (sn > T(0) ? fastAtan2(sn, -u.z()) / sn : T(1));
     d.y << -u.y() * scale, u.x() * scale;
     d.r = c.noise_var * inv_n * inv_n;
     d.usable = true;

@@ -7,6 +7,7 @@
 #include "azimuth/core/euler.hpp"
 #include "azimuth/core/frames.hpp"
 #include "azimuth/io/csv.hpp"
+#include "draw.hpp"
 
 namespace azimuth::sim {
 
@@ -39,8 +40,7 @@ std::vector<Sample> simulate(const Trajectory& traj, double duration_s, const Se
   std::mt19937_64 rng(s.seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   auto noise = [&](double sigma) {
-    return s.noise ? Vec3<double>(sigma * n01(rng), sigma * n01(rng), sigma * n01(rng))
-                   : Vec3<double>::Zero();
+    return s.noise ? Vec3<double>(sigma * detail::draw3(n01, rng)) : Vec3<double>::Zero();
   };
   // A duration or rate that cannot be simulated is refused before it is converted to a count
   // (a float-to-integer overflow is undefined behaviour).
@@ -279,9 +279,10 @@ Scenario runScenario(const std::string& name, const SensorConfig& s, const Earth
     Sequence seq;
     seq.hold_s = 0.1;
     seq.move_s = 0.3;
-    for (int i = 0; i < 150; ++i)
-      seq.attitudes.push_back(
-          Quaternion<double>(n01(rng), n01(rng), n01(rng), n01(rng)).normalized());
+    for (int i = 0; i < 150; ++i) {
+      const double z = n01(rng), y = n01(rng), x = n01(rng), w = n01(rng);  // drawn in GCC's order
+      seq.attitudes.push_back(Quaternion<double>(w, x, y, z).normalized());
+    }
     sc.samples = simulate(seq.trajectory(), seq.duration(), s, f);
   } else if (name == "accel-six-position") {
     // Table 2's positions: the named body axis points down.

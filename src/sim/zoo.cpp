@@ -13,6 +13,7 @@
 #include "azimuth/core/euler.hpp"
 #include "azimuth/core/frames.hpp"
 #include "azimuth/io/csv.hpp"
+#include "draw.hpp"
 
 namespace azimuth::sim {
 
@@ -61,9 +62,9 @@ double logUniform(std::mt19937& rng, double lo, double hi) {
 }
 
 struct Motion {
-  std::function<Q(double)> attitude;          // q_nb(t), NED
-  std::function<V(double)> accel_n;           // linear acceleration [m/s^2, NED]
-  std::function<V(double)> vibration_b;       // body-frame vibration [m/s^2]
+  std::function<Q(double)> attitude;     // q_nb(t), NED
+  std::function<V(double)> accel_n;      // linear acceleration [m/s^2, NED]
+  std::function<V(double)> vibration_b;  // body-frame vibration [m/s^2]
 };
 
 // Linear acceleration of a point at `arm` (body frame) from a pivot that moves with `pivot(t)`
@@ -116,7 +117,8 @@ Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
   } else if (m.motion == "slow-turn") {
     // A slow steady rotation about the vertical (0.5-2 deg/s), slightly tilted: a gyro alone takes
     // it for a bias.
-    const double rate = deg2rad(0.5 + 1.5 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+    const double speed = deg2rad(0.5 + 1.5 * u(rng));
+    const double rate = speed * (u(rng) < 0.5 ? -1 : 1);
     const double pitch = deg2rad(-15 + 30 * u(rng)), roll = deg2rad(-15 + 30 * u(rng));
     mo.attitude = [=](double t) {
       return quatFromEuler(yaw0 + rate * smoothStepIntegral(t, rest, 5.0), pitch, roll);
@@ -146,7 +148,8 @@ Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
       phases.push_back({t + stop + acc, t + stop + acc + cruise, 2});
       phases.push_back({t + stop + acc + cruise, t + stop + 2 * acc + cruise, 3});
       for (double tt = t + stop + acc + 1; tt < t + stop + acc + cruise - 1;) {
-        const double angle = deg2rad(30 + 90 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+        const double size = deg2rad(30 + 90 * u(rng));
+        const double angle = size * (u(rng) < 0.5 ? -1 : 1);
         const double dur = std::fabs(angle) / deg2rad(5 + 10 * u(rng));
         if (tt + dur > t + stop + acc + cruise - 0.5) break;
         turns.push_back({tt, dur, angle});
@@ -219,14 +222,15 @@ Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
   return mo;
 }
 
-const char* kMotions[] = {"handheld-slow", "handheld-fast", "breaks",  "slow-turn",
+const char* kMotions[] = {"handheld-slow", "handheld-fast", "breaks",        "slow-turn",
                           "vehicle",       "swing",         "handheld-slow", "breaks"};
 const double kRates[] = {50, 100, 104, 125, 200, 208, 250, 286, 400, 500, 833, 1000};
 struct Unit {
   const char* name;
   double per_uT;  // 0: normalised by the field
 };
-const Unit kUnits[] = {{"uT", 1}, {"nT", 1000}, {"G", 0.01}, {"mG", 10}, {"norm", 0}, {"counts", 1 / 0.15}};
+const Unit kUnits[] = {{"uT", 1},  {"nT", 1000}, {"G", 0.01},
+                       {"mG", 10}, {"norm", 0},  {"counts", 1 / 0.15}};
 
 }  // namespace
 
@@ -246,7 +250,8 @@ std::vector<ZooMember> zooMembers(unsigned seed, int count) {
     const Unit& unit = kUnits[static_cast<int>(6 * u(rng)) % 6];
     m.mag_unit = unit.name;
     m.field.magnitude_uT = 20 + 45 * u(rng);
-    m.field.dip_deg = 75 * u(rng) * (u(rng) < 0.25 ? -1 : 1);
+    const double dip = 75 * u(rng);
+    m.field.dip_deg = dip * (u(rng) < 0.25 ? -1 : 1);
     m.field.declination_deg = 0;  // the reference's north is magnetic north
     m.mag_per_uT = unit.per_uT > 0 ? unit.per_uT : 1.0 / m.field.magnitude_uT;
     m.gyr_noise_dps = logUniform(rng, 0.003, 0.03);
@@ -297,12 +302,11 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
   Mg += smallMatrix(deg2rad(m.gyr_misalignment_deg));
   Mat3<double> Ma = Mat3<double>::Identity();
   for (int i = 0; i < 3; ++i) Ma(i, i) += m.acc_scale_error * (2 * u(rng) - 1);
-  const V oa(m.acc_offset * (2 * u(rng) - 1), m.acc_offset * (2 * u(rng) - 1),
-             m.acc_offset * (2 * u(rng) - 1));
+  const V oa = m.acc_offset * (2 * detail::draw3(u, rng).array() - 1).matrix();
   Mat3<double> soft = smallMatrix(m.mag_soft_iron);
   soft = Mat3<double>::Identity() + 0.5 * (soft + soft.transpose());
-  const V hard = m.mag_hard_iron * m.field.magnitude_uT *
-                 V(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1);
+  const V hard =
+      m.mag_hard_iron * m.field.magnitude_uT * (2 * detail::draw3(u, rng).array() - 1).matrix();
   const double dt = 1.0 / m.rate_hz;
   const double sg = deg2rad(m.gyr_noise_dps) * std::sqrt(m.rate_hz);
   const double sa = m.acc_noise * std::sqrt(m.rate_hz);
@@ -313,14 +317,18 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
   // 10-40 uT lasting 0.5-2 s, from its own direction; an attached magnet adds a constant 5-50 uT
   // in the sensor frame for 10-30 s.
   const double magnet_t0 = 20 + 30 * u(rng), magnet_len = 10 + 20 * u(rng);
-  const V magnet = V(n01(rng), n01(rng), n01(rng)).normalized() * (5 + 45 * u(rng));
+  const double magnet_uT = 5 + 45 * u(rng);
+  const V magnet = detail::draw3(n01, rng).normalized() * magnet_uT;
   struct Pass {
     double t, width;
     V field;
   };
   std::vector<Pass> passes;
-  for (double t = magnet_t0; t < magnet_t0 + magnet_len; t += 2 + 4 * u(rng))
-    passes.push_back({t, 0.5 + 1.5 * u(rng), V(n01(rng), n01(rng), n01(rng)).normalized() * (10 + 30 * u(rng))});
+  for (double t = magnet_t0; t < magnet_t0 + magnet_len; t += 2 + 4 * u(rng)) {
+    const double width = 0.5 + 1.5 * u(rng);
+    const double bump_uT = 10 + 30 * u(rng);
+    passes.push_back({t, width, detail::draw3(n01, rng).normalized() * bump_uT});
+  }
   // Gaps: spans of rows dropped, 0.2-1 s each, during the motion.
   std::vector<std::pair<double, double>> gaps;
   for (int k = 0; k < m.gaps; ++k) {
@@ -342,7 +350,8 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
     for (const auto& gp : gaps) dropped = dropped || (t >= gp.first && t < gp.second);
     const Q q = mo.attitude(t);
     const double step = t - t_prev;
-    if (m.bias_drift_dps > 0) walk += deg2rad(m.bias_drift_dps) * std::sqrt(step) * V(n01(rng), n01(rng), n01(rng));
+    if (m.bias_drift_dps > 0)
+      walk += deg2rad(m.bias_drift_dps) * std::sqrt(step) * detail::draw3(n01, rng);
     const V w_true = (q_prev.conjugate() * q).log() / step;
     q_prev = q;
     t_prev = t;
@@ -351,13 +360,14 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
     r.t = t;
     r.q_nb = q;
     r.movement = t >= kZooScoreStart ? 1 : 0;
-    const V bias = deg2rad(1.0) * m.gyr_bias_dps + deg2rad(m.bias_transient_dps) * std::exp(-t / 30.0) *
-                   V(1, -0.5, 0.7) + walk;
-    V gyr = Mg * w_true + bias + sg * V(n01(rng), n01(rng), n01(rng));
-    for (int i = 0; i < 3; ++i) gyr(i) = std::max(-range, std::min(range, quantise(gyr(i), gyr_lsb)));
+    const V bias = deg2rad(1.0) * m.gyr_bias_dps +
+                   deg2rad(m.bias_transient_dps) * std::exp(-t / 30.0) * V(1, -0.5, 0.7) + walk;
+    V gyr = Mg * w_true + bias + sg * detail::draw3(n01, rng);
+    for (int i = 0; i < 3; ++i)
+      gyr(i) = std::max(-range, std::min(range, quantise(gyr(i), gyr_lsb)));
     const Q q_bn = q.conjugate();
     const V f_b = q_bn.rotate(V(mo.accel_n(t) - g_n)) + mo.vibration_b(t);
-    V acc = Ma * f_b + oa + sa * V(n01(rng), n01(rng), n01(rng));
+    V acc = Ma * f_b + oa + sa * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i) acc(i) = quantise(acc(i), acc_lsb);
     V h = h_n;
     if (m.magnet_beside)
@@ -369,7 +379,7 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
     const double in_window =
         smoothStep(t, magnet_t0, 0.5) * (1 - smoothStep(t, magnet_t0 + magnet_len, 0.5));
     if (m.magnet_attached) mb += in_window * magnet;
-    mb += sm * V(n01(rng), n01(rng), n01(rng));
+    mb += sm * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i) mb(i) = quantise(mb(i), mag_lsb);
     r.gyr = gyr;
     r.acc = acc;
@@ -389,10 +399,26 @@ int writeZoo(const std::string& dir, unsigned seed, int count) {
   const auto members = zooMembers(seed, count);
   {
     io::CsvWriter w((fs::path(dir) / "zoo.csv").string());
-    w.writeHeader({"trial", "motion", "rate_hz", "jitter", "gaps", "mag_unit", "field_uT", "dip_deg",
-                   "gyr_noise_dps", "acc_noise", "mag_noise_uT", "bias_drift_dps",
-                   "bias_transient_dps", "gyr_range_dps", "magnet_beside", "magnet_attached",
-                   "corrupt_start", "vibration", "sustained_acceleration", "groups"});
+    w.writeHeader({"trial",
+                   "motion",
+                   "rate_hz",
+                   "jitter",
+                   "gaps",
+                   "mag_unit",
+                   "field_uT",
+                   "dip_deg",
+                   "gyr_noise_dps",
+                   "acc_noise",
+                   "mag_noise_uT",
+                   "bias_drift_dps",
+                   "bias_transient_dps",
+                   "gyr_range_dps",
+                   "magnet_beside",
+                   "magnet_attached",
+                   "corrupt_start",
+                   "vibration",
+                   "sustained_acceleration",
+                   "groups"});
     for (const auto& m : members) {
       w.field(m.name);
       w.field(m.motion);

@@ -70,10 +70,10 @@ endfunction()
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # azimuth::io — streaming CSV (gzip, stdin) and IMU recordings.
-azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp src/io/output.cpp
+azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp src/io/output.cpp src/io/units.cpp
   PUBLIC azimuth_core PRIVATE ZLIB::ZLIB)
 # azimuth::run — filters chosen by name at run time, and streaming a recording through one.
-azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp
+azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp src/run/unit_check.cpp
   PUBLIC azimuth_core azimuth_io)
 # azimuth::sim — simulator of the sensors and the 3-D rotation platform.
 azimuth_host_library(sim SOURCES src/sim/simulator.cpp src/sim/zoo.cpp PUBLIC azimuth_core azimuth_io)
@@ -98,6 +98,7 @@ if(AZIMUTH_BUILD_APPS)
   target_link_libraries(azimuth PRIVATE azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
     azimuth_core CLI11::CLI11)
   target_compile_options(azimuth PRIVATE ${AZIMUTH_WARNINGS})
+  target_compile_definitions(azimuth PRIVATE AZIMUTH_VERSION="${PROJECT_VERSION}")
   install(TARGETS azimuth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

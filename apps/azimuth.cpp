@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,10 +13,12 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/core/status.hpp"
+#include "azimuth/core/wmm.hpp"
 #include "azimuth/eval/ablation.hpp"
 #include "azimuth/eval/report.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
+#include "azimuth/io/units.hpp"
 #include "azimuth/paper/paper.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
@@ -63,18 +66,97 @@ CLI::Validator finiteIn(double lo, double hi) {
       "finite in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
-std::string filterHelp() {
-  std::string s = "filters and their parameters (--param name=value):\n";
-  for (const auto& f : azimuth::run::availableFilters()) {
-    s += "  " + f.name + ": " + f.description + "\n";
-    for (const auto& p : f.params) {
-      char buf[64];
-      std::snprintf(buf, sizeof(buf), "%g", p.default_value);
-      s += "    " + p.name + " = " + buf + " " + (p.unit == "-" ? "" : p.unit) + "  " + p.help +
-           "\n";
-    }
+std::string paramLines(const azimuth::run::FilterInfo& f) {
+  std::string s;
+  for (const auto& p : f.params) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%g", p.default_value);
+    s += "    " + p.name + " = " + buf + " " + (p.unit == "-" ? "" : p.unit) + "  " + p.help + "\n";
   }
   return s;
+}
+
+/// Every filter with its parameters (`azimuth filters`), or one (`azimuth filters NAME`).
+std::string filterHelp(const std::string& only = "") {
+  if (!only.empty()) {
+    const auto f = azimuth::run::filterInfo(only);
+    return f.name + ": " + f.description + "\nparameters (--param name=value, or --filter " +
+           f.name + ":name=value,...):\n" + paramLines(f);
+  }
+  std::string s = "filters and their parameters (--param name=value):\n";
+  for (const auto& f : azimuth::run::availableFilters())
+    s += "  " + f.name + ": " + f.description + "\n" + paramLines(f);
+  return s;
+}
+
+/// The short list for --help footers.
+std::string filterNames() {
+  std::string s = "filters:";
+  for (const auto& f : azimuth::run::availableFilters()) s += " " + f.name;
+  return s + " (qkf is the default); a filter's parameters: azimuth filters NAME";
+}
+
+/// "NAME" or "NAME:k=v,k=v" -> the name, with the parameters added to `params`.
+std::string splitFilterSpec(const std::string& spec, std::vector<std::string>& params) {
+  const std::size_t colon = spec.find(':');
+  if (colon == std::string::npos) return spec;
+  std::stringstream ss(spec.substr(colon + 1));
+  for (std::string item; std::getline(ss, item, ',');) params.push_back(item);
+  return spec.substr(0, colon);
+}
+
+/// A date as the World Magnetic Model wants it: YYYY-MM-DD or a decimal year; empty: today (UTC).
+double parseDecimalYear(const std::string& s) {
+  if (s.empty()) {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    return azimuth::wmm::decimalYear(utc.tm_year + 1900, utc.tm_mon + 1, utc.tm_mday,
+                                     utc.tm_hour * 3600.0 + utc.tm_min * 60.0 + utc.tm_sec);
+  }
+  int y = 0, m = 0, d = 0;
+  char tail = 0;
+  if (std::sscanf(s.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) == 3 && m >= 1 && m <= 12 &&
+      d >= 1 && d <= 31)
+    return azimuth::wmm::decimalYear(y, m, d);
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || !(v > 1900 && v < 2100))
+    throw std::invalid_argument("--date '" + s + "' is neither YYYY-MM-DD nor a decimal year");
+  return v;
+}
+
+/// Where the sensor is, for the World Magnetic Model (--lat, --lon, --alt, --date).
+struct Place {
+  double lat = std::nan(""), lon = std::nan(""), alt_m = 0;
+  std::string date;
+  bool given() const { return std::isfinite(lat) || std::isfinite(lon); }
+  azimuth::wmm::Field field() const {
+    if (!std::isfinite(lat) || !std::isfinite(lon))
+      throw std::invalid_argument("--lat and --lon go together");
+    const double year = parseDecimalYear(date);
+    const auto f = azimuth::wmm::field({lat, lon, alt_m, year});
+    if (!f.in_validity)
+      std::fprintf(stderr,
+                   "azimuth: warning: %.2f is outside the World Magnetic Model 2025's validity "
+                   "(2025.0-2030.0); the field is extrapolated\n",
+                   year);
+    return f;
+  }
+};
+
+void addPlaceOptions(CLI::App* c, Place& p, const std::string& what) {
+  c->add_option("--lat", p.lat, "latitude [deg, north positive] for " + what)
+      ->check(finiteIn(-90, 90));
+  c->add_option("--lon", p.lon, "longitude [deg, east positive]")->check(finiteIn(-180, 360));
+  c->add_option("--alt", p.alt_m, "height above the WGS-84 ellipsoid [m] (default 0)")
+      ->check(finiteIn(-1e4, 1e6));
+  c->add_option("--date", p.date, "date YYYY-MM-DD or decimal year (default: today)");
 }
 
 /// The parameter tables of every filter as Markdown (docs/parameters.md is this output; a CLI test
@@ -111,29 +193,80 @@ std::string filterMarkdown() {
   return s;
 }
 
-int runFuse(const std::string& input, const std::string& output, const std::string& filter_name,
-            const std::vector<std::string>& params, const std::string& frame, double rate,
-            bool six_d, const std::string& calibration, int digits) {
-  auto filter = azimuth::run::makeFilter(filter_name, azimuth::run::parseParamList(params));
+struct FuseArgs {
+  std::string input, output = "-", filter = "qkf", frame = "ned", calibration, columns;
+  std::vector<std::string> params;
+  std::string gyr_unit = "rad/s", acc_unit = "m/s2", mag_unit = "uT", time_unit = "s";
+  double rate = 0, declination_deg = std::nan("");
+  bool six_d = false, no_unit_check = false;
+  int digits = 9;
+  Place place;
+};
+
+int runFuse(const FuseArgs& a) {
+  namespace io = azimuth::io;
+  std::vector<std::string> params = a.params;
+  const std::string name = splitFilterSpec(a.filter, params);
+  auto filter = azimuth::run::makeFilter(name, azimuth::run::parseParamList(params));
   azimuth::run::FuseOptions opt;
-  if (!calibration.empty()) opt.calibration = azimuth::calib::loadCalibration(calibration);
-  opt.frame = frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
-  opt.rate_hz = rate;
-  opt.ignore_mag = six_d;
-  opt.digits = digits;
-  const auto sum = azimuth::run::fuseToCsv(input, output, *filter, opt);
+  opt.input.units.gyr = io::parseGyrUnit(a.gyr_unit);
+  opt.input.units.acc = io::parseAccUnit(a.acc_unit);
+  opt.input.units.mag = io::parseMagUnit(a.mag_unit);
+  opt.input.units.time = io::parseTimeUnit(a.time_unit);
+  if (!a.columns.empty()) opt.input.columns = io::parseColumnMap(a.columns);
+  if (!a.calibration.empty()) {
+    opt.calibration = azimuth::calib::loadCalibration(a.calibration);
+    // The calibration maps raw counts to SI: a unit for a sensor it covers cannot apply.
+    const auto& c = opt.calibration;
+    if (c.has_gyr && a.gyr_unit != "rad/s")
+      throw std::invalid_argument("--gyr-unit: " + a.calibration +
+                                  " calibrates the gyroscope (raw LSB in, rad/s out); drop it");
+    if (c.has_acc && a.acc_unit != "m/s2")
+      throw std::invalid_argument("--acc-unit: " + a.calibration +
+                                  " calibrates the accelerometer (raw LSB in, m/s^2 out); drop it");
+    if (c.has_mag && a.mag_unit != "uT")
+      throw std::invalid_argument("--mag-unit: " + a.calibration +
+                                  " calibrates the magnetometer (raw LSB in, its own unit out); "
+                                  "drop it");
+  }
+  opt.frame = a.frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
+  opt.rate_hz = a.rate;
+  opt.ignore_mag = a.six_d;
+  opt.digits = a.digits;
+  opt.unit_check = !a.no_unit_check;
+  if (std::isfinite(a.declination_deg) && a.place.given())
+    throw std::invalid_argument("--declination and --lat/--lon both give true north: use one");
+  std::string north;
+  if (std::isfinite(a.declination_deg)) {
+    opt.declination_rad = azimuth::deg2rad(a.declination_deg);
+  } else if (a.place.given()) {
+    const auto f = a.place.field();
+    opt.declination_rad = f.declination_rad;
+    char b[160];
+    std::snprintf(b, sizeof(b), "; declination %.2f deg (WMM2025 at %.4f, %.4f)",
+                  azimuth::rad2deg(f.declination_rad), a.place.lat, a.place.lon);
+    north = b;
+  }
+  const auto sum = azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
   std::fprintf(stderr,
                "fuse: %ld rows, filter %s, frame %s; tilt fused %ld, heading fused %ld; "
-               "not initialised %ld; missing gyr %ld, acc %ld, mag %ld%s\n",
-               sum.rows, filter_name.c_str(), frame.c_str(), sum.tilt_updates, sum.heading_updates,
-               sum.not_initialised, sum.gyr_missing, sum.acc_missing, sum.mag_missing,
-               sum.has_mag ? "" : " (no magnetometer: 6D, heading free)");
+               "not initialised %ld; missing gyr %ld, acc %ld, mag %ld; gaps %ld (%.3g s lost)%s\n",
+               sum.rows, name.c_str(), a.frame.c_str(), sum.tilt_updates, sum.heading_updates,
+               sum.not_initialised, sum.gyr_missing, sum.acc_missing, sum.mag_missing, sum.gaps,
+               sum.gap_s, sum.has_mag ? "" : " (no magnetometer: 6D, heading free)");
+  if (sum.mag_scale != 1.0 && sum.has_mag)
+    std::fprintf(stderr,
+                 "fuse: magnetometer in an arbitrary unit, scaled by %.6g to a %g uT field\n",
+                 sum.mag_scale, azimuth::run::kNominalFieldUt);
+  if (!north.empty()) std::fprintf(stderr, "fuse: heading_true_deg%s\n", north.c_str());
   return 0;
 }
 
 // ---- calibrate ----
 struct CalibArgs {
   std::string sensor, session, out = "calibration.json", method = "error-separation", positions;
+  std::string mag_unit;  ///< the magnetometer calibration's output unit: uT (default) or any
+  Place place;
   double dip_deg = std::nan(""), field_uT = 0;
   std::size_t min_samples = 100;
 };
@@ -178,7 +311,30 @@ int runCalibrate(const CalibArgs& a) {
     }
     cb::MagOptions o;
     if (std::isfinite(a.dip_deg)) o.dip_deg = a.dip_deg;
-    o.field_uT = a.field_uT;
+    // The output unit: uT needs the field's strength (given, or the World Magnetic Model's at the
+    // place and date); "any" keeps Earth-field units (|h| = 1), and only directions and ratios.
+    if (a.mag_unit == "any") {
+      if (a.field_uT > 0 || a.place.given())
+        throw std::invalid_argument(
+            "--mag-unit any stores Earth-field units; --field-uT and --lat/--lon give uT: use one");
+    } else if (a.field_uT > 0) {
+      if (a.place.given())
+        throw std::invalid_argument("--field-uT and --lat/--lon both give the field: use one");
+      o.field_uT = a.field_uT;
+    } else if (a.place.given()) {
+      const auto f = a.place.field();
+      o.field_uT = f.f_nT / 1000.0;
+      std::printf(
+          "field from the World Magnetic Model 2025: %.2f uT, dip %.2f deg, declination "
+          "%.2f deg\n",
+          o.field_uT, azimuth::rad2deg(f.inclination_rad), azimuth::rad2deg(f.declination_rad));
+    } else {
+      throw std::invalid_argument(
+          "calibrate mag: to write the magnetometer in uT the field's strength is needed: give "
+          "--field-uT F (your local field, e.g. 48.5), or --lat and --lon [--date] for the World "
+          "Magnetic Model's, or --mag-unit any to store Earth-field units (|h| = 1: only "
+          "directions and ratios)");
+    }
     const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
     std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method),
                 s.raw.size());
@@ -189,7 +345,8 @@ int runCalibrate(const CalibArgs& a) {
                   ang(i, 2), c.angle_std_deg(i, 0));
     for (int i = 0; i < 3; ++i)
       std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
-                  c.model.k(i), c.k_std(i), c.field_unit.c_str(), ax[i], c.model.b(i), c.b_std(i));
+                  c.model.k(i), c.k_std(i), c.field_unit == "uT" ? "uT" : "H_e (Earth field)",
+                  ax[i], c.model.b(i), c.b_std(i));
     if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
     std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
                 c.residual_rms_lsb, c.coverage, c.norm_spread);
@@ -202,7 +359,7 @@ int runCalibrate(const CalibArgs& a) {
       const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
       if (!r.allFinite()) continue;
       s.raw.push_back(r);
-      s.position.push_back(pc >= 0 ? csv.fields()[static_cast<size_t>(pc)] : "");
+      s.position.push_back(pc >= 0 ? std::string(csv.field(pc)) : "");
     }
     cb::AccelOptions o;
     o.min_samples = a.min_samples;
@@ -244,7 +401,7 @@ int runCalibrate(const CalibArgs& a) {
       if (!r.allFinite()) continue;
       s.raw.push_back(r);
       s.rate_dps.push_back(rc >= 0 ? csv.number(rc) : std::nan(""));
-      s.axis.push_back(ac >= 0 ? csv.fields()[static_cast<size_t>(ac)] : "");
+      s.axis.push_back(ac >= 0 ? std::string(csv.field(ac)) : "");
     }
     const auto c = cb::calibrateGyro(s);
     std::printf("gyroscope, %zu constant-rate runs; K of eq. 17 (eq. 14 layout, deg/s per LSB):\n",
@@ -262,7 +419,7 @@ int runCalibrate(const CalibArgs& a) {
 
 struct EvalArgs {
   std::string data, out = "eval-output", baselines, groups_file, mask, ref_frame = "enu";
-  std::vector<std::string> filters, group_rules;
+  std::vector<std::string> filters, group_rules, params;
   double rate = 0;
   unsigned jobs = 0, imu_lag = 0, late_reference = 0;
 };
@@ -274,7 +431,24 @@ int runEval(const EvalArgs& a) {
       a.filters.empty()
           ? std::vector<std::string>{"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"}
           : a.filters;
-  for (const auto& f : names) specs.push_back(ev::parseFilterSpec(f));
+  for (const auto& f : names) {
+    // --param k=v applies to every filter named: each must have the parameter.
+    std::string spec = f;
+    if (!a.params.empty()) {
+      const auto info = azimuth::run::filterInfo(f.substr(0, f.find(':')));
+      for (const auto& kv : a.params) {
+        const std::string key = kv.substr(0, kv.find('='));
+        bool has = false;
+        for (const auto& p : info.params) has = has || p.name == key;
+        if (!has)
+          throw std::invalid_argument(
+              "--param " + kv + ": filter " + info.name + " has no parameter '" + key +
+              "' (--param applies to every --filter; NAME:" + kv + " sets it for one)");
+        spec += (spec.find(':') == std::string::npos ? ":" : ",") + kv;
+      }
+    }
+    specs.push_back(ev::parseFilterSpec(spec));
+  }
   const auto files = ev::listRecordings(a.data);
   ev::EvalOptions o;
   o.ref_frame = a.ref_frame == "ned" ? azimuth::NavFrame::kNed : azimuth::NavFrame::kEnu;
@@ -337,37 +511,57 @@ int runEval(const EvalArgs& a) {
 int main(int argc, char** argv) {
   CLI::App app{"azimuth: magnetic orientation from magnetometer, accelerometer and gyroscope"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("azimuth ") + AZIMUTH_VERSION);
 
   // ---- fuse ----
   auto* fuse = app.add_subcommand("fuse", "fuse an IMU recording (CSV) into orientation");
-  std::string input, output = "-", filter_name = "qkf", frame = "ned";
-  std::vector<std::string> params;
-  double rate = 0;
-  bool six_d = false;
-  std::string calibration_file;
-  fuse->add_option("INPUT", input,
-                   "IMU CSV (gzip accepted, '-' = stdin): t_s [s], gyr_x..z [rad/s], "
-                   "acc_x..z [m/s^2], mag_x..z [uT, optional]")
+  FuseArgs fa;
+  fuse->add_option("INPUT", fa.input,
+                   "IMU CSV (gzip accepted, '-' = stdin; separator , ; or tab): t_s, gyr_x..z, "
+                   "acc_x..z, mag_x..z (optional)")
       ->required();
-  fuse->add_option("-o,--output", output, "output CSV ('-' = stdout)")->capture_default_str();
-  fuse->add_option("--filter", filter_name, "filter by name")->capture_default_str();
-  fuse->add_option("--param", params, "filter parameter name=value (repeatable)");
-  fuse->add_option("--frame", frame, "navigation frame of the output")
+  fuse->add_option("-o,--output", fa.output, "output CSV ('-' = stdout)")->capture_default_str();
+  fuse->add_option("--filter", fa.filter, "filter NAME or NAME:k=v,k=v (azimuth filters)")
+      ->capture_default_str();
+  fuse->add_option("--param", fa.params, "filter parameter k=v (repeatable)")
+      ->allow_extra_args(false);
+  fuse->add_option("--frame", fa.frame, "navigation frame of the output")
       ->check(CLI::IsMember({"ned", "enu"}))
       ->capture_default_str();
-  fuse->add_option("--rate", rate,
+  fuse->add_option("--rate", fa.rate,
                    "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
       ->check(finiteIn(0.1, 1e5));
-  fuse->add_flag("--6d", six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
-  int digits = 9;
-  fuse->add_option("--digits", digits, "significant digits of the quaternion (17: all of a double)")
+  fuse->add_flag("--6d", fa.six_d,
+                 "ignore the magnetometer (6D fusion, heading from the gyro only)");
+  fuse->add_option("--calibration", fa.calibration,
+                   "calibration JSON (azimuth calibrate): the columns hold raw readings [LSB]");
+  fuse->add_option("--gyr-unit", fa.gyr_unit, "unit of the gyro columns")
+      ->check(CLI::IsMember({"rad/s", "deg/s"}))
+      ->capture_default_str();
+  fuse->add_option("--acc-unit", fa.acc_unit, "unit of the accelerometer columns")
+      ->check(CLI::IsMember({"m/s2", "g"}))
+      ->capture_default_str();
+  fuse->add_option("--mag-unit", fa.mag_unit,
+                   "unit of the magnetometer columns (any: only directions and ratios are used)")
+      ->check(CLI::IsMember({"uT", "nT", "G", "mG", "any"}))
+      ->capture_default_str();
+  fuse->add_option("--time-unit", fa.time_unit, "unit of the time column")
+      ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
+      ->capture_default_str();
+  fuse->add_flag("--no-unit-check", fa.no_unit_check,
+                 "fuse even when the first seconds do not look like the stated units");
+  fuse->add_option("--columns", fa.columns,
+                   "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines");
+  fuse->add_option("--declination", fa.declination_deg,
+                   "magnetic declination [deg, east positive]: adds heading_true_deg")
+      ->check(finiteIn(-180, 180));
+  addPlaceOptions(fuse, fa.place,
+                  "true north from the World Magnetic Model (adds heading_true_deg)");
+  fuse->add_option("--digits", fa.digits,
+                   "significant digits of the quaternion (17: all of a double)")
       ->check(CLI::Range(3, 17))
       ->capture_default_str();
-  fuse->footer(std::string(kStatusHelp) + "\n" + filterHelp());
-
-  fuse->add_option(
-      "--calibration", calibration_file,
-      "calibration JSON (azimuth calibrate): the input columns hold raw readings [LSB]");
+  fuse->footer(filterNames() + "\nstatus column bits: azimuth filters --status");
 
   // ---- calibrate ----
   auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
@@ -387,6 +581,11 @@ int main(int argc, char** argv) {
   calc->add_option("--field-uT", ca.field_uT,
                    "field magnitude: express the magnetometer output in uT")
       ->check(finiteIn(1, 1000));
+  calc->add_option("--mag-unit", ca.mag_unit,
+                   "magnetometer output unit: uT (needs --field-uT or --lat/--lon) or any "
+                   "(Earth-field units)")
+      ->check(CLI::IsMember({"uT", "any"}));
+  addPlaceOptions(calc, ca.place, "the field's strength from the World Magnetic Model");
   calc->add_option(
       "--positions", ca.positions,
       "accelerometer: order of the positions for automatic segmentation (comma-separated)");
@@ -422,7 +621,7 @@ int main(int argc, char** argv) {
   // ---- paper ----
   auto* paperc = app.add_subcommand("paper", "reproduce the paper's experiments on the simulator");
   azimuth::paper_report::Options po;
-  paperc->add_option("--out", po.out_dir, "output directory")->capture_default_str();
+  paperc->add_option("-o,--output,--out", po.out_dir, "output directory")->capture_default_str();
   paperc->add_option("--seed", po.seed, "random seed")->capture_default_str();
 
   // ---- eval ----
@@ -431,10 +630,16 @@ int main(int argc, char** argv) {
   EvalArgs ea;
   evalc->add_option("--data", ea.data, "directory of recordings (*.csv, *.csv.gz) with qw..qz")
       ->required();
-  evalc->add_option(
-      "--filter", ea.filters,
-      "filter to score, NAME or NAME:key=value,key=value (repeatable; default: every filter)");
-  evalc->add_option("--out", ea.out, "output directory")->capture_default_str();
+  evalc
+      ->add_option(
+          "--filter", ea.filters,
+          "filter to score, NAME or NAME:key=value,key=value (repeatable; default: every filter)")
+      ->allow_extra_args(false);
+  evalc
+      ->add_option("--param", ea.params,
+                   "parameter k=v for every --filter (repeatable; NAME:k=v for one filter)")
+      ->allow_extra_args(false);
+  evalc->add_option("-o,--output,--out", ea.out, "output directory")->capture_default_str();
   evalc->add_option("--baselines", ea.baselines,
                     "CSV of published per-trial figures (<filter>_total_deg, ...) to show beside");
   evalc->add_option("--groups", ea.groups_file, "CSV with columns trial, groups ('|'-separated)");
@@ -460,7 +665,7 @@ int main(int argc, char** argv) {
                    "synchronisation offset of N rows sets for every filter (0 = off)")
       ->check(CLI::Range(0u, 1000u))
       ->capture_default_str();
-  evalc->footer(filterHelp());
+  evalc->footer(filterNames());
 
   // ---- ablate ----
   auto* ablc = app.add_subcommand(
@@ -474,15 +679,16 @@ int main(int argc, char** argv) {
 
   // ---- filters ----
   auto* filters = app.add_subcommand("filters", "list the filters and their parameters");
-  bool filters_markdown = false;
+  bool filters_markdown = false, filters_status = false;
+  std::string filters_name;
+  filters->add_option("NAME", filters_name, "one filter's parameters");
   filters->add_flag("--markdown", filters_markdown,
                     "the parameter tables as Markdown (docs/parameters.md)");
+  filters->add_flag("--status", filters_status, "the bits of fuse's status column");
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*fuse)
-      return runFuse(input, output, filter_name, params, frame, rate, six_d, calibration_file,
-                     digits);
+    if (*fuse) return runFuse(fa);
     if (*calc) return runCalibrate(ca);
     if (*simc && scenario == "zoo") {
       const int n = azimuth::sim::writeZoo(raw_out, seed, zoo_count);
@@ -518,7 +724,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*filters) {
-      std::cout << (filters_markdown ? filterMarkdown() : filterHelp());
+      std::cout << (filters_status     ? std::string(kStatusHelp) + "\n"
+                    : filters_markdown ? filterMarkdown()
+                                       : filterHelp(filters_name));
       return 0;
     }
   } catch (const std::exception& e) {

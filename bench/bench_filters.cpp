@@ -1,11 +1,13 @@
 // Speed of the filters: one update in float and double, and `fuse` over one BROAD trial.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
 
 #include "azimuth/core/filters.hpp"
+#include "azimuth/io/csv.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/fuse.hpp"
 
@@ -96,9 +98,9 @@ void BM_UpdateBroad(benchmark::State& state) {
   }
   benchmark::DoNotOptimize(sink);
   state.SetItemsProcessed(state.iterations() * static_cast<long>(g.size()));
-  state.counters["ns_per_update"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * g.size()),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_update"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * g.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::AdaptiveQkf<float>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::AdaptiveQkf<double>)->Unit(benchmark::kMillisecond);
@@ -129,6 +131,77 @@ void BM_FuseBroadTrial(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * rows);
 }
 BENCHMARK(BM_FuseBroadTrial)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The CSV path of `azimuth fuse` on plain text (the trial decompressed once into a temporary
+// file): reading alone, writing alone (13 fields per row as fuse writes them), and the whole of
+// fuse with the default filter and with the cheapest one. items_per_second = rows per second.
+const std::string& plainTrial() {
+  static const std::string path = [] {
+    const char* env = std::getenv("AZIMUTH_BROAD_DIR");
+    const std::filesystem::path gz = std::filesystem::path(env ? env : AZIMUTH_BROAD_DIR) /
+                                     "02_undisturbed_slow_rotation_B.csv.gz";
+    if (!std::filesystem::exists(gz)) return std::string();
+    const std::string out =
+        (std::filesystem::temp_directory_path() / "azimuth_bench_trial02.csv").string();
+    azimuth::io::CsvReader in(gz.string());
+    azimuth::io::CsvWriter w(out);
+    w.writeHeader(in.header());
+    while (in.next()) {
+      for (std::size_t i = 0; i < in.fieldCount(); ++i)
+        w.field(std::string(in.field(static_cast<int>(i))));
+      w.endRow();
+    }
+    w.close();
+    return out;
+  }();
+  return path;
+}
+
+void BM_ReadImuCsv(benchmark::State& state) {
+  if (plainTrial().empty()) return state.SkipWithError("BROAD trial 02 not found (skipped)");
+  long rows = 0;
+  for (auto _ : state) {
+    azimuth::io::ImuCsvReader in(plainTrial());
+    azimuth::io::ImuSample s;
+    rows = 0;
+    while (in.next(s)) ++rows;
+    benchmark::DoNotOptimize(s);
+  }
+  state.SetItemsProcessed(state.iterations() * rows);
+}
+BENCHMARK(BM_ReadImuCsv)->Unit(benchmark::kMillisecond);
+
+void BM_WriteFusedCsv(benchmark::State& state) {
+  const long rows = 53240;
+  for (auto _ : state) {
+    azimuth::io::CsvWriter w("/dev/null");
+    for (long k = 0; k < rows; ++k) {
+      const double t = 0.0035 * static_cast<double>(k), c = std::cos(t), s = std::sin(t);
+      w.field(t, 12);
+      for (double q : {c, 0.1 * s, -0.2 * s, 0.97 * s}) w.field(q, 9);
+      for (double a : {57.3 * t, 3.1 * s, -1.7 * c, 180.0 + 57.3 * t}) w.field(a, 8);
+      for (double b : {1.2e-3 * s, -4.5e-4 * c, 2.2e-5}) w.field(b, 6);
+      w.field(static_cast<long>(384));
+      w.endRow();
+    }
+    w.close();
+  }
+  state.SetItemsProcessed(state.iterations() * rows);
+}
+BENCHMARK(BM_WriteFusedCsv)->Unit(benchmark::kMillisecond);
+
+void BM_FusePlainCsv(benchmark::State& state, const char* filter_name) {
+  if (plainTrial().empty()) return state.SkipWithError("BROAD trial 02 not found (skipped)");
+  long rows = 0;
+  for (auto _ : state) {
+    auto filter = azimuth::run::makeFilter(filter_name);
+    azimuth::run::FuseOptions opt;
+    rows = azimuth::run::fuseToCsv(plainTrial(), "/dev/null", *filter, opt).rows;
+  }
+  state.SetItemsProcessed(state.iterations() * rows);
+}
+BENCHMARK_CAPTURE(BM_FusePlainCsv, qkf, "qkf")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FusePlainCsv, mahony, "mahony")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

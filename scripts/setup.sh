@@ -9,7 +9,7 @@
 #   setup.sh all       everything above
 set -euo pipefail
 what=${1:-main}
-main=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev)
+main=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libfast-float-dev)
 quick=(libgtest-dev libgmock-dev)
 test=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
 embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)

@@ -192,6 +192,12 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
     if (j.contains("magnetometer")) {
       c.mag = readLinear(j["magnetometer"], "magnetometer");
       c.has_mag = true;
+      // "uT", or an arbitrary unit: "any" ("H_e", Earth-field units, in files before it).
+      const json& u = field(j["magnetometer"], "magnetometer.", "unit");
+      if (!u.is_string() || (u != "uT" && u != "any" && u != "H_e"))
+        throw CalibrationError(
+            "calibration file: field 'magnetometer.unit' must be \"uT\" or \"any\"");
+      c.mag_unit_any = u != "uT";
     }
     if (!c.has_gyr && !c.has_acc && !c.has_mag)
       throw CalibrationError(

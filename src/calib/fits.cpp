@@ -381,7 +381,7 @@ MagCalibration calibrateMag(const MagSession& s, MagMethod method, const MagOpti
   c.method = method;
   checkSaturation(s.raw, o.saturation_lsb, what);
   const double unit = o.field_uT > 0 ? o.field_uT : 1.0;
-  c.field_unit = o.field_uT > 0 ? "uT" : "H_e";
+  c.field_unit = o.field_uT > 0 ? "uT" : "any";
   if (method == MagMethod::kErrorSeparation) {
     const auto att = heldAttitudes(s);
     std::set<std::tuple<long, long, long>> distinct;

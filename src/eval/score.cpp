@@ -238,8 +238,8 @@ std::map<std::string, std::vector<std::string>> loadGroups(const std::string& pa
   if (gc < 0) throw io::InputError(path, 1, "groups", "missing column");
   std::map<std::string, std::vector<std::string>> out;
   while (csv.next()) {
-    const std::string& g = csv.fields()[static_cast<size_t>(gc)];
-    auto& v = out[csv.fields()[static_cast<size_t>(tc)]];
+    const std::string g(csv.field(gc));
+    auto& v = out[std::string(csv.field(tc))];
     size_t start = 0;
     while (true) {
       const size_t bar = g.find('|', start);
@@ -305,7 +305,7 @@ Baselines loadBaselines(const std::string& path) {
   }
   Baselines out;
   while (csv.next()) {
-    const std::string trial = csv.fields()[static_cast<size_t>(tc)];
+    const std::string trial(csv.field(tc));
     for (const auto& [name, c] : cols) {
       if (c.total < 0 || c.heading < 0 || c.inclination < 0) continue;
       out[name][trial] = {csv.number(c.total), csv.number(c.heading), csv.number(c.inclination)};

@@ -2,15 +2,20 @@
 
 #include "azimuth/io/output.hpp"
 
+#include <fast_float/fast_float.h>
 #include <zlib.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 namespace azimuth::io {
 
@@ -38,10 +43,11 @@ InputError::InputError(const std::string& file, long line, const std::string& co
                        const std::string& message)
     : std::runtime_error(where(file, line, column) + ": " + message), file_(file), line_(line) {}
 
-// The bytes of the input: a plain file or a gzip stream (one or more members), read in blocks.
+// The bytes of the input: a plain file or a gzip stream (one or more members), read with read(2)
+// so that a pipe or a terminal delivers what has arrived instead of waiting for a full block.
 // Corrupt and truncated gzip data and data after the last member are errors, named as such.
 struct CsvReader::Impl {
-  std::FILE* f = nullptr;
+  int fd = -1;
   bool owns = false;
   bool gzip = false;
   bool z_open = false;
@@ -54,19 +60,25 @@ struct CsvReader::Impl {
 
   ~Impl() {
     if (z_open) inflateEnd(&z);
-    if (f && owns) std::fclose(f);
+    if (fd >= 0 && owns) ::close(fd);
   }
-  std::size_t readRaw(unsigned char* dst, std::size_t n) { return std::fread(dst, 1, n, f); }
+  /// Up to n bytes, as many as are available (0 at the end). Throws on a read error.
+  std::size_t readRaw(unsigned char* dst, std::size_t n) {
+    for (;;) {
+      const ssize_t r = ::read(fd, dst, n);
+      if (r >= 0) return static_cast<std::size_t>(r);
+      if (errno != EINTR)
+        throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
+    }
+  }
 
   /// Fills `out`; false at the end of the data. Throws std::runtime_error with the reason.
   bool fill() {
     out_pos = out_len = 0;
     if (eof) return false;
     if (!gzip) {
-      out_len = std::fread(out.data(), 1, out.size(), f);
+      out_len = readRaw(reinterpret_cast<unsigned char*>(out.data()), out.size());
       if (out_len == 0) {
-        if (std::ferror(f))
-          throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
         eof = true;
         return false;
       }
@@ -76,8 +88,6 @@ struct CsvReader::Impl {
       if (z.avail_in == 0) {
         z.next_in = in.data();
         z.avail_in = static_cast<uInt>(readRaw(in.data(), in.size()));
-        if (std::ferror(f))
-          throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
         if (z.avail_in == 0) {
           if (!member_done)
             throw std::runtime_error("truncated gzip stream (the file ends inside it)");
@@ -117,20 +127,55 @@ struct CsvReader::Impl {
   }
 };
 
+namespace {
+bool isBlank(char c) {
+  return c == ' ' || c == '\t' || c == '\v' || c == '\f';
+}
+
+/// The separator of a header line: the most frequent of ',', ';' and tab outside quotes.
+char detectDelimiter(const std::string& line) {
+  std::size_t comma = 0, semicolon = 0, tab = 0;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    if (quoted) continue;
+    comma += c == ',';
+    semicolon += c == ';';
+    tab += c == '\t';
+  }
+  if (semicolon > comma && semicolon >= tab) return ';';
+  if (tab > comma && tab > semicolon) return '\t';
+  return ',';
+}
+
+std::string delimiterName(char d) {
+  return d == '\t' ? "tab" : std::string("'") + d + "'";
+}
+}  // namespace
+
 CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
   // Every resource is owned by impl_, so a throw below releases it.
   if (path == "-") {
-    impl_->f = stdin;
+    impl_->fd = STDIN_FILENO;
     path_ = "<stdin>";
   } else {
-    impl_->f = std::fopen(path.c_str(), "rb");
+    impl_->fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     impl_->owns = true;
   }
-  if (!impl_->f)
+  if (impl_->fd < 0)
     throw InputError(path_, 0, "", std::string("cannot open: ") + std::strerror(errno));
-  // gzip or plain, by the magic bytes.
+  // gzip or plain, by the magic bytes (a pipe may deliver them one at a time).
   unsigned char magic[2] = {0, 0};
-  const std::size_t n = impl_->readRaw(magic, 2);
+  std::size_t n = 0;
+  try {
+    while (n < 2) {
+      const std::size_t r = impl_->readRaw(magic + n, 2 - n);
+      if (r == 0) break;
+      n += r;
+    }
+  } catch (const std::exception& e) {
+    throw InputError(path_, 0, "", e.what());
+  }
   if (n == 2 && magic[0] == 0x1f && magic[1] == 0x8b) {
     impl_->gzip = true;
     if (inflateInit2(&impl_->z, 15 + 16) != Z_OK) throw InputError(path_, 0, "", "zlib failed");
@@ -149,8 +194,10 @@ CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_uni
       line.erase(0, 3);  // a UTF-8 byte-order mark
     const std::string t = trim(line);
     if (t.empty() || t[0] == '#') continue;
-    split(line, header_);
-    for (auto& h : header_) h = trim(h);
+    delim_ = detectDelimiter(line);
+    buffer_ = line;
+    split(buffer_);
+    header_ = fields();
     for (std::size_t i = 0; i < header_.size(); ++i) {
       if (header_[i].empty() && header_.size() > 1)
         throw InputError(path_, line_, "", "column " + std::to_string(i + 1) + " has no name");
@@ -160,6 +207,7 @@ CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_uni
                            "duplicate column name (columns " + std::to_string(j + 1) + " and " +
                                std::to_string(i + 1) + ")");
     }
+    spans_.clear();
     return;
   }
   throw InputError(path_, line_, "", "empty file: no header line");
@@ -167,25 +215,43 @@ CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_uni
 
 CsvReader::~CsvReader() = default;
 
+namespace {
+bool isLiveFd(int fd) {
+  struct stat st {};
+  if (fd < 0 || ::fstat(fd, &st) != 0) return false;
+  return S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode) || S_ISSOCK(st.st_mode);
+}
+}  // namespace
+
+bool CsvReader::live() const {
+  return !impl_->gzip && isLiveFd(impl_->fd);
+}
+
 bool CsvReader::readLine(std::string& out) {
   out.clear();
   Impl& im = *impl_;
-  int c;
   try {
-    c = im.get();
-    if (c < 0) return false;
-    for (; c >= 0; c = im.get()) {
-      if (c == '\n') break;
-      if (c == '\r') {  // CR LF or a lone CR (old Mac line endings)
-        if (im.peek() == '\n') im.get();
-        break;
-      }
-      if (c == 0)
+    if (im.out_pos == im.out_len && !im.fill()) return false;
+    for (;;) {
+      const char* b = im.out.data() + im.out_pos;
+      const std::size_t avail = im.out_len - im.out_pos;
+      const void* nl = std::memchr(b, '\n', avail);
+      std::size_t len = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - b) : avail;
+      if (const void* cr = std::memchr(b, '\r', len))
+        len = static_cast<std::size_t>(static_cast<const char*>(cr) - b);
+      if (std::memchr(b, '\0', len))
         throw InputError(path_, line_ + 1, "", "NUL byte in the text (a binary or corrupt file?)");
-      if (out.size() >= kMaxLineBytes)
+      if (out.size() + len > kMaxLineBytes)
         throw InputError(path_, line_ + 1, "",
                          "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
-      out += static_cast<char>(c);
+      out.append(b, len);
+      im.out_pos += len;
+      if (len < avail) {  // a line ending
+        const char c = im.out[im.out_pos++];
+        if (c == '\r' && im.peek() == '\n') im.get();  // CR LF, or a lone CR (old Mac)
+        break;
+      }
+      if (!im.fill()) break;  // the last line has no line ending
     }
   } catch (const InputError&) {
     throw;
@@ -196,16 +262,81 @@ bool CsvReader::readLine(std::string& out) {
   return true;
 }
 
-void CsvReader::split(const std::string& line, std::vector<std::string>& out) const {
-  out.clear();
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    out.push_back(
-        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+void CsvReader::split(const std::string& line) {
+  spans_.clear();
+  unquoted_.clear();
+  const char* s = line.data();
+  const std::size_t n = line.size();
+  const auto u32 = [](std::size_t v) { return static_cast<std::uint32_t>(v); };
+  if (std::memchr(s, '"', n) == nullptr) {  // the common case: no quotes
+    std::size_t start = 0;
+    for (;;) {
+      const void* d = std::memchr(s + start, delim_, n - start);
+      const std::size_t stop = d ? static_cast<std::size_t>(static_cast<const char*>(d) - s) : n;
+      std::size_t b = start, e = stop;
+      while (b < e && isBlank(s[b])) ++b;
+      while (e > b && isBlank(s[e - 1])) --e;
+      spans_.push_back({u32(b), u32(e), 0});
+      if (!d) break;
+      start = stop + 1;
+    }
+    return;
   }
+  std::size_t i = 0;
+  for (;;) {
+    while (i < n && isBlank(s[i]) && s[i] != delim_) ++i;
+    if (i < n && s[i] == '"') {
+      // A quoted field: to the closing quote; "" inside is one quote.
+      const std::size_t b = ++i;
+      bool escaped = false;
+      std::string text;
+      for (;; ++i) {
+        if (i >= n) throw InputError(path_, line_, "", "a quoted field is not closed");
+        if (s[i] == '"') {
+          if (i + 1 < n && s[i + 1] == '"') {
+            escaped = true;
+            text += '"';
+            ++i;
+            continue;
+          }
+          break;
+        }
+        text += s[i];
+      }
+      const std::size_t e = i++;
+      while (i < n && isBlank(s[i]) && s[i] != delim_) ++i;
+      if (i < n && s[i] != delim_)
+        throw InputError(path_, line_, "", "text after the closing quote of a field");
+      if (escaped) {
+        const std::size_t at = unquoted_.size();
+        unquoted_ += text;
+        spans_.push_back({u32(at), u32(unquoted_.size()), 2});
+      } else {
+        spans_.push_back({u32(b), u32(e), 1});
+      }
+    } else {
+      const std::size_t b = i;
+      while (i < n && s[i] != delim_) ++i;
+      std::size_t e = i;
+      while (e > b && isBlank(s[e - 1])) --e;
+      spans_.push_back({u32(b), u32(e), 0});
+    }
+    if (i >= n) break;
+    ++i;  // the separator
+  }
+}
+
+std::string_view CsvReader::field(int col) const {
+  const Span& sp = spans_.at(static_cast<std::size_t>(col));
+  const std::string& src = sp.quoted == 2 ? unquoted_ : buffer_;
+  return std::string_view(src.data() + sp.begin, sp.end - sp.begin);
+}
+
+std::vector<std::string> CsvReader::fields() const {
+  std::vector<std::string> out;
+  out.reserve(spans_.size());
+  for (std::size_t i = 0; i < spans_.size(); ++i) out.emplace_back(field(static_cast<int>(i)));
+  return out;
 }
 
 int CsvReader::findColumn(const std::vector<std::string>& names) const {
@@ -219,30 +350,50 @@ int CsvReader::findColumn(const std::vector<std::string>& names) const {
 
 bool CsvReader::next() {
   while (readLine(buffer_)) {
-    if (trim(buffer_).empty()) continue;
-    split(buffer_, fields_);
-    if (fields_.size() != header_.size())
-      throw InputError(path_, line_, "",
-                       "expected " + std::to_string(header_.size()) +
-                           " fields as in the header, found " + std::to_string(fields_.size()));
+    bool blank = true;
+    for (std::size_t i = 0; blank && i < buffer_.size(); ++i) blank = isBlank(buffer_[i]);
+    if (blank) continue;  // an empty line
+    split(buffer_);
+    if (spans_.size() != header_.size()) {
+      std::string msg = "expected " + std::to_string(header_.size()) +
+                        " fields as in the header, found " + std::to_string(spans_.size());
+      if (header_.size() == 1 && spans_.size() == 1)
+        msg += " (the header has one column: is the separator " + delimiterName(delim_) + "?)";
+      throw InputError(path_, line_, "", msg);
+    }
     return true;
   }
   return false;
 }
 
 double CsvReader::number(int col) const {
-  const std::string s = trim(fields_.at(static_cast<size_t>(col)));
-  if (s.empty()) return std::nan("");
-  const std::string l = lower(s);
-  if (l == "nan" || l == "-nan") return std::nan("");
-  const char* b = s.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(b, &end);
-  if (end == b || *end != '\0')
-    throw InputError(path_, line_, header_.at(static_cast<size_t>(col)),
-                     "not a number: '" + s + "'");
-  return v;
+  const Span& sp = spans_.at(static_cast<std::size_t>(col));
+  const std::string_view v = field(col);
+  if (v.empty()) return std::nan("");
+  const std::string& name = header_.at(static_cast<std::size_t>(col));
+  if (sp.quoted != 0)
+    throw InputError(path_, line_, name,
+                     "quoted number \"" + std::string(v) +
+                         "\": numbers must not be in quotes (export the file without quoting "
+                         "numbers)");
+  const char* b = v.data();
+  const char* e = b + v.size();
+  if (*b == '+' && e - b > 1) ++b;
+  double x = 0;
+  // fast_float (Debian's libfast-float-dev): correctly rounded like strtod, nan and inf included;
+  // beyond double's range it gives +-inf or 0 as strtod does.
+  const auto r = fast_float::from_chars(b, e, x);
+  if (r.ptr == e && r.ec == std::errc()) return x;
+  // A decimal comma ("1,5", "-0,25", "1.234,5"): a locale-formatted file.
+  const std::size_t comma = v.find(',');
+  if (comma != std::string_view::npos && comma > 0 && comma + 1 < v.size() &&
+      std::isdigit(static_cast<unsigned char>(v[comma + 1])) &&
+      std::isdigit(static_cast<unsigned char>(v[comma - 1])))
+    throw InputError(path_, line_, name,
+                     "decimal comma in '" + std::string(v) +
+                         "': numbers must use '.' (the file looks locale-formatted; export it "
+                         "with '.' as the decimal mark)");
+  throw InputError(path_, line_, name, "not a number: '" + std::string(v) + "'");
 }
 
 namespace {
@@ -301,6 +452,10 @@ void CsvWriter::flush() {
   if (f_ && std::fflush(f_) != 0)
     throw InputError(path_, 0, "", std::string("write failed: ") + std::strerror(errno));
 }
+bool CsvWriter::live() const {
+  return f_ && !gz_ && temp_.empty() && isLiveFd(::fileno(f_));
+}
+
 void CsvWriter::close() {
   if (!f_ && !gz_) return;
   write(buf_.data(), buf_.size());
@@ -330,6 +485,83 @@ void CsvWriter::writeHeader(const std::vector<std::string>& names) {
   for (const auto& n : names) field(n);
   endRow();
 }
+int formatGeneral(char* out, double v, int digits) {
+  // |v| scaled by an exact power of ten to a `digits`-digit integer M: one rounding, at most half
+  // an ulp of M. Unless that could decide the rounding (M's fraction within 2 ulp of one half),
+  // M's digits are those printf would print; otherwise, and outside the exact powers, printf.
+  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const auto printf_g = [&] { return std::snprintf(out, 40, "%.*g", digits, v); };
+  if (!std::isfinite(v) || digits < 1 || digits > 15) return printf_g();
+  if (v == 0.0) {
+    out[0] = '0';
+    return 1;
+  }
+  const double a = std::fabs(v);
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &a, sizeof bits);
+  const int e2 = static_cast<int>((bits >> 52) & 0x7ff) - 1023;  // a = 1.f * 2^e2 (normal)
+  // floor(e2 log10 2) (78913 / 2^18 = log10 2 to 6 digits): floor(log10 a) or one less; the loop
+  // below moves it up when it is one less.
+  int x = (e2 * 78913) >> 18;
+  std::uint64_t m = 0;
+  const auto lo = static_cast<std::uint64_t>(kPow10[digits - 1]);
+  const auto hi = static_cast<std::uint64_t>(kPow10[digits]);
+  for (int tries = 0;; ++tries) {
+    const int k = digits - 1 - x;
+    if (tries > 3 || k > 22 || k < -22) return printf_g();
+    const double scaled = k >= 0 ? a * kPow10[k] : a / kPow10[-k];
+    const auto whole = static_cast<std::uint64_t>(scaled);  // scaled < 2^53 here: exact floor
+    const double frac = scaled - static_cast<double>(whole);
+    if (std::fabs(frac - 0.5) <= 4.5e-16 * scaled) return printf_g();  // too close to call
+    m = whole + (frac > 0.5 ? 1 : 0);
+    if (m >= hi) {
+      ++x;
+    } else if (m < lo) {
+      --x;
+    } else {
+      break;
+    }
+  }
+  char d[16];
+  int i = digits;
+  for (; i >= 2; i -= 2, m /= 100) {  // two digits at a time
+    const auto r = static_cast<unsigned>(m % 100);
+    d[i - 1] = static_cast<char>('0' + r % 10);
+    d[i - 2] = static_cast<char>('0' + r / 10);
+  }
+  if (i == 1) d[0] = static_cast<char>('0' + m);
+  int n = digits;
+  while (n > 1 && d[n - 1] == '0') --n;  // %g drops trailing zeros
+  char* o = out;
+  if (v < 0) *o++ = '-';
+  if (x < -4 || x >= digits) {
+    *o++ = d[0];
+    if (n > 1) {
+      *o++ = '.';
+      for (int k = 1; k < n; ++k) *o++ = d[k];
+    }
+    *o++ = 'e';
+    *o++ = x < 0 ? '-' : '+';
+    const int e = x < 0 ? -x : x;
+    *o++ = static_cast<char>('0' + e / 10);
+    *o++ = static_cast<char>('0' + e % 10);
+  } else if (x >= 0) {
+    for (int k = 0; k <= x; ++k) *o++ = k < n ? d[k] : '0';
+    if (n > x + 1) {
+      *o++ = '.';
+      for (int k = x + 1; k < n; ++k) *o++ = d[k];
+    }
+  } else {
+    *o++ = '0';
+    *o++ = '.';
+    for (int k = 0; k < -x - 1; ++k) *o++ = '0';
+    for (int k = 0; k < n; ++k) *o++ = d[k];
+  }
+  return static_cast<int>(o - out);
+}
+
 void CsvWriter::field(double v, int digits) {
   separator();
   if (std::isnan(v)) {
@@ -337,12 +569,14 @@ void CsvWriter::field(double v, int digits) {
     return;
   }
   char tmp[64];
-  const int n = std::snprintf(tmp, sizeof(tmp), "%.*g", digits, v == 0.0 ? 0.0 : v);  // no "-0"
+  const int n = formatGeneral(tmp, v == 0.0 ? 0.0 : v, digits);  // no "-0"
   buf_.append(tmp, static_cast<std::size_t>(n));
 }
 void CsvWriter::field(long v) {
   separator();
-  buf_ += std::to_string(v);
+  char tmp[24];
+  const auto r = std::to_chars(tmp, tmp + sizeof(tmp), v);
+  buf_.append(tmp, static_cast<std::size_t>(r.ptr - tmp));
 }
 void CsvWriter::field(const std::string& s) {
   separator();

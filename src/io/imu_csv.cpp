@@ -4,57 +4,91 @@
 
 namespace azimuth::io {
 
-namespace {
-int require(const CsvReader& csv, const std::vector<std::string>& names) {
-  const int c = csv.findColumn(names);
-  if (c < 0) {
-    std::string alts;
-    for (const auto& n : names) alts += (alts.empty() ? "'" : ", '") + n + "'";
-    throw InputError(csv.path(), 1, names.front(), "missing column (looked for " + alts + ")");
-  }
-  return c;
-}
-template <size_t N>
-bool findAll(const CsvReader& csv, const std::array<const char*, N>& names, const char* alt_prefix,
-             std::array<int, N>& out) {
-  int found = 0;
-  for (size_t i = 0; i < N; ++i) {
-    std::vector<std::string> alts{names[i]};
-    if (alt_prefix) alts.push_back(std::string(alt_prefix) + std::string(names[i]).substr(3));
-    out[i] = csv.findColumn(alts);
-    if (out[i] >= 0) ++found;
-  }
-  if (found != 0 && found != static_cast<int>(N)) {
-    for (size_t i = 0; i < N; ++i)
-      if (out[i] < 0) throw InputError(csv.path(), 1, names[i], "missing column");
-  }
-  return found == static_cast<int>(N);
-}
-}  // namespace
+ImuCsvReader::ImuCsvReader(const std::string& path, const std::string& mask_column)
+    : ImuCsvReader(path, [&] {
+        ImuCsvOptions o;
+        o.mask_column = mask_column;
+        return o;
+      }()) {}
 
-ImuCsvReader::ImuCsvReader(const std::string& path, const std::string& mask_column) : csv_(path) {
-  t_ = require(csv_, {"t_s", "t", "time_s", "time"});
-  const std::array<const char*, 3> g{"gyr_x", "gyr_y", "gyr_z"};
-  const std::array<const char*, 3> a{"acc_x", "acc_y", "acc_z"};
-  const std::array<const char*, 3> m{"mag_x", "mag_y", "mag_z"};
-  if (!findAll(csv_, g, "gyro", gyr_)) throw InputError(csv_.path(), 1, "gyr_x", "missing column");
-  if (!findAll(csv_, a, nullptr, acc_)) throw InputError(csv_.path(), 1, "acc_x", "missing column");
-  if (!findAll(csv_, m, nullptr, mag_)) mag_ = {-1, -1, -1};
-  const std::array<const char*, 4> r{"qw", "qx", "qy", "qz"};
-  for (size_t i = 0; i < 4; ++i) ref_[i] = csv_.findColumn({r[i]});
-  if (ref_[0] < 0 || ref_[1] < 0 || ref_[2] < 0 || ref_[3] < 0) ref_ = {-1, -1, -1, -1};
-  if (mask_column.empty()) {
-    movement_ = csv_.findColumn({"movement"});
-  } else {
-    movement_ = require(csv_, {mask_column});
+// A canonical name's column: the mapped header when --columns names one (which must exist), else
+// the first of `names` found in the header.
+int ImuCsvReader::find(const std::vector<std::string>& names) const {
+  const auto m = options_.columns.find(names.front());
+  if (m != options_.columns.end()) {
+    const int c = csv_.findColumn({m->second});
+    if (c < 0) {
+      std::string have;
+      for (const auto& h : csv_.header()) have += (have.empty() ? "" : ", ") + h;
+      throw InputError(
+          csv_.path(), 1, m->second,
+          "missing column (mapped to " + names.front() + " by --columns); the header has: " + have);
+    }
+    return c;
   }
-  ref_valid_ = csv_.findColumn({"ref_valid"});
+  return csv_.findColumn(names);
+}
+
+ImuCsvReader::ImuCsvReader(const std::string& path, const ImuCsvOptions& options)
+    : options_(options), csv_(path) {
+  const auto missing = [&](const std::string& name, const std::string& looked_for) {
+    std::string have;
+    for (const auto& h : csv_.header()) have += (have.empty() ? "" : ", ") + h;
+    std::string msg = "missing column (looked for " + looked_for + "); the header has: " + have;
+    if (csv_.header().size() == 1)
+      msg += " (one column: is the separator something other than , ; or tab?)";
+    else
+      msg += " (name the columns with --columns " + name + "=HEADER,...)";
+    return InputError(csv_.path(), 1, name, msg);
+  };
+  t_ = find({"t_s", "t", "time_s", "time"});
+  if (t_ < 0) throw missing("t_s", "'t_s', 't', 'time_s', 'time'");
+  const char* axes = "xyz";
+  int found_mag = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::string x(1, axes[i]);
+    gyr_[static_cast<size_t>(i)] = find({"gyr_" + x, "gyro_" + x});
+    if (gyr_[static_cast<size_t>(i)] < 0)
+      throw missing("gyr_" + x, "'gyr_" + x + "', 'gyro_" + x + "'");
+    acc_[static_cast<size_t>(i)] = find({"acc_" + x});
+    if (acc_[static_cast<size_t>(i)] < 0) throw missing("acc_" + x, "'acc_" + x + "'");
+    mag_[static_cast<size_t>(i)] = find({"mag_" + x});
+    found_mag += mag_[static_cast<size_t>(i)] >= 0;
+  }
+  if (found_mag != 0 && found_mag != 3)
+    for (int i = 0; i < 3; ++i)
+      if (mag_[static_cast<size_t>(i)] < 0)
+        throw missing(std::string("mag_") + axes[i], std::string("'mag_") + axes[i] + "'");
+  if (found_mag != 3) mag_ = {-1, -1, -1};
+  const std::array<const char*, 4> r{"qw", "qx", "qy", "qz"};
+  for (size_t i = 0; i < 4; ++i) ref_[i] = find({r[i]});
+  if (ref_[0] < 0 || ref_[1] < 0 || ref_[2] < 0 || ref_[3] < 0) ref_ = {-1, -1, -1, -1};
+  if (options_.mask_column.empty()) {
+    movement_ = find({"movement"});
+  } else {
+    movement_ = csv_.findColumn({options_.mask_column});
+    if (movement_ < 0) throw missing(options_.mask_column, "'" + options_.mask_column + "'");
+  }
+  ref_valid_ = find({"ref_valid"});
+  t_scale_ = toSi(options_.units.time);
+  gyr_scale_ = toSi(options_.units.gyr);
+  acc_scale_ = toSi(options_.units.acc);
+  mag_scale_ = toSi(options_.units.mag);
+}
+
+std::string ImuCsvReader::describeColumns() const {
+  const auto& h = csv_.header();
+  const auto n = [&](int c) { return h[static_cast<size_t>(c)]; };
+  std::string s = "t=" + n(t_) + " gyr=" + n(gyr_[0]) + "," + n(gyr_[1]) + "," + n(gyr_[2]) +
+                  " acc=" + n(acc_[0]) + "," + n(acc_[1]) + "," + n(acc_[2]);
+  if (hasMag()) s += " mag=" + n(mag_[0]) + "," + n(mag_[1]) + "," + n(mag_[2]);
+  return s;
 }
 
 bool ImuCsvReader::next(ImuSample& s) {
   if (!csv_.next()) return false;
   s.line = csv_.lineNumber();
-  s.t = csv_.number(t_);
+  s.t = csv_.number(t_) * t_scale_;
   if (!std::isfinite(s.t))
     throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
                      "time stamp missing or not finite");
@@ -65,9 +99,9 @@ bool ImuCsvReader::next(ImuSample& s) {
   first_ = false;
   last_t_ = s.t;
   for (int i = 0; i < 3; ++i) {
-    s.gyr_b(i) = csv_.number(gyr_[static_cast<size_t>(i)]);
-    s.acc_b(i) = csv_.number(acc_[static_cast<size_t>(i)]);
-    s.mag_b(i) = hasMag() ? csv_.number(mag_[static_cast<size_t>(i)]) : std::nan("");
+    s.gyr_b(i) = csv_.number(gyr_[static_cast<size_t>(i)]) * gyr_scale_;
+    s.acc_b(i) = csv_.number(acc_[static_cast<size_t>(i)]) * acc_scale_;
+    s.mag_b(i) = hasMag() ? csv_.number(mag_[static_cast<size_t>(i)]) * mag_scale_ : std::nan("");
   }
   if (hasReference()) {
     s.q_ref = Quaternion<double>(csv_.number(ref_[0]), csv_.number(ref_[1]), csv_.number(ref_[2]),

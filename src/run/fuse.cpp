@@ -2,10 +2,13 @@
 
 #include "azimuth/io/output.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "azimuth/core/status.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/run/unit_check.hpp"
 
 namespace azimuth::run {
 
@@ -17,6 +20,7 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
   const double nan = std::nan("");
   FusedRow row;
   options_.calibration.apply(gyr_b, acc_b, mag_b);
+  if (options_.mag_scale != 1.0) mag_b *= options_.mag_scale;
   if (options_.ignore_mag) mag_b.setConstant(nan);
   row.status = filter_.update(gyr_b, acc_b, mag_b, dt);
   ++sum_.rows;
@@ -25,6 +29,7 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
     row.q_nb = Quaternion<double>(nan, nan, nan, nan);
     row.euler = {nan, nan, nan};
     row.heading = nan;
+    row.heading_true = nan;
   } else {
     const Quaternion<double> q_ned = filter_.quaternion();
     row.q_nb = nedToFrame(q_ned, options_.frame);
@@ -32,6 +37,9 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
     const double yaw_ned =
         options_.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
     row.heading = wrapTwoPi(yaw_ned);
+    row.heading_true = std::isfinite(options_.declination_rad)
+                           ? wrapTwoPi(yaw_ned + options_.declination_rad)
+                           : nan;
   }
   row.gyr_bias_b = filter_.gyroBias();
   if (row.status & kStatusGyrMissing) ++sum_.gyr_missing;
@@ -44,9 +52,23 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
 
 FusedRow Fuser::next(const io::ImuSample& s) {
   const double dt = first_ ? 0.0 : (options_.rate_hz > 0 ? 1.0 / options_.rate_hz : s.t - t_prev_);
+  // Gaps in the time stamps (dt well above the running period), for every filter.
+  bool gap = false;
+  double nominal = clock_.nominal;
+  if (!first_ && options_.rate_hz <= 0) {
+    using Clock = parts::SampleClock<double>;
+    const auto d = Clock::update(clock_, dt);
+    gap = d.gap || (dt > Clock::kMaxDt && nominal > 0);
+  }
   first_ = false;
   t_prev_ = s.t;
   FusedRow row = update(s.gyr_b, s.acc_b, s.mag_b, dt);
+  if (gap) {
+    row.status |= kStatusGap;
+    ++sum_.gaps;
+    sum_.gap_s += dt - nominal;
+  }
+  sum_.period_s = options_.rate_hz > 0 ? 1.0 / options_.rate_hz : clock_.nominal;
   row.in = &s;
   return row;
 }
@@ -58,18 +80,58 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
   while (in.next(s)) sink(fuser.next(s));
   FuseSummary sum = fuser.summary();
   sum.has_mag = in.hasMag() && !options.ignore_mag;
+  sum.mag_scale = options.mag_scale;
   return sum;
 }
 
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options) {
   io::refuseSameFile({in_path}, out_path);  // before anything is opened
-  io::ImuCsvReader in(in_path);
+  io::ImuCsvReader in(in_path, options.input);
+  FuseOptions opt = options;
+  // The first seconds: checked against the units, and the scale of a magnetometer in any unit.
+  const bool live_in = in.live();
+  const double window_s = live_in ? std::min(0.5, opt.unit_check_s) : opt.unit_check_s;
+  std::vector<io::ImuSample> first;
+  io::ImuSample s;
+  bool more = true;
+  while ((more = in.next(s))) {
+    first.push_back(s);
+    if ((first.back().t - first.front().t >= window_s && first.size() >= 50) ||
+        first.size() >= 20000)
+      break;
+  }
+  UnitCheckInput ci;
+  ci.samples = &first;
+  ci.units = opt.input.units;
+  ci.calibration = &opt.calibration;
+  ci.has_mag = in.hasMag() && !opt.ignore_mag;
+  ci.time_used = opt.rate_hz <= 0;
+  const UnitCheckResult check = checkUnits(ci);
+  if (opt.unit_check && !check.problems.empty()) {
+    std::string msg = in.path() + ": the first " + std::to_string(first.size()) +
+                      " rows do not fit the units they are read in:";
+    for (const auto& p : check.problems) msg += "\n  " + p;
+    msg += "\n(--no-unit-check fuses anyway)";
+    throw UnitMismatch(msg);
+  }
+  const bool any_mag = opt.input.units.mag == io::MagUnit::kAny ||
+                       (opt.calibration.has_mag && opt.calibration.mag_unit_any);
+  if (ci.has_mag && any_mag && std::isfinite(check.mag_norm) && check.mag_norm > 0)
+    opt.mag_scale *= kNominalFieldUt / check.mag_norm;
+
   io::CsvWriter out(out_path);
-  out.writeHeader({"t_s", "qw", "qx", "qy", "qz", "yaw_deg", "pitch_deg", "roll_deg", "heading_deg",
-                   "bias_x", "bias_y", "bias_z", "status"});
-  const int dq = options.digits;
-  const FuseSummary sum = fuseStream(in, filter, options, [&out, dq](const FusedRow& r) {
+  const bool live = live_in && out.live();
+  const bool true_north = std::isfinite(opt.declination_rad);
+  std::vector<std::string> header = {"t_s",     "qw",        "qx",       "qy",         "qz",
+                                     "yaw_deg", "pitch_deg", "roll_deg", "heading_deg"};
+  if (true_north) header.push_back("heading_true_deg");
+  for (const char* h : {"bias_x", "bias_y", "bias_z", "status"}) header.push_back(h);
+  out.writeHeader(header);
+  if (live) out.flush();
+  const int dq = opt.digits;
+  Fuser fuser(filter, opt);
+  const auto sink = [&](const FusedRow& r) {
     out.field(r.in->t, 12);
     out.field(r.q_nb.w, dq);
     out.field(r.q_nb.x, dq);
@@ -79,13 +141,22 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
     out.field(rad2deg(r.euler.pitch), 8);
     out.field(rad2deg(r.euler.roll), 8);
     out.field(rad2deg(r.heading), 8);
+    if (true_north) out.field(rad2deg(r.heading_true), 8);
     out.field(r.gyr_bias_b.x(), 6);
     out.field(r.gyr_bias_b.y(), 6);
     out.field(r.gyr_bias_b.z(), 6);
     out.field(static_cast<long>(r.status));
     out.endRow();
-  });
+    if (live) out.flush();
+  };
+  for (const auto& x : first) sink(fuser.next(x));
+  if (more)
+    while (in.next(s)) sink(fuser.next(s));
   out.close();
+  FuseSummary sum = fuser.summary();
+  sum.has_mag = ci.has_mag;
+  sum.mag_scale = opt.mag_scale;
+  sum.live = live;
   return sum;
 }
 

@@ -189,7 +189,9 @@ TEST(Cli, SimulateCalibrateAndFuseRawReadingsEndToEnd) {
     const std::string raw = (d / (scenario + ".csv")).string();
     Result r = runCli("simulate " + scenario + " -o " + raw);
     ASSERT_EQ(r.code, 0) << r.out;
-    r = runCli("calibrate " + sensor + " " + raw + " -o " + cal);
+    // The simulator's field is 50 uT; the magnetometer's output unit must be stated.
+    r = runCli("calibrate " + sensor + " " + raw + " -o " + cal +
+               (sensor == "mag" ? " --field-uT 50" : ""));
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("wrote " + cal), std::string::npos) << r.out;
     if (sensor == "mag") {

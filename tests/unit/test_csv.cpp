@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "azimuth/io/csv.hpp"
 
@@ -112,4 +116,43 @@ TEST(CsvReader, NoDescriptorLeaksOnErrors) {
     EXPECT_THROW(CsvReader(gz.string()), InputError);
   }
   EXPECT_EQ(openFds(), before);
+}
+
+// formatGeneral against printf's %.*g itself: random doubles over many magnitudes, the values a
+// filter writes (quaternion components, angles, times), exact ties and the rounding carries.
+TEST(FormatGeneral, WritesWhatPrintfWrites) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mant(-10.0, 10.0);
+  std::uniform_int_distribution<int> ex(-30, 30), dig(1, 17);
+  std::vector<double> values = {0.5,
+                                1.5,
+                                2.5,
+                                0.125,
+                                0.0001,
+                                0.00001,
+                                99999.5,
+                                9.99995,
+                                0.99999999995,
+                                1e15,
+                                123456789012345.0,
+                                -0.0078125,
+                                1e-300,
+                                5e-324,
+                                1.7976931348623157e308,
+                                186.3365,
+                                0.1,
+                                1.0 / 3};
+  for (int i = 0; i < 200000; ++i) values.push_back(mant(rng) * std::pow(10.0, ex(rng)));
+  for (int i = 0; i < 1000; ++i) values.push_back(std::ldexp(std::round(mant(rng) * 1e4), -10));
+  int checked = 0;
+  for (double v : values)
+    for (int d : {3, 6, 8, 9, 12, 15, 17, dig(rng)}) {
+      char want[64], got[64];
+      std::snprintf(want, sizeof(want), "%.*g", d, v);
+      const int n = azimuth::io::formatGeneral(got, v, d);
+      ASSERT_EQ(std::string(got, static_cast<std::size_t>(n)), std::string(want))
+          << "value " << v << " digits " << d;
+      ++checked;
+    }
+  EXPECT_GT(checked, 1000000);
 }

@@ -115,7 +115,7 @@ struct MagCalibration {
   double coverage = 0;     ///< fraction of 26 direction bins the corrected field visits
   double norm_spread = 0;  ///< std of |h_b| / mean |h_b| after correction
   std::vector<CharacteristicPoint> curves;
-  std::string field_unit = "H_e";
+  std::string field_unit = "any";  ///< "uT", or "any" (Earth-field units, |h| = 1)
 };
 MagCalibration calibrateMag(const MagSession& s, MagMethod method, const MagOptions& o = {});
 

@@ -84,7 +84,11 @@ namespace azimuth {
 template <typename T>
 struct SensorCalibration {
   bool has_gyr = false, has_acc = false, has_mag = false;
-  LinearSensorModel<T> gyr, acc, mag;  ///< w_b [rad/s], f_b [m/s^2], h_b [uT or H_e]
+  LinearSensorModel<T> gyr, acc, mag;  ///< w_b [rad/s], f_b [m/s^2], h_b [uT, or any unit]
+  /// The magnetometer model's output unit is not uT but arbitrary (a calibration fitted without
+  /// the field's strength: |h| = 1 in Earth-field units); only directions and ratios are
+  /// meaningful.
+  bool mag_unit_any = false;
 
   /// Applies the models present (NaN components stay NaN).
   void apply(Vec3<T>& gyr_b, Vec3<T>& acc_b, Vec3<T>& mag_b) const {

@@ -2,10 +2,12 @@
 // input / output. Rows are read one at a time: memory does not grow with the file's length.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace azimuth::io {
@@ -23,11 +25,14 @@ class InputError : public std::runtime_error {
   long line_;
 };
 
-/// Reads a CSV file with one header line. Fields are separated by ','; surrounding whitespace
-/// is trimmed; "#" starts a comment line only before the header. Lines end in LF, CR LF or CR;
-/// a UTF-8 byte-order mark is skipped; a line longer than kMaxLineBytes, a NUL byte, duplicate
-/// or unnamed columns, corrupt or truncated gzip data and data after the gzip stream are
-/// errors (InputError naming the file and line).
+/// Reads a CSV file with one header line. Fields are separated by ',', ';' or a tab: the one that
+/// occurs most often in the header line (',' on a tie); surrounding whitespace is trimmed; a field
+/// in double quotes may hold the separator ("" is a quote). "#" starts a comment line only before
+/// the header. Lines end in LF, CR LF or CR; a UTF-8 byte-order mark is skipped; a line longer
+/// than kMaxLineBytes, a NUL byte, duplicate or unnamed columns, corrupt or truncated gzip data
+/// and data after the gzip stream are errors (InputError naming the file and line). Input is read
+/// as it arrives: a row is returned as soon as its line is complete (a pipe or a terminal is not
+/// read ahead).
 class CsvReader {
  public:
   static constexpr std::size_t kMaxLineBytes = 1 << 20;
@@ -38,30 +43,53 @@ class CsvReader {
 
   const std::string& path() const { return path_; }
   const std::vector<std::string>& header() const { return header_; }
+  /// The input is a pipe, a terminal, a socket or a device (data arrive as they are produced).
+  bool live() const;
+  /// The field separator found in the header line.
+  char delimiter() const { return delim_; }
   /// Index of the first header among `names` (case-insensitive), or -1.
   int findColumn(const std::vector<std::string>& names) const;
 
-  /// Reads the next data row into fields(); false at end of file. Blank lines are skipped.
+  /// Reads the next data row; false at end of file. Blank lines are skipped.
   bool next();
-  const std::vector<std::string>& fields() const { return fields_; }
+  /// Field `col` of the current row, trimmed and unquoted (valid until the next call to next()).
+  std::string_view field(int col) const;
+  /// Every field of the current row as strings.
+  std::vector<std::string> fields() const;
+  std::size_t fieldCount() const { return spans_.size(); }
   long lineNumber() const { return line_; }
+  /// The current row's line as read (without its line ending).
+  const std::string& lineText() const { return buffer_; }
 
   /// Field `col` of the current row as a number. "nan", "NaN" and an empty field give NaN;
-  /// anything else that is not a number throws InputError naming the line and column.
+  /// anything else that is not a number throws InputError naming the line and column (a quoted
+  /// number and a decimal comma are named as such).
   double number(int col) const;
 
  private:
   bool readLine(std::string& out);
-  void split(const std::string& line, std::vector<std::string>& out) const;
+  void split(const std::string& line);
 
   std::string path_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::vector<std::string> header_;
-  std::vector<std::string> fields_;
+  struct Span {
+    std::uint32_t begin, end;
+    std::uint8_t quoted;  ///< 0 plain, 1 quoted (in buffer_), 2 quoted with "" (in unquoted_)
+  };
+  std::vector<Span> spans_;
+  std::string unquoted_;  ///< fields that held "" escapes, unescaped (spans point into it)
   std::string buffer_;
+  char delim_ = ',';
   long line_ = 0;
 };
+
+/// Writes v as printf's "%.*g" does (C locale) into out (at least 40 bytes) and returns the length,
+/// without printf's cost: up to 15 digits and for |v| within 1e-22..1e22, v scaled by an exact
+/// power of ten is rounded to an integer (one rounding, so exact unless the fraction is within two
+/// ulp of one half, when printf decides); everything else goes to printf.
+int formatGeneral(char* out, double v, int digits);
 
 /// Writes CSV rows to a file or standard output ("-"); a path ending in ".gz" is gzip-compressed.
 /// Rows are formatted into a buffer and written in blocks; flush() pushes what is buffered. A
@@ -80,8 +108,10 @@ class CsvWriter {
   void field(long v);
   void field(const std::string& s);
   void endRow();
-  /// Writes out what is buffered (after each row when writing to a pipe or terminal).
+  /// Writes out what is buffered.
   void flush();
+  /// The output is a pipe, a terminal, a socket or a device (a reader sees rows as flushed).
+  bool live() const;
   void close();
 
  private:

@@ -3,14 +3,18 @@
 //   t_s (or t, time_s) [s]; gyr_x, gyr_y, gyr_z [rad/s]; acc_x, acc_y, acc_z [m/s^2];
 //   mag_x, mag_y, mag_z [uT] (optional: without them the recording is 6D);
 //   qw, qx, qy, qz (optional reference, scalar first); movement, ref_valid (optional, 0/1).
+// Other layouts through ImuCsvOptions::columns (canonical name -> the file's header), other units
+// through ImuCsvOptions::units: the samples are converted to the units above as they are read.
 #pragma once
 
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 
 #include "azimuth/core/quaternion.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/io/units.hpp"
 
 namespace azimuth::io {
 
@@ -25,6 +29,17 @@ struct ImuSample {
   long line = 0;         ///< line of the input file
 };
 
+struct ImuCsvOptions {
+  /// The 0/1 column that marks the samples to score (default "movement"; when the file lacks it
+  /// every sample counts, unless the name was given explicitly: then it is an error).
+  std::string mask_column;
+  /// Canonical name (t_s, gyr_x, ...) -> the file's header name; unmapped names are looked up
+  /// as usual. A mapped header missing from the file is an error.
+  std::map<std::string, std::string> columns;
+  /// The units of the columns; samples are converted to SI on reading.
+  InputUnits units;
+};
+
 /// Streams samples from an IMU CSV. Throws InputError for a missing column, text where a
 /// number belongs, or time going backwards (each naming the file, line and column).
 class ImuCsvReader {
@@ -32,13 +47,21 @@ class ImuCsvReader {
   /// `mask_column`: the 0/1 column that marks the samples to score (default "movement"; when the
   /// file lacks it every sample counts, unless the name was given explicitly: then it is an error).
   explicit ImuCsvReader(const std::string& path, const std::string& mask_column = "");
+  ImuCsvReader(const std::string& path, const ImuCsvOptions& options);
   bool next(ImuSample& s);
   bool hasMag() const { return mag_[0] >= 0; }
   bool hasReference() const { return ref_[0] >= 0; }
   const std::string& path() const { return csv_.path(); }
+  const ImuCsvOptions& options() const { return options_; }
+  bool live() const { return csv_.live(); }
+  /// The header names found for t, gyr, acc and mag (for messages).
+  std::string describeColumns() const;
 
  private:
+  int find(const std::vector<std::string>& names) const;
+  ImuCsvOptions options_;
   CsvReader csv_;
+  double t_scale_ = 1, gyr_scale_ = 1, acc_scale_ = 1, mag_scale_ = 1;
   int t_ = -1;
   std::array<int, 3> gyr_{}, acc_{}, mag_{};
   std::array<int, 4> ref_{};

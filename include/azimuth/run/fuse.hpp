@@ -1,10 +1,13 @@
 // Streaming a recording through a filter (host side): `azimuth fuse` and the evaluation use it.
 #pragma once
 
+#include <cmath>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "azimuth/core/frames.hpp"
+#include "azimuth/core/parts/sample_clock.hpp"
 #include "azimuth/core/sensor_models.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/any_filter.hpp"
@@ -19,6 +22,27 @@ struct FuseOptions {
   SensorCalibration<double> calibration;
   /// Significant digits of the quaternion in the CSV output (17: every bit of a double).
   int digits = 9;
+  /// Magnetometer readings are multiplied by this after calibration. fuseToCsv sets it for a
+  /// magnetometer in an arbitrary unit (MagUnit::kAny, or a calibration file in unit "any") so that
+  /// the first seconds' median |mag| is kNominalFieldUt: filters whose parameters are in uT then
+  /// see a field of Earth-like strength, and only directions and ratios carry information.
+  double mag_scale = 1.0;
+  /// Magnetic declination [rad, east positive]: heading_true = heading + declination. NaN: none
+  /// given (no true heading).
+  double declination_rad = std::nan("");
+  // ---- fuseToCsv only ----
+  io::ImuCsvOptions input;    ///< columns and units of the input file
+  bool unit_check = true;     ///< refuse a recording whose first seconds do not fit its units
+  double unit_check_s = 2.0;  ///< that window [s] (0.5 s at most when the input is a pipe)
+};
+
+/// The field strength a magnetometer in an arbitrary unit is scaled to [uT].
+constexpr double kNominalFieldUt = 50.0;
+
+/// The first seconds of a recording do not fit the units it is read in (run::checkUnits).
+class UnitMismatch : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// One output row. q_nb is in the frame of FuseOptions; euler is ZYX of that q [rad];
@@ -28,6 +52,7 @@ struct FusedRow {
   Quaternion<double> q_nb;
   EulerZYX<double> euler;
   double heading = 0;
+  double heading_true = 0;  ///< heading + declination [rad, 0..2pi), NaN without a declination
   Vec3<double> gyr_bias_b;  ///< the filter's gyro-bias estimate [rad/s], NaN if it has none
   std::uint32_t status = 0;
 };
@@ -37,7 +62,12 @@ struct FuseSummary {
   long not_initialised = 0;
   long gyr_missing = 0, acc_missing = 0, mag_missing = 0;
   long tilt_updates = 0, heading_updates = 0;
+  long gaps = 0;        ///< rows after a gap in the time stamps (dt > 3x the running period)
+  double gap_s = 0;     ///< time lost in those gaps [s]
+  double period_s = 0;  ///< the running nominal sample period at the end [s]
   bool has_mag = false;
+  double mag_scale = 1;  ///< FuseOptions::mag_scale as used
+  bool live = false;     ///< rows were flushed as they were computed (input and output live)
 };
 
 /// One recording's samples through a filter, one at a time, as `azimuth fuse` does: calibration
@@ -57,6 +87,7 @@ class Fuser {
   AnyFilter& filter_;
   FuseOptions options_;
   FuseSummary sum_;
+  parts::SampleClock<double>::State clock_;
   double t_prev_ = 0;
   bool first_ = true;
 };
@@ -67,8 +98,10 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
 
 /// Reads `in_path` ("-" = stdin, gzip accepted) and writes one CSV row per input row to
 /// `out_path` ("-" = stdout): t_s, qw, qx, qy, qz, yaw_deg, pitch_deg, roll_deg, heading_deg,
-/// bias_x, bias_y, bias_z [rad/s] (estimated gyro bias, nan if the filter has none), status
-/// (StatusFlag bits).
+/// [heading_true_deg when a declination is given,] bias_x, bias_y, bias_z [rad/s] (estimated gyro
+/// bias, nan if the filter has none), status (StatusFlag bits). The first seconds are checked
+/// against the units first (UnitMismatch, unless options.unit_check is false). When the input is
+/// a pipe or a terminal and so is the output, each row is written as soon as it is computed.
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options);
 

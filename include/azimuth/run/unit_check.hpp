@@ -1,0 +1,39 @@
+// Plausibility of a recording's first seconds against the units it is said to be in (host side).
+// What fusing in the wrong unit would silently get wrong (an accelerometer in g read as m/s^2,
+// a magnetometer in gauss or raw counts read as uT, a gyroscope in deg/s read as rad/s, a time
+// column in ms read as s, raw readings without a calibration or calibrated ones with one) shows
+// in the data: |acc| at rest is g, |mag| is the Earth's 20-65 uT, the gyro integrates to the
+// rotation that the acc and mag directions show, and the sample period is between 50 us and 1 s.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "azimuth/core/sensor_models.hpp"
+#include "azimuth/io/imu_csv.hpp"
+
+namespace azimuth::run {
+
+struct UnitCheckInput {
+  const std::vector<io::ImuSample>* samples = nullptr;  ///< as read (converted by `units`)
+  io::InputUnits units;
+  const SensorCalibration<double>* calibration = nullptr;  ///< applied before fusing, if any
+  bool has_mag = false;
+  bool time_used = true;  ///< false when --rate gives dt (the time column is not used)
+};
+
+struct UnitCheckResult {
+  /// One sentence per mismatch: what the data look like and the option to use. Empty: plausible.
+  std::vector<std::string> problems;
+  /// Medians over the window, after calibration: |acc| [m/s^2], |mag| [uT or the input unit],
+  /// |gyr| [rad/s], the sample period [s]; NaN where not available.
+  double acc_norm = 0, mag_norm = 0, gyr_norm = 0, dt = 0;
+  /// The gyro scale that best explains the rotation of the acc (and mag) directions, and how many
+  /// 0.2 s segments turned enough to judge (0: the window was too still).
+  double gyr_scale_fit = 1;
+  int rotation_segments = 0;
+};
+
+UnitCheckResult checkUnits(const UnitCheckInput& in);
+
+}  // namespace azimuth::run

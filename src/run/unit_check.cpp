@@ -1,0 +1,265 @@
+#include "azimuth/run/unit_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "azimuth/core/so3.hpp"
+
+namespace azimuth::run {
+
+namespace {
+using V = Vec3<double>;
+constexpr double kG = 9.80665;
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::nan("");
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), f, a, b, c);
+  return buf;
+}
+
+double angleBetween(const V& a, const V& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// How well gyro rates scaled by `c` carry each segment's start direction to its end direction
+// (mean angle error [rad] over the segments), for the acc and, if present, the mag directions.
+struct Segment {
+  std::size_t begin, end;
+};
+double rotationError(const std::vector<io::ImuSample>& s, const std::vector<V>& gyr,
+                     const std::vector<V>& acc, const std::vector<V>& mag,
+                     const std::vector<Segment>& segs, double c) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& g : segs) {
+    Quaternion<double> dq = Quaternion<double>::identity();
+    for (std::size_t k = g.begin + 1; k <= g.end; ++k) {
+      const double dt = s[k].t - s[k - 1].t;
+      if (!(dt > 0) || !gyr[k].allFinite()) continue;
+      dq = dq * so3::exp(V(c * gyr[k] * dt));
+    }
+    // f_b(end) = dq^* f_b(begin) dq for a vector fixed in the navigation frame.
+    const Quaternion<double> back = dq.conjugate();
+    sum += angleBetween(back.rotate(acc[g.begin]), acc[g.end]);
+    ++n;
+    if (!mag.empty() && mag[g.begin].allFinite() && mag[g.end].allFinite()) {
+      sum += angleBetween(back.rotate(mag[g.begin]), mag[g.end]);
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : std::nan("");
+}
+}  // namespace
+
+UnitCheckResult checkUnits(const UnitCheckInput& in) {
+  UnitCheckResult r;
+  const auto& s = *in.samples;
+  const SensorCalibration<double> none;
+  const SensorCalibration<double>& cal = in.calibration ? *in.calibration : none;
+  std::vector<V> gyr, acc, mag;
+  std::vector<double> acc_n, acc_raw_n, mag_n, mag_raw_n, gyr_n, gyr_raw_n, dts;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    V g = s[k].gyr_b, a = s[k].acc_b, m = s[k].mag_b;
+    acc_raw_n.push_back(a.norm());
+    mag_raw_n.push_back(m.norm());
+    gyr_raw_n.push_back(g.norm());
+    cal.apply(g, a, m);
+    gyr.push_back(g);
+    acc.push_back(a);
+    mag.push_back(m);
+    acc_n.push_back(a.norm());
+    mag_n.push_back(m.norm());
+    gyr_n.push_back(g.norm());
+    if (k > 0) dts.push_back(s[k].t - s[k - 1].t);
+  }
+  r.acc_norm = median(acc_n);
+  r.mag_norm = in.has_mag ? median(mag_n) : std::nan("");
+  r.gyr_norm = median(gyr_n);
+  std::vector<double> pos;
+  for (double d : dts)
+    if (d > 0) pos.push_back(d);
+  r.dt = median(pos);
+  if (s.size() < 2) return r;
+
+  // ---- time ----
+  if (in.time_used && std::isfinite(r.dt)) {
+    const double rate = 1.0 / r.dt;
+    if (rate < 1.0 || rate > 20000.0) {
+      std::string msg = fmt("time: the rows are %.3g s apart (%.3g Hz) read in ", r.dt, rate) +
+                        io::name(in.units.time);
+      for (io::TimeUnit u :
+           {io::TimeUnit::kS, io::TimeUnit::kMs, io::TimeUnit::kUs, io::TimeUnit::kNs}) {
+        const double alt = rate * io::toSi(in.units.time) / io::toSi(u);
+        if (u != in.units.time && alt >= 1.0 && alt <= 20000.0) {
+          msg += std::string("; in ") + io::name(u) +
+                 fmt(" it would be %.4g Hz: add --time-unit ", alt) + io::name(u);
+          break;
+        }
+      }
+      r.problems.push_back(msg + " (or --rate HZ)");
+    }
+  }
+
+  const bool time_problem = !r.problems.empty();
+  // ---- accelerometer ----
+  const bool acc_ok = r.acc_norm >= 3.0 && r.acc_norm <= 30.0;
+  if (std::isfinite(r.acc_norm) && !acc_ok) {
+    const double raw = median(acc_raw_n);           // as read, in m/s^2 by the stated unit
+    const double v = raw / io::toSi(in.units.acc);  // the numbers in the file
+    std::string msg =
+        fmt("accelerometer: |acc| at the start is %.4g m/s^2, not about 9.8", r.acc_norm);
+    if (cal.has_acc) {
+      if (raw >= 3.0 && raw <= 30.0)
+        msg +=
+            fmt(" after the calibration, but %.4g m/s^2 before it: the columns look calibrated "
+                "already (drop --calibration, or use a file without an accelerometer section)",
+                raw);
+      else
+        msg += ": the calibration does not fit these readings (is it this sensor's?)";
+    } else if (in.units.acc == io::AccUnit::kMPerS2 && v >= 0.3 && v <= 3.0) {
+      msg += fmt(": the numbers (%.4g) look like g; add --acc-unit g", v);
+    } else if (in.units.acc == io::AccUnit::kG && v >= 3.0 && v <= 30.0) {
+      msg += fmt(": the numbers (%.4g) look like m/s^2; use --acc-unit m/s2", v);
+    } else if (v > 100.0) {
+      msg +=
+          fmt(": the numbers (%.4g) look like raw counts (LSB); give --calibration FILE "
+              "(azimuth calibrate accel) or convert them to m/s^2",
+              v);
+    } else {
+      msg += ": check --acc-unit and the columns (" + std::string(io::name(in.units.acc)) +
+             " assumed)";
+    }
+    r.problems.push_back(msg);
+  }
+
+  // ---- magnetometer ----
+  if (in.has_mag && std::isfinite(r.mag_norm)) {
+    const bool any = in.units.mag == io::MagUnit::kAny || (cal.has_mag && cal.mag_unit_any);
+    if (!any && (r.mag_norm < 15.0 || r.mag_norm > 120.0)) {
+      const double raw = median(mag_raw_n);
+      const double v = raw / io::toSi(in.units.mag);
+      std::string msg = fmt(
+          "magnetometer: |mag| at the start is %.4g uT, outside the Earth's 20-65 uT", r.mag_norm);
+      if (cal.has_mag) {
+        if (raw >= 15.0 && raw <= 120.0)
+          msg +=
+              fmt(" after the calibration, but %.4g uT before it: the columns look calibrated "
+                  "already (drop --calibration)",
+                  raw);
+        else
+          msg += ": the calibration does not fit these readings (is it this sensor's?)";
+      } else if (v >= 0.1 && v < 0.8) {
+        msg += fmt(": the numbers (%.4g) look like gauss; add --mag-unit G", v);
+      } else if (v >= 0.8 && v <= 1.25) {
+        msg += fmt(": the numbers (%.4g) look normalised (|m| = 1); add --mag-unit any", v);
+      } else if (v >= 100.0 && v <= 800.0) {
+        msg +=
+            fmt(": the numbers (%.4g) look like mG (--mag-unit mG) or raw counts (--calibration "
+                "FILE, azimuth calibrate mag)",
+                v);
+      } else if (v >= 10000.0 && v <= 150000.0) {
+        msg += fmt(": the numbers (%.4g) look like nT; add --mag-unit nT", v);
+      } else {
+        msg +=
+            fmt(": the numbers (%.4g) look like raw counts or an unknown unit; give "
+                "--calibration FILE (azimuth calibrate mag) or --mag-unit any",
+                v);
+      }
+      r.problems.push_back(msg);
+    }
+  }
+
+  // ---- gyroscope: the scale that explains how the acc and mag directions turned ----
+  // (only with time stamps that are themselves plausible: the rates are integrated over them)
+  const bool time_ok = !time_problem;
+  if (acc_ok && time_ok && s.back().t - s.front().t >= 0.5) {
+    std::vector<V> acc_dir(acc.size()), mag_dir;
+    for (std::size_t k = 0; k < acc.size(); ++k) acc_dir[k] = acc[k].normalized();
+    if (in.has_mag) {
+      mag_dir.resize(mag.size());
+      for (std::size_t k = 0; k < mag.size(); ++k) mag_dir[k] = mag[k].normalized();
+    }
+    const double seg_s = 0.2;
+    std::vector<Segment> segs;
+    std::size_t b = 0;
+    for (std::size_t k = 1; k < s.size(); ++k) {
+      if (s[k].t - s[b].t < seg_s) continue;
+      const double turned = std::max(angleBetween(acc_dir[b], acc_dir[k]),
+                                     mag_dir.empty() ? 0.0 : angleBetween(mag_dir[b], mag_dir[k]));
+      if (acc_dir[b].allFinite() && acc_dir[k].allFinite() && turned > 3.0 * kPi<double> / 180)
+        segs.push_back({b, k});
+      b = k;
+    }
+    r.rotation_segments = static_cast<int>(segs.size());
+    if (segs.size() >= 5) {
+      const double e1 = rotationError(s, gyr, acc_dir, mag_dir, segs, 1.0);
+      double best = e1, best_c = 1.0;
+      for (int k = -32; k <= 32; ++k) {
+        const double c = std::pow(10.0, k / 8.0);
+        const double e = rotationError(s, gyr, acc_dir, mag_dir, segs, c);
+        if (e < best) best = e, best_c = c;
+      }
+      r.gyr_scale_fit = best_c;
+      if ((best_c < 0.5 || best_c > 2.0) && best < 0.5 * e1) {
+        const double deg = kPi<double> / 180;
+        std::string msg =
+            fmt("gyroscope: the rates would have to be scaled by %.3g to turn the "
+                "accelerometer and magnetometer directions as they turned",
+                best_c);
+        if (!cal.has_gyr && in.units.gyr == io::GyrUnit::kRadPerS && best_c > deg / 1.6 &&
+            best_c < deg * 1.6)
+          msg += ": the numbers look like deg/s; add --gyr-unit deg/s";
+        else if (!cal.has_gyr && in.units.gyr == io::GyrUnit::kDegPerS &&
+                 best_c > 1.6 / deg / 2.56 && best_c < 1.6 / deg)
+          msg += ": the numbers look like rad/s; use --gyr-unit rad/s";
+        else if (cal.has_gyr)
+          msg +=
+              ": the calibration does not fit these readings (or the columns are calibrated "
+              "already)";
+        else
+          msg +=
+              ": raw counts? give --calibration FILE (azimuth calibrate gyro) or convert them "
+              "to rad/s";
+        r.problems.push_back(msg);
+      }
+    } else {
+      // Too still to judge by rotation: a gyro at rest reads near zero in either unit, so only a
+      // rate no MEMS gyro has at rest (> 0.5 rad/s) is flagged, and only when the sensor is
+      // known to be at rest: |acc| steady and neither the acc nor the mag direction turning by
+      // more than 2 deg (without a magnetometer a turn about the vertical cannot be seen).
+      double acc_lo = 1e300, acc_hi = -1e300, turned = 0;
+      for (std::size_t k = 0; k < acc_n.size(); ++k) {
+        if (!std::isfinite(acc_n[k])) continue;
+        acc_lo = std::min(acc_lo, acc_n[k]);
+        acc_hi = std::max(acc_hi, acc_n[k]);
+        turned = std::max(turned, angleBetween(acc_dir.front(), acc_dir[k]));
+        if (!mag_dir.empty() && mag_dir[k].allFinite() && mag_dir.front().allFinite())
+          turned = std::max(turned, angleBetween(mag_dir.front(), mag_dir[k]));
+      }
+      const bool at_rest = in.has_mag && acc_hi - acc_lo < 0.5 && turned < 2 * kPi<double> / 180;
+      if (at_rest && r.gyr_norm > 0.5) {
+        std::string msg =
+            fmt("gyroscope: at rest (the accelerometer steady) it reads %.3g rad/s "
+                "(%.3g deg/s)",
+                r.gyr_norm, r.gyr_norm * 180 / kPi<double>);
+        msg += cal.has_gyr ? ": the calibration does not fit these readings"
+               : in.units.gyr == io::GyrUnit::kRadPerS
+                   ? ": the numbers look like deg/s (add --gyr-unit deg/s) or raw counts"
+                   : ": raw counts? give --calibration FILE or convert them";
+        r.problems.push_back(msg);
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace azimuth::run

@@ -87,6 +87,14 @@ azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/ev
   src/eval/plot.cpp src/eval/html.cpp PUBLIC azimuth_core azimuth_run
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
+# azimuth::live — streaming from a device, a socket or stdin; replay; the live page; live
+# magnetometer calibration. The page is served with Debian's cpp-httplib.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+azimuth_host_library(live SOURCES src/live/source.cpp src/live/stream.cpp src/live/server.cpp
+  src/live/page.cpp src/live/live_calibration.cpp
+  PUBLIC azimuth_run azimuth_calib azimuth_io azimuth_core PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
 # azimuth::paper — the reproduction of the paper's experiments (`azimuth paper`).
 azimuth_host_library(paper SOURCES src/paper/paper.cpp
   PUBLIC azimuth_calib azimuth_sim azimuth_run azimuth_eval PRIVATE nlohmann_json::nlohmann_json)
@@ -95,7 +103,7 @@ azimuth_host_library(paper SOURCES src/paper/paper.cpp
 if(AZIMUTH_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(azimuth apps/azimuth.cpp)
-  target_link_libraries(azimuth PRIVATE azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
+  target_link_libraries(azimuth PRIVATE azimuth_live azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
     azimuth_core CLI11::CLI11)
   target_compile_options(azimuth PRIVATE ${AZIMUTH_WARNINGS})
   target_compile_definitions(azimuth PRIVATE AZIMUTH_VERSION="${PROJECT_VERSION}")

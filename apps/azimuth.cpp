@@ -19,6 +19,8 @@
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
 #include "azimuth/io/units.hpp"
+#include "azimuth/live/source.hpp"
+#include "azimuth/live/stream.hpp"
 #include "azimuth/paper/paper.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
@@ -203,17 +205,32 @@ struct FuseArgs {
   Place place;
 };
 
-int runFuse(const FuseArgs& a) {
-  namespace io = azimuth::io;
-  std::vector<std::string> params = a.params;
-  const std::string name = splitFilterSpec(a.filter, params);
-  auto filter = azimuth::run::makeFilter(name, azimuth::run::parseParamList(params));
+struct PreparedFuse {
+  std::unique_ptr<azimuth::run::AnyFilter> filter;
   azimuth::run::FuseOptions opt;
+  std::string name, north;
+};
+
+/// Filter, units, columns, calibration and true north from the options fuse and stream share.
+/// A --columns list without '=' names the columns of a headerless device in order (stream).
+PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order = nullptr) {
+  namespace io = azimuth::io;
+  PreparedFuse pf;
+  std::vector<std::string> params = a.params;
+  pf.name = splitFilterSpec(a.filter, params);
+  pf.filter = azimuth::run::makeFilter(pf.name, azimuth::run::parseParamList(params));
+  azimuth::run::FuseOptions& opt = pf.opt;
   opt.input.units.gyr = io::parseGyrUnit(a.gyr_unit);
   opt.input.units.acc = io::parseAccUnit(a.acc_unit);
   opt.input.units.mag = io::parseMagUnit(a.mag_unit);
   opt.input.units.time = io::parseTimeUnit(a.time_unit);
-  if (!a.columns.empty()) opt.input.columns = io::parseColumnMap(a.columns);
+  if (header_order && a.columns.find('=') == std::string::npos &&
+      a.columns.find(',') != std::string::npos) {
+    std::stringstream ss(a.columns);
+    for (std::string c; std::getline(ss, c, ',');) header_order->push_back(c);
+  } else if (!a.columns.empty()) {
+    opt.input.columns = io::parseColumnMap(a.columns);
+  }
   if (!a.calibration.empty()) {
     opt.calibration = azimuth::calib::loadCalibration(a.calibration);
     // The calibration maps raw counts to SI: a unit for a sensor it covers cannot apply.
@@ -236,7 +253,7 @@ int runFuse(const FuseArgs& a) {
   opt.unit_check = !a.no_unit_check;
   if (std::isfinite(a.declination_deg) && a.place.given())
     throw std::invalid_argument("--declination and --lat/--lon both give true north: use one");
-  std::string north;
+  std::string& north = pf.north;
   if (std::isfinite(a.declination_deg)) {
     opt.declination_rad = azimuth::deg2rad(a.declination_deg);
   } else if (a.place.given()) {
@@ -247,6 +264,15 @@ int runFuse(const FuseArgs& a) {
                   azimuth::rad2deg(f.declination_rad), a.place.lat, a.place.lon);
     north = b;
   }
+  return pf;
+}
+
+int runFuse(const FuseArgs& a) {
+  PreparedFuse pf = prepareFuse(a);
+  auto& filter = pf.filter;
+  const auto& opt = pf.opt;
+  const std::string& name = pf.name;
+  const std::string& north = pf.north;
   const auto sum = azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
   std::fprintf(stderr,
                "fuse: %ld rows, filter %s, frame %s; tilt fused %ld, heading fused %ld; "
@@ -262,9 +288,52 @@ int runFuse(const FuseArgs& a) {
   return 0;
 }
 
+/// The options fuse and stream share: filter, units, columns, calibration, frame, true north.
+void addFuseOptions(CLI::App* c, FuseArgs& a) {
+  c->add_option("--filter", a.filter, "filter NAME or NAME:k=v,k=v (azimuth filters)")
+      ->capture_default_str();
+  c->add_option("--param", a.params, "filter parameter k=v (repeatable)")->allow_extra_args(false);
+  c->add_option("--frame", a.frame, "navigation frame of the output")
+      ->check(CLI::IsMember({"ned", "enu"}))
+      ->capture_default_str();
+  c->add_option("--rate", a.rate, "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
+      ->check(finiteIn(0.1, 1e5));
+  c->add_flag("--6d", a.six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
+  c->add_option("--calibration", a.calibration,
+                "calibration JSON (azimuth calibrate): the columns hold raw readings [LSB]");
+  c->add_option("--gyr-unit", a.gyr_unit, "unit of the gyro columns")
+      ->check(CLI::IsMember({"rad/s", "deg/s"}))
+      ->capture_default_str();
+  c->add_option("--acc-unit", a.acc_unit, "unit of the accelerometer columns")
+      ->check(CLI::IsMember({"m/s2", "g"}))
+      ->capture_default_str();
+  c->add_option("--mag-unit", a.mag_unit,
+                "unit of the magnetometer columns (any: only directions and ratios are used)")
+      ->check(CLI::IsMember({"uT", "nT", "G", "mG", "any"}))
+      ->capture_default_str();
+  c->add_option("--time-unit", a.time_unit, "unit of the time column")
+      ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
+      ->capture_default_str();
+  c->add_flag("--no-unit-check", a.no_unit_check,
+              "fuse even when the first seconds do not look like the stated units");
+  c->add_option("--columns", a.columns,
+                "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines");
+  c->add_option("--declination", a.declination_deg,
+                "magnetic declination [deg, east positive]: adds heading_true_deg")
+      ->check(finiteIn(-180, 180));
+  addPlaceOptions(c, a.place, "true north from the World Magnetic Model (adds heading_true_deg)");
+  c->add_option("--digits", a.digits, "significant digits of the quaternion (17: all of a double)")
+      ->check(CLI::Range(3, 17))
+      ->capture_default_str();
+}
+
 // ---- calibrate ----
 struct CalibArgs {
   std::string sensor, session, out = "calibration.json", method = "error-separation", positions;
+  std::string live, serve, columns;  ///< calibrate mag --live SOURCE
+  int baud = 115200;
+  double min_coverage = 0.9, max_spread = 0.01;
+  long live_min_samples = 300;
   std::string mag_unit;  ///< the magnetometer calibration's output unit: uT (default) or any
   Place place;
   double dip_deg = std::nan(""), field_uT = 0;
@@ -286,6 +355,38 @@ std::vector<int> requireCols(const azimuth::io::CsvReader& csv, const std::strin
   return c;
 }
 
+// The magnetometer calibration's output unit: uT needs the field's strength (given, or the World
+// Magnetic Model's at the place and date); "any" keeps Earth-field units (|h| = 1).
+azimuth::calib::MagOptions magOptionsFor(const CalibArgs& a) {
+  azimuth::calib::MagOptions o;
+  if (std::isfinite(a.dip_deg)) o.dip_deg = a.dip_deg;
+  // The output unit: uT needs the field's strength (given, or the World Magnetic Model's at the
+  // place and date); "any" keeps Earth-field units (|h| = 1), and only directions and ratios.
+  if (a.mag_unit == "any") {
+    if (a.field_uT > 0 || a.place.given())
+      throw std::invalid_argument(
+          "--mag-unit any stores Earth-field units; --field-uT and --lat/--lon give uT: use one");
+  } else if (a.field_uT > 0) {
+    if (a.place.given())
+      throw std::invalid_argument("--field-uT and --lat/--lon both give the field: use one");
+    o.field_uT = a.field_uT;
+  } else if (a.place.given()) {
+    const auto f = a.place.field();
+    o.field_uT = f.f_nT / 1000.0;
+    std::printf(
+        "field from the World Magnetic Model 2025: %.2f uT, dip %.2f deg, declination "
+        "%.2f deg\n",
+        o.field_uT, azimuth::rad2deg(f.inclination_rad), azimuth::rad2deg(f.declination_rad));
+  } else {
+    throw std::invalid_argument(
+        "calibrate mag: to write the magnetometer in uT the field's strength is needed: give "
+        "--field-uT F (your local field, e.g. 48.5), or --lat and --lon [--date] for the World "
+        "Magnetic Model's, or --mag-unit any to store Earth-field units (|h| = 1: only "
+        "directions and ratios)");
+  }
+  return o;
+}
+
 int runCalibrate(const CalibArgs& a) {
   namespace cb = azimuth::calib;
   using azimuth::rad2deg;
@@ -295,6 +396,8 @@ int runCalibrate(const CalibArgs& a) {
   std::string doc = azimuth::io::writesAtomically(a.out) ? cb::readTextOrEmpty(a.out) : "";
   const char* ax = "xyz";
   if (a.sensor == "mag") {
+    const cb::MagOptions o =
+        magOptionsFor(a);  // before the session is read: a missing unit fails fast
     const auto cols = requireCols(csv, "mag");
     const int py = csv.findColumn({"platform_yaw_deg"}),
               pp = csv.findColumn({"platform_pitch_deg"}),
@@ -308,32 +411,6 @@ int runCalibrate(const CalibArgs& a) {
           py >= 0 && pp >= 0 && pr >= 0
               ? azimuth::Vec3<double>(csv.number(py), csv.number(pp), csv.number(pr))
               : azimuth::Vec3<double>::Constant(std::nan("")));
-    }
-    cb::MagOptions o;
-    if (std::isfinite(a.dip_deg)) o.dip_deg = a.dip_deg;
-    // The output unit: uT needs the field's strength (given, or the World Magnetic Model's at the
-    // place and date); "any" keeps Earth-field units (|h| = 1), and only directions and ratios.
-    if (a.mag_unit == "any") {
-      if (a.field_uT > 0 || a.place.given())
-        throw std::invalid_argument(
-            "--mag-unit any stores Earth-field units; --field-uT and --lat/--lon give uT: use one");
-    } else if (a.field_uT > 0) {
-      if (a.place.given())
-        throw std::invalid_argument("--field-uT and --lat/--lon both give the field: use one");
-      o.field_uT = a.field_uT;
-    } else if (a.place.given()) {
-      const auto f = a.place.field();
-      o.field_uT = f.f_nT / 1000.0;
-      std::printf(
-          "field from the World Magnetic Model 2025: %.2f uT, dip %.2f deg, declination "
-          "%.2f deg\n",
-          o.field_uT, azimuth::rad2deg(f.inclination_rad), azimuth::rad2deg(f.declination_rad));
-    } else {
-      throw std::invalid_argument(
-          "calibrate mag: to write the magnetometer in uT the field's strength is needed: give "
-          "--field-uT F (your local field, e.g. 48.5), or --lat and --lon [--date] for the World "
-          "Magnetic Model's, or --mag-unit any to store Earth-field units (|h| = 1: only "
-          "directions and ratios)");
     }
     const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
     std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method),
@@ -415,6 +492,38 @@ int runCalibrate(const CalibArgs& a) {
   azimuth::io::writeFileAtomic(a.out, doc);
   std::printf("wrote %s\n", a.out.c_str());
   return 0;
+}
+
+int runCalibrateLive(const CalibArgs& a) {
+  namespace lv = azimuth::live;
+  if (a.sensor != "mag")
+    throw std::invalid_argument(
+        "--live calibrates the magnetometer only (calibrate mag --live SOURCE)");
+  if (!a.session.empty())
+    throw std::invalid_argument("--live reads SOURCE; drop the session file " + a.session);
+  lv::LiveCalibrationOptions o;
+  o.source = lv::Source::parse(a.live, a.baud);
+  o.fit = magOptionsFor(a);
+  o.output = a.out;
+  o.serve = a.serve;
+  o.min_coverage = a.min_coverage;
+  o.max_norm_spread = a.max_spread;
+  o.min_samples = a.live_min_samples;
+  if (!a.columns.empty()) {
+    if (a.columns.find('=') == std::string::npos && a.columns.find(',') != std::string::npos) {
+      std::stringstream ss(a.columns);
+      for (std::string c; std::getline(ss, c, ',');) o.header.push_back(c);
+    } else {
+      o.input.columns = azimuth::io::parseColumnMap(a.columns);
+    }
+  }
+  lv::installStopHandlers();
+  std::fprintf(stderr,
+               "calibrate: reading %s; turn the sensor slowly through every direction (Ctrl-C "
+               "stops and writes what was fitted)\n",
+               o.source.describe().c_str());
+  const auto sum = lv::runLiveMagCalibration(o, stderr);
+  return sum.samples > 0 ? 0 : 1;
 }
 
 struct EvalArgs {
@@ -506,6 +615,74 @@ int runEval(const EvalArgs& a) {
   return 0;
 }
 
+struct StreamArgs {
+  FuseArgs fuse;
+  std::string source, record, serve;
+  int baud = 115200;
+  bool host_time = false;
+  double reconnect_timeout = 0;
+};
+
+void printLatency(const char* what, const azimuth::live::LatencyStats& l) {
+  std::fprintf(stderr,
+               "%s: latency from a line's arrival to its row written, over %ld rows: p50 %.3f ms, "
+               "p90 %.3f ms, p99 %.3f ms, max %.3f ms\n",
+               what, l.count, l.p50_ms, l.p90_ms, l.p99_ms, l.max_ms);
+}
+
+int runStream(const StreamArgs& a) {
+  namespace lv = azimuth::live;
+  lv::StreamOptions o;
+  PreparedFuse pf = prepareFuse(a.fuse, &o.header);
+  o.source = lv::Source::parse(a.source, a.baud);
+  o.fuse = pf.opt;
+  o.host_time = a.host_time;
+  o.output = a.fuse.output;
+  o.record = a.record;
+  o.serve = a.serve;
+  o.reconnect_timeout_s = a.reconnect_timeout;
+  if (!o.record.empty()) azimuth::io::refuseSameFile({o.record}, o.output);
+  lv::installStopHandlers();
+  std::fprintf(stderr, "stream: reading %s, filter %s%s (Ctrl-C stops)\n",
+               o.source.describe().c_str(), pf.name.c_str(), pf.north.c_str());
+  const auto sum = lv::runStream(o, *pf.filter, stderr);
+  std::fprintf(stderr,
+               "stream: %ld lines, %ld rows fused in %.1f s; %ld malformed; %ld reconnections; "
+               "%ld lines lost (by the time stamps, in %ld gaps)\n",
+               sum.lines, sum.rows, sum.seconds, sum.malformed, sum.reconnects, sum.lost, sum.gaps);
+  for (const auto& m : sum.malformed_examples) std::fprintf(stderr, "  malformed: %s\n", m.c_str());
+  if (sum.malformed > static_cast<long>(sum.malformed_examples.size()))
+    std::fprintf(stderr, "  (and %ld more malformed lines)\n",
+                 sum.malformed - static_cast<long>(sum.malformed_examples.size()));
+  printLatency("stream", sum.latency);
+  if (sum.unit_mismatch) {
+    std::fprintf(stderr, "azimuth: error: %s\n", sum.unit_message.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+struct ReplayArgs {
+  std::string recording, to;
+  double speed = 1, seconds = 0;
+  int baud = 115200;
+};
+
+int runReplay(const ReplayArgs& a) {
+  namespace lv = azimuth::live;
+  lv::ReplayOptions o;
+  o.recording = a.recording;
+  o.to = lv::Source::parse(a.to, a.baud);
+  o.speed = a.speed;
+  o.seconds = a.seconds;
+  lv::installStopHandlers();
+  const auto sum = lv::runReplay(o, stderr);
+  std::fprintf(stderr,
+               "replay: %ld lines, %ld sent, %ld dropped (target gone), %ld reconnections\n",
+               sum.lines, sum.sent, sum.dropped, sum.reconnects);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -521,47 +698,46 @@ int main(int argc, char** argv) {
                    "acc_x..z, mag_x..z (optional)")
       ->required();
   fuse->add_option("-o,--output", fa.output, "output CSV ('-' = stdout)")->capture_default_str();
-  fuse->add_option("--filter", fa.filter, "filter NAME or NAME:k=v,k=v (azimuth filters)")
-      ->capture_default_str();
-  fuse->add_option("--param", fa.params, "filter parameter k=v (repeatable)")
-      ->allow_extra_args(false);
-  fuse->add_option("--frame", fa.frame, "navigation frame of the output")
-      ->check(CLI::IsMember({"ned", "enu"}))
-      ->capture_default_str();
-  fuse->add_option("--rate", fa.rate,
-                   "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
-      ->check(finiteIn(0.1, 1e5));
-  fuse->add_flag("--6d", fa.six_d,
-                 "ignore the magnetometer (6D fusion, heading from the gyro only)");
-  fuse->add_option("--calibration", fa.calibration,
-                   "calibration JSON (azimuth calibrate): the columns hold raw readings [LSB]");
-  fuse->add_option("--gyr-unit", fa.gyr_unit, "unit of the gyro columns")
-      ->check(CLI::IsMember({"rad/s", "deg/s"}))
-      ->capture_default_str();
-  fuse->add_option("--acc-unit", fa.acc_unit, "unit of the accelerometer columns")
-      ->check(CLI::IsMember({"m/s2", "g"}))
-      ->capture_default_str();
-  fuse->add_option("--mag-unit", fa.mag_unit,
-                   "unit of the magnetometer columns (any: only directions and ratios are used)")
-      ->check(CLI::IsMember({"uT", "nT", "G", "mG", "any"}))
-      ->capture_default_str();
-  fuse->add_option("--time-unit", fa.time_unit, "unit of the time column")
-      ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
-      ->capture_default_str();
-  fuse->add_flag("--no-unit-check", fa.no_unit_check,
-                 "fuse even when the first seconds do not look like the stated units");
-  fuse->add_option("--columns", fa.columns,
-                   "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines");
-  fuse->add_option("--declination", fa.declination_deg,
-                   "magnetic declination [deg, east positive]: adds heading_true_deg")
-      ->check(finiteIn(-180, 180));
-  addPlaceOptions(fuse, fa.place,
-                  "true north from the World Magnetic Model (adds heading_true_deg)");
-  fuse->add_option("--digits", fa.digits,
-                   "significant digits of the quaternion (17: all of a double)")
-      ->check(CLI::Range(3, 17))
-      ->capture_default_str();
+  addFuseOptions(fuse, fa);
   fuse->footer(filterNames() + "\nstatus column bits: azimuth filters --status");
+
+  // ---- stream ----
+  auto* streamc = app.add_subcommand(
+      "stream", "fuse lines from a device, a TCP connection or stdin as they arrive");
+  StreamArgs sa;
+  streamc
+      ->add_option("SOURCE", sa.source, "/dev/ttyUSB0 (serial, 8N1), tcp://HOST:PORT, or - (stdin)")
+      ->required();
+  streamc->add_option("-o,--output", sa.fuse.output, "fused rows, fuse's layout ('-' = stdout)")
+      ->capture_default_str();
+  addFuseOptions(streamc, sa.fuse);
+  streamc->add_option("--baud", sa.baud, "serial baud rate")->capture_default_str();
+  streamc->add_flag("--host-time", sa.host_time,
+                    "time stamps from this computer's clock on arrival");
+  streamc->add_option("--record", sa.record, "save every raw line as it came (flushed at once)");
+  streamc->add_option("--serve", sa.serve,
+                      "live page at [HOST:]PORT (PORT alone: 127.0.0.1, loopback only)");
+  streamc
+      ->add_option("--reconnect-timeout", sa.reconnect_timeout,
+                   "give up when the device stays away this long [s] (0: wait for ever)")
+      ->check(finiteIn(0, 1e6));
+  streamc->footer(filterNames() +
+                  "\n--columns t_s,gyr_x,... (no '=') names a headerless device's "
+                  "columns in order");
+
+  // ---- replay ----
+  auto* replayc = app.add_subcommand(
+      "replay", "play a recording out in real time to a pseudo-terminal, a serial port or TCP");
+  ReplayArgs ra;
+  replayc->add_option("RECORDING", ra.recording, "CSV with t_s (gzip accepted)")->required();
+  replayc->add_option("--to", ra.to, "a device (pty, serial), tcp://HOST:PORT (listens), or -")
+      ->required();
+  replayc->add_option("--speed", ra.speed, "1 = real time, 2 = twice as fast, 0 = no waiting")
+      ->check(finiteIn(0, 1000))
+      ->capture_default_str();
+  replayc->add_option("--seconds", ra.seconds, "play only the first seconds (0: all)")
+      ->check(finiteIn(0, 1e7));
+  replayc->add_option("--baud", ra.baud, "serial baud rate")->capture_default_str();
 
   // ---- calibrate ----
   auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
@@ -569,8 +745,24 @@ int main(int argc, char** argv) {
   calc->add_option("SENSOR", ca.sensor, "mag, accel or gyro")
       ->required()
       ->check(CLI::IsMember({"mag", "accel", "gyro"}));
-  calc->add_option("SESSION", ca.session, "session CSV (layouts in docs/calibration.md)")
-      ->required();
+  calc->add_option("SESSION", ca.session, "session CSV (layouts in docs/calibration.md)");
+  calc->add_option("--live", ca.live,
+                   "mag: calibrate from a live SOURCE (device, tcp://HOST:PORT or -) while the "
+                   "sensor is turned");
+  calc->add_option("--serve", ca.serve, "--live: show coverage and fit on a page at [HOST:]PORT");
+  calc->add_option("--baud", ca.baud, "--live: serial baud rate")->capture_default_str();
+  calc->add_option("--columns", ca.columns, "--live: NAME=HEADER,... or the columns in order");
+  calc->add_option("--min-coverage", ca.min_coverage,
+                   "--live: direction coverage to reach (fraction of 26 bins)")
+      ->check(finiteIn(0.1, 1))
+      ->capture_default_str();
+  calc->add_option("--max-spread", ca.max_spread,
+                   "--live: corrected |h| spread to reach (std/mean)")
+      ->check(finiteIn(1e-4, 0.5))
+      ->capture_default_str();
+  calc->add_option("--live-min-samples", ca.live_min_samples, "--live: samples at least")
+      ->check(CLI::Range(30L, 100000000L))
+      ->capture_default_str();
   calc->add_option("-o,--output", ca.out, "calibration JSON (added to when it exists)")
       ->capture_default_str();
   calc->add_option("--method", ca.method, "magnetometer method")
@@ -689,7 +881,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*fuse) return runFuse(fa);
+    if (*calc && !ca.live.empty()) return runCalibrateLive(ca);
+    if (*calc && ca.session.empty())
+      throw std::invalid_argument("calibrate: give a SESSION file (or, for mag, --live SOURCE)");
     if (*calc) return runCalibrate(ca);
+    if (*streamc) return runStream(sa);
+    if (*replayc) return runReplay(ra);
     if (*simc && scenario == "zoo") {
       const int n = azimuth::sim::writeZoo(raw_out, seed, zoo_count);
       std::fprintf(stderr, "simulate: zoo of %d recordings (seed %u) -> %s/\n", n, seed,

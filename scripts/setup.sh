@@ -2,16 +2,18 @@
 # Installs the Debian packages a task needs, if missing. Nothing is downloaded at build time.
 #   setup.sh [main]    the library and the command line (what ./scripts/run.sh needs)
 #   setup.sh quick     + GoogleTest (the quick and sanitizer tiers)
-#   setup.sh test      + GoogleTest, Google Benchmark, chromium (the report pages' browser test)
+#   setup.sh test      + GoogleTest, Google Benchmark, chromium (the browser tests), socat (the
+#                      pseudo-terminal pairs of the live tests), bc (scripts/bench-stream.sh)
 #   setup.sh embedded  + the arm-none-eabi toolchain and qemu (the Cortex-M4F tier)
 #   setup.sh python    + python3-dev, numpy, pybind11, pytest (the Python package and its tests)
 #   setup.sh fuzz      + clang and libFuzzer (the fuzz tier, and the clang build)
 #   setup.sh all       everything above
 set -euo pipefail
 what=${1:-main}
-main=(build-essential cmake libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libfast-float-dev)
+main=(build-essential cmake pkg-config libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libfast-float-dev
+      libcpp-httplib-dev)
 quick=(libgtest-dev libgmock-dev)
-test=(libgtest-dev libgmock-dev libbenchmark-dev chromium)
+test=(libgtest-dev libgmock-dev libbenchmark-dev chromium socat bc)
 embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
 fuzz=(clang libclang-rt-14-dev libgtest-dev libgmock-dev)
 python=(python3-dev python3-numpy python3-pybind11 pybind11-dev python3-pytest python3-setuptools

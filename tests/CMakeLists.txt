@@ -28,6 +28,8 @@ azimuth_test(realdata azimuth_eval azimuth_run azimuth_io azimuth_core)
 azimuth_test(cli nlohmann_json::nlohmann_json ZLIB::ZLIB)
 azimuth_test(zoo azimuth_sim azimuth_eval azimuth_core)
 add_dependencies(test_cli azimuth)
+azimuth_test(live)
+add_dependencies(test_live azimuth)
 
 # Heap-use check of the core's update: this executable compiles the core's instantiations itself
 # with Eigen's runtime malloc guard, and wraps malloc/calloc/realloc and operator new to count

@@ -12,6 +12,7 @@
 #include <cctype>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -43,6 +44,12 @@ InputError::InputError(const std::string& file, long line, const std::string& co
                        const std::string& message)
     : std::runtime_error(where(file, line, column) + ": " + message), file_(file), line_(line) {}
 
+namespace {
+struct ReadFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+}  // namespace
+
 // The bytes of the input: a plain file or a gzip stream (one or more members), read with read(2)
 // so that a pipe or a terminal delivers what has arrived instead of waiting for a full block.
 // Corrupt and truncated gzip data and data after the last member are errors, named as such.
@@ -56,7 +63,9 @@ struct CsvReader::Impl {
   std::vector<char> out = std::vector<char>(1 << 16);
   std::size_t out_pos = 0, out_len = 0;
   bool eof = false;
-  bool member_done = false;  ///< the current gzip member ended; more input may start another
+  std::function<bool()> stop;  ///< asked on EINTR: true ends the input
+  std::int64_t fill_ns = 0;    ///< steady-clock time of the last read that returned data
+  bool member_done = false;    ///< the current gzip member ended; more input may start another
 
   ~Impl() {
     if (z_open) inflateEnd(&z);
@@ -66,9 +75,13 @@ struct CsvReader::Impl {
   std::size_t readRaw(unsigned char* dst, std::size_t n) {
     for (;;) {
       const ssize_t r = ::read(fd, dst, n);
+      if (r > 0)
+        fill_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::steady_clock::now().time_since_epoch())
+                      .count();
       if (r >= 0) return static_cast<std::size_t>(r);
-      if (errno != EINTR)
-        throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
+      if (errno == EINTR && stop && stop()) return 0;
+      if (errno != EINTR) throw ReadFailure(std::string("read error: ") + std::strerror(errno));
     }
   }
 
@@ -188,6 +201,10 @@ CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_uni
     for (std::size_t i = 0; i < n; ++i) impl_->out[i] = static_cast<char>(magic[i]);
     impl_->out_len = n;
   }
+  readHeader();
+}
+
+void CsvReader::readHeader() {
   std::string line;
   while (readLine(line)) {
     if (line_ == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
@@ -196,21 +213,50 @@ CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_uni
     if (t.empty() || t[0] == '#') continue;
     delim_ = detectDelimiter(line);
     buffer_ = line;
+    header_line_ = t;
     split(buffer_);
     header_ = fields();
-    for (std::size_t i = 0; i < header_.size(); ++i) {
-      if (header_[i].empty() && header_.size() > 1)
-        throw InputError(path_, line_, "", "column " + std::to_string(i + 1) + " has no name");
-      for (std::size_t j = 0; j < i; ++j)
-        if (lower(header_[i]) == lower(header_[j]))
-          throw InputError(path_, line_, header_[i],
-                           "duplicate column name (columns " + std::to_string(j + 1) + " and " +
-                               std::to_string(i + 1) + ")");
-    }
+    checkHeader();
     spans_.clear();
     return;
   }
   throw InputError(path_, line_, "", "empty file: no header line");
+}
+
+void CsvReader::checkHeader() {
+  for (std::size_t i = 0; i < header_.size(); ++i) {
+    if (header_[i].empty() && header_.size() > 1)
+      throw InputError(path_, line_, "", "column " + std::to_string(i + 1) + " has no name");
+    for (std::size_t j = 0; j < i; ++j)
+      if (lower(header_[i]) == lower(header_[j]))
+        throw InputError(path_, line_, header_[i],
+                         "duplicate column name (columns " + std::to_string(j + 1) + " and " +
+                             std::to_string(i + 1) + ")");
+  }
+}
+
+CsvReader::CsvReader(int fd, const std::string& name, const std::vector<std::string>& header)
+    : path_(name), impl_(std::make_unique<Impl>()), fd_mode_(true) {
+  impl_->fd = fd;
+  impl_->owns = true;
+  if (header.empty()) {
+    readHeader();
+  } else {
+    header_ = header;
+    checkHeader();
+  }
+}
+
+void CsvReader::reattach(int fd) {
+  if (impl_->fd >= 0 && impl_->owns) ::close(impl_->fd);
+  impl_->fd = fd;
+  impl_->owns = true;
+  impl_->out_pos = impl_->out_len = 0;
+  impl_->eof = false;
+}
+
+void CsvReader::setInterrupt(std::function<bool()> stop) {
+  impl_->stop = std::move(stop);
 }
 
 CsvReader::~CsvReader() = default;
@@ -255,10 +301,14 @@ bool CsvReader::readLine(std::string& out) {
     }
   } catch (const InputError&) {
     throw;
+  } catch (const ReadFailure& e) {
+    throw ReadError(path_, line_ + 1, "", e.what());
   } catch (const std::exception& e) {
     throw InputError(path_, line_ + 1, "", e.what());
   }
   ++line_;
+  arrival_ns_ = im.fill_ns;
+  if (sink_) sink_(out);
   return true;
 }
 
@@ -353,6 +403,7 @@ bool CsvReader::next() {
     bool blank = true;
     for (std::size_t i = 0; blank && i < buffer_.size(); ++i) blank = isBlank(buffer_[i]);
     if (blank) continue;  // an empty line
+    if (fd_mode_ && !header_line_.empty() && trim(buffer_) == header_line_) continue;
     split(buffer_);
     if (spans_.size() != header_.size()) {
       std::string msg = "expected " + std::to_string(header_.size()) +

@@ -31,6 +31,16 @@ int ImuCsvReader::find(const std::vector<std::string>& names) const {
 
 ImuCsvReader::ImuCsvReader(const std::string& path, const ImuCsvOptions& options)
     : options_(options), csv_(path) {
+  resolve();
+}
+
+ImuCsvReader::ImuCsvReader(int fd, const std::string& name, const ImuCsvOptions& options,
+                           const std::vector<std::string>& header)
+    : options_(options), csv_(fd, name, header) {
+  resolve();
+}
+
+void ImuCsvReader::resolve() {
   const auto missing = [&](const std::string& name, const std::string& looked_for) {
     std::string have;
     for (const auto& h : csv_.header()) have += (have.empty() ? "" : ", ") + h;

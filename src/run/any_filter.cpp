@@ -86,7 +86,8 @@ Entry entry(const std::string& name, const std::string& description) {
               const ParamCheck c = setParam(p, key.c_str(), value);
               if (c.error == ParamError::kUnknownName) {
                 std::string known;
-                for (const auto& e : P::table()) known += (known.empty() ? "" : ", ") + std::string(e.name);
+                for (const auto& e : P::table())
+                  known += (known.empty() ? "" : ", ") + std::string(e.name);
                 throw std::invalid_argument("filter '" + name + "' has no parameter '" + key +
                                             "' (parameters: " + known + ")");
               }
@@ -105,8 +106,7 @@ const std::vector<Entry>& registry() {
           "qkf",
           "Azimuth's default: error-state quaternion Kalman filter of attitude and gyro bias, with "
           "rest, acceleration, magnetic-disturbance and hard-iron handling"),
-      entry<Qkf<double>>("qkf-paper",
-                         "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
+      entry<Qkf<double>>("qkf-paper", "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
       entry<Ekf<double>>("ekf",
                          "quaternion EKF with acc + mag vector measurements (Sabatini 2006)"),
       entry<Complementary<double>>("cf",

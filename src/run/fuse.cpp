@@ -67,6 +67,7 @@ FusedRow Fuser::next(const io::ImuSample& s) {
     row.status |= kStatusGap;
     ++sum_.gaps;
     sum_.gap_s += dt - nominal;
+    if (nominal > 0) sum_.lost_rows += std::max(0L, std::lround(dt / nominal) - 1);
   }
   sum_.period_s = options_.rate_hz > 0 ? 1.0 / options_.rate_hz : clock_.nominal;
   row.in = &s;
@@ -82,6 +83,32 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
   sum.has_mag = in.hasMag() && !options.ignore_mag;
   sum.mag_scale = options.mag_scale;
   return sum;
+}
+
+std::vector<std::string> fusedHeader(bool true_north) {
+  std::vector<std::string> h = {"t_s",     "qw",        "qx",       "qy",         "qz",
+                                "yaw_deg", "pitch_deg", "roll_deg", "heading_deg"};
+  if (true_north) h.push_back("heading_true_deg");
+  for (const char* c : {"bias_x", "bias_y", "bias_z", "status"}) h.push_back(c);
+  return h;
+}
+
+void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north) {
+  out.field(t, 12);
+  out.field(r.q_nb.w, digits);
+  out.field(r.q_nb.x, digits);
+  out.field(r.q_nb.y, digits);
+  out.field(r.q_nb.z, digits);
+  out.field(rad2deg(r.euler.yaw), 8);
+  out.field(rad2deg(r.euler.pitch), 8);
+  out.field(rad2deg(r.euler.roll), 8);
+  out.field(rad2deg(r.heading), 8);
+  if (true_north) out.field(rad2deg(r.heading_true), 8);
+  out.field(r.gyr_bias_b.x(), 6);
+  out.field(r.gyr_bias_b.y(), 6);
+  out.field(r.gyr_bias_b.z(), 6);
+  out.field(static_cast<long>(r.status));
+  out.endRow();
 }
 
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
@@ -123,30 +150,11 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   io::CsvWriter out(out_path);
   const bool live = live_in && out.live();
   const bool true_north = std::isfinite(opt.declination_rad);
-  std::vector<std::string> header = {"t_s",     "qw",        "qx",       "qy",         "qz",
-                                     "yaw_deg", "pitch_deg", "roll_deg", "heading_deg"};
-  if (true_north) header.push_back("heading_true_deg");
-  for (const char* h : {"bias_x", "bias_y", "bias_z", "status"}) header.push_back(h);
-  out.writeHeader(header);
+  out.writeHeader(fusedHeader(true_north));
   if (live) out.flush();
-  const int dq = opt.digits;
   Fuser fuser(filter, opt);
   const auto sink = [&](const FusedRow& r) {
-    out.field(r.in->t, 12);
-    out.field(r.q_nb.w, dq);
-    out.field(r.q_nb.x, dq);
-    out.field(r.q_nb.y, dq);
-    out.field(r.q_nb.z, dq);
-    out.field(rad2deg(r.euler.yaw), 8);
-    out.field(rad2deg(r.euler.pitch), 8);
-    out.field(rad2deg(r.euler.roll), 8);
-    out.field(rad2deg(r.heading), 8);
-    if (true_north) out.field(rad2deg(r.heading_true), 8);
-    out.field(r.gyr_bias_b.x(), 6);
-    out.field(r.gyr_bias_b.y(), 6);
-    out.field(r.gyr_bias_b.z(), 6);
-    out.field(static_cast<long>(r.status));
-    out.endRow();
+    writeFusedRow(out, r.in->t, r, opt.digits, true_north);
     if (live) out.flush();
   };
   for (const auto& x : first) sink(fuser.next(x));

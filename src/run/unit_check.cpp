@@ -10,7 +10,6 @@ namespace azimuth::run {
 
 namespace {
 using V = Vec3<double>;
-constexpr double kG = 9.80665;
 
 double median(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,13 @@ class InputError : public std::runtime_error {
   long line_;
 };
 
+/// The input itself failed (a read error: a device unplugged, a connection reset), as opposed
+/// to what it holds being malformed.
+class ReadError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 /// Reads a CSV file with one header line. Fields are separated by ',', ';' or a tab: the one that
 /// occurs most often in the header line (',' on a tie); surrounding whitespace is trimmed; a field
 /// in double quotes may hold the separator ("" is a quote). "#" starts a comment line only before
@@ -37,6 +45,11 @@ class CsvReader {
  public:
   static constexpr std::size_t kMaxLineBytes = 1 << 20;
   explicit CsvReader(const std::string& path);
+  /// Reads from an open descriptor (a serial port, a socket, a pipe; not gzip), which it closes.
+  /// `header` empty: the first line is the header; otherwise these are the column names and every
+  /// line is data. A line equal to the header line is skipped (a device that restarts prints it
+  /// again).
+  CsvReader(int fd, const std::string& name, const std::vector<std::string>& header = {});
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
@@ -45,6 +58,17 @@ class CsvReader {
   const std::vector<std::string>& header() const { return header_; }
   /// The input is a pipe, a terminal, a socket or a device (data arrive as they are produced).
   bool live() const;
+  /// Continues on a new descriptor (the device came back); what was buffered of the old one is
+  /// dropped (a partial line included).
+  void reattach(int fd);
+  /// Called with every line as read, the header included, before it is parsed.
+  void setLineSink(std::function<void(const std::string&)> sink) { sink_ = std::move(sink); }
+  /// Asked when a read is interrupted by a signal: true ends the input as if it had ended.
+  void setInterrupt(std::function<bool()> stop);
+  /// Steady-clock time [ns] at which the last bytes of the current row were read.
+  std::int64_t arrivalNs() const { return arrival_ns_; }
+  /// The header line as read (empty when the names were given).
+  const std::string& headerLine() const { return header_line_; }
   /// The field separator found in the header line.
   char delimiter() const { return delim_; }
   /// Index of the first header among `names` (case-insensitive), or -1.
@@ -69,6 +93,8 @@ class CsvReader {
  private:
   bool readLine(std::string& out);
   void split(const std::string& line);
+  void readHeader();
+  void checkHeader();
 
   std::string path_;
   struct Impl;
@@ -83,6 +109,10 @@ class CsvReader {
   std::string buffer_;
   char delim_ = ',';
   long line_ = 0;
+  std::string header_line_;  ///< the header as read (fd mode: a repeat of it is skipped)
+  bool fd_mode_ = false;
+  std::function<void(const std::string&)> sink_;
+  std::int64_t arrival_ns_ = 0;
 };
 
 /// Writes v as printf's "%.*g" does (C locale) into out (at least 40 bytes) and returns the length,

@@ -48,6 +48,14 @@ class ImuCsvReader {
   /// file lacks it every sample counts, unless the name was given explicitly: then it is an error).
   explicit ImuCsvReader(const std::string& path, const std::string& mask_column = "");
   ImuCsvReader(const std::string& path, const ImuCsvOptions& options);
+  /// From an open descriptor (a device, a socket, a pipe; see CsvReader's descriptor
+  /// constructor): `header` empty reads the header line, otherwise names the columns in order.
+  ImuCsvReader(int fd, const std::string& name, const ImuCsvOptions& options,
+               const std::vector<std::string>& header = {});
+  /// The underlying reader (reattach, line sink, arrival times).
+  CsvReader& csv() { return csv_; }
+  /// Forget the last time stamp (after a reconnection the device's clock may have restarted).
+  void restartClock() { first_ = true; }
   bool next(ImuSample& s);
   bool hasMag() const { return mag_[0] >= 0; }
   bool hasReference() const { return ref_[0] >= 0; }
@@ -59,6 +67,7 @@ class ImuCsvReader {
 
  private:
   int find(const std::vector<std::string>& names) const;
+  void resolve();
   ImuCsvOptions options_;
   CsvReader csv_;
   double t_scale_ = 1, gyr_scale_ = 1, acc_scale_ = 1, mag_scale_ = 1;

@@ -5,10 +5,12 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "azimuth/core/frames.hpp"
 #include "azimuth/core/parts/sample_clock.hpp"
 #include "azimuth/core/sensor_models.hpp"
+#include "azimuth/io/csv.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/any_filter.hpp"
 
@@ -64,6 +66,7 @@ struct FuseSummary {
   long tilt_updates = 0, heading_updates = 0;
   long gaps = 0;        ///< rows after a gap in the time stamps (dt > 3x the running period)
   double gap_s = 0;     ///< time lost in those gaps [s]
+  long lost_rows = 0;   ///< rows missing in those gaps (each gap's dt / period, less one)
   double period_s = 0;  ///< the running nominal sample period at the end [s]
   bool has_mag = false;
   double mag_scale = 1;  ///< FuseOptions::mag_scale as used
@@ -82,6 +85,9 @@ class Fuser {
   /// One sample of a recording: dt from the time stamps (or 1 / rate_hz); row.in = &s.
   FusedRow next(const io::ImuSample& s);
   const FuseSummary& summary() const { return sum_; }
+  /// Changes FuseOptions::mag_scale from the next sample on (a live magnetometer in any unit).
+  void setMagScale(double k) { options_.mag_scale = k; }
+  const FuseOptions& options() const { return options_; }
 
  private:
   AnyFilter& filter_;
@@ -95,6 +101,11 @@ class Fuser {
 /// Runs `filter` (reset first) over every sample of `in`, calling `sink` once per input row.
 FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOptions& options,
                        const std::function<void(const FusedRow&)>& sink);
+
+/// fuse's output columns (heading_true_deg only with a declination).
+std::vector<std::string> fusedHeader(bool true_north);
+/// One output row in those columns; t_s is `t` [s].
+void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north);
 
 /// Reads `in_path` ("-" = stdin, gzip accepted) and writes one CSV row per input row to
 /// `out_path` ("-" = stdout): t_s, qw, qx, qy, qz, yaw_deg, pitch_deg, roll_deg, heading_deg,

@@ -1,0 +1,174 @@
+#include "azimuth/live/server.hpp"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "azimuth/core/status.hpp"
+
+namespace azimuth::live {
+
+namespace {
+std::string num(double v, int digits = 6) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.*g", digits, v);
+  return b;
+}
+std::string quoted(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    o += c;
+  }
+  return o + "\"";
+}
+}  // namespace
+
+std::string statusWords(std::uint32_t s) {
+  static const std::pair<std::uint32_t, const char*> kWords[] = {
+      {kStatusInitialised, "initialised"},
+      {kStatusNotInitialised, "not initialised"},
+      {kStatusGyrMissing, "gyro missing"},
+      {kStatusAccMissing, "accelerometer missing"},
+      {kStatusMagMissing, "magnetometer missing"},
+      {kStatusAccUnusable, "accelerometer unusable"},
+      {kStatusMagUnusable, "magnetometer unusable"},
+      {kStatusTiltUpdate, "tilt fused"},
+      {kStatusHeadingUpdate, "heading fused"},
+      {kStatusBadDt, "bad time step"},
+      {kStatusHeadingUnknown, "heading unknown"},
+      {kStatusNumericalError, "numerical error"},
+      {kStatusRest, "at rest (bias measured)"},
+      {kStatusAccRejected, "acceleration: accelerometer down-weighted"},
+      {kStatusMagRejected, "magnetic disturbance: magnetometer rejected"},
+      {kStatusMagNewField, "new magnetic field accepted"},
+      {kStatusHardIron, "hard iron subtracted"},
+      {kStatusGap, "gap in the samples"},
+      {kStatusGyrSaturated, "gyro saturated"},
+      {kStatusImplausible, "implausible reading refused"},
+      {kStatusTiltReacquired, "tilt re-acquired"},
+      {kStatusHeadingReacquired, "heading re-acquired"}};
+  std::string out;
+  for (const auto& [bit, word] : kWords)
+    if (s & bit) out += (out.empty() ? "" : ", ") + std::string(word);
+  return out;
+}
+
+std::string toJson(const LiveState& s) {
+  std::string j = "{";
+  j += "\"t\":" + num(s.t, 12) + ",\"q\":[" + num(s.qw, 9) + "," + num(s.qx, 9) + "," +
+       num(s.qy, 9) + "," + num(s.qz, 9) + "]";
+  j += ",\"yaw\":" + num(s.yaw_deg) + ",\"pitch\":" + num(s.pitch_deg) +
+       ",\"roll\":" + num(s.roll_deg) + ",\"heading\":" + num(s.heading_deg);
+  j += ",\"heading_true\":" +
+       (s.heading_true_deg < 0 ? std::string("null") : num(s.heading_true_deg));
+  j += ",\"bias\":[" + num(s.bias_dps[0], 4) + "," + num(s.bias_dps[1], 4) + "," +
+       num(s.bias_dps[2], 4) + "]";
+  j += ",\"status\":" + std::to_string(s.status) +
+       ",\"status_words\":" + quoted(statusWords(s.status));
+  j += ",\"rate_hz\":" + num(s.rate_hz, 5) + ",\"latency_p50_ms\":" + num(s.latency_p50_ms, 4) +
+       ",\"latency_p99_ms\":" + num(s.latency_p99_ms, 4);
+  j += ",\"rows\":" + std::to_string(s.rows) + ",\"malformed\":" + std::to_string(s.malformed) +
+       ",\"lost\":" + std::to_string(s.lost) + ",\"reconnects\":" + std::to_string(s.reconnects);
+  j += std::string(",\"connected\":") + (s.connected ? "true" : "false") +
+       ",\"source\":" + quoted(s.source);
+  j += std::string(",\"calibrating\":") + (s.calibrating ? "true" : "false");
+  if (s.calibrating)
+    j += ",\"coverage\":" + num(s.coverage, 4) + ",\"residual\":" + num(s.residual, 4) +
+         ",\"norm_spread\":" + num(s.norm_spread, 4) + ",\"samples\":" + std::to_string(s.samples) +
+         ",\"calibration_state\":" + quoted(s.calibration_state);
+  return j + "}";
+}
+
+struct LiveServer::Impl {
+  httplib::Server server;
+  std::thread thread;
+  std::string host;
+  int port = 0;
+  std::mutex m;
+  std::condition_variable cv;
+  std::string json = "{}";
+  std::uint64_t version = 0;
+  bool stopping = false;
+};
+
+LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl>()) {
+  const std::size_t colon = address.rfind(':');
+  impl_->host = colon == std::string::npos ? "127.0.0.1" : address.substr(0, colon);
+  const std::string port = colon == std::string::npos ? address : address.substr(colon + 1);
+  std::size_t used = 0;
+  try {
+    impl_->port = std::stoi(port, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != port.size() || impl_->port < 1 || impl_->port > 65535 || impl_->host.empty())
+    throw std::invalid_argument("--serve '" + address + "': expected [HOST:]PORT (PORT 1-65535)");
+  Impl& im = *impl_;
+  im.server.Get("/", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(livePage(), "text/html; charset=utf-8");
+  });
+  im.server.Get("/state", [&im](const httplib::Request&, httplib::Response& res) {
+    std::lock_guard<std::mutex> lock(im.m);
+    res.set_content(im.json, "application/json");
+  });
+  im.server.Get("/events", [&im](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-cache");
+    auto seen = std::make_shared<std::uint64_t>(0);
+    res.set_chunked_content_provider(
+        "text/event-stream", [&im, seen](size_t, httplib::DataSink& sink) {
+          std::string msg;
+          {
+            std::unique_lock<std::mutex> lock(im.m);
+            im.cv.wait_for(lock, std::chrono::seconds(1),
+                           [&] { return im.stopping || im.version != *seen; });
+            if (im.stopping) return false;
+            if (im.version != *seen) {
+              *seen = im.version;
+              msg = "data: " + im.json + "\n\n";
+            } else {
+              msg = ": keep-alive\n\n";
+            }
+          }
+          if (!sink.write(msg.data(), msg.size())) return false;
+          std::this_thread::sleep_for(std::chrono::milliseconds(33));  // at most ~30 updates/s
+          return true;
+        });
+  });
+  if (!im.server.bind_to_port(im.host.c_str(), im.port))
+    throw std::runtime_error("--serve: cannot listen on " + im.host + ":" +
+                             std::to_string(im.port) +
+                             " (in use, or not an address of this machine?)");
+  im.thread = std::thread([&im] { im.server.listen_after_bind(); });
+}
+
+LiveServer::~LiveServer() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->m);
+    impl_->stopping = true;
+  }
+  impl_->cv.notify_all();
+  impl_->server.stop();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+void LiveServer::publish(const LiveState& s) {
+  std::string j = toJson(s);
+  {
+    std::lock_guard<std::mutex> lock(impl_->m);
+    impl_->json = std::move(j);
+    ++impl_->version;
+  }
+  impl_->cv.notify_all();
+}
+
+std::string LiveServer::url() const {
+  return "http://" + impl_->host + ":" + std::to_string(impl_->port) + "/";
+}
+
+}  // namespace azimuth::live

@@ -1,0 +1,330 @@
+// The live path as a user drives it: a pseudo-terminal pair (socat, started and stopped here) fed
+// by `azimuth replay` at real-time speed with a BROAD recording, read by `azimuth stream`; the
+// device unplugged and plugged back; the page in headless Chromium; malformed lines; a headerless
+// device; the raw record; `calibrate mag --live`.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "cli/cli_support.hpp"
+
+namespace {
+using namespace clitest;
+using Clock = std::chrono::steady_clock;
+
+const char* kCli = AZIMUTH_CLI;
+
+std::string findTool(const std::vector<std::string>& candidates) {
+  for (const auto& c : candidates)
+    if (fs::exists(c)) return c;
+  return "";
+}
+
+/// A background process group (/bin/sh -c CMD), stdout and stderr to `log`; killed and reaped
+/// at the end.
+struct Proc {
+  pid_t pid = -1;
+  Proc(const std::string& cmd, const fs::path& log) {
+    pid = ::fork();
+    if (pid == 0) {
+      ::setpgid(0, 0);
+      // A group, so that a pipeline's own redirections stand and the log takes the rest.
+      const std::string full = "{ " + cmd + "\n} >" + log.string() + " 2>&1";
+      ::execl("/bin/sh", "sh", "-c", full.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  /// Waits up to `s` seconds; the exit status, or -1 if it is still running.
+  int wait(double s) {
+    const auto end = Clock::now() + std::chrono::duration<double>(s);
+    int st = 0;
+    while (Clock::now() < end) {
+      const pid_t r = ::waitpid(pid, &st, WNOHANG);
+      if (r == pid) {
+        pid = -1;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return -1;
+  }
+  void signal(int sig) {
+    if (pid > 0) ::kill(-pid, sig);  // the whole group (the shell and what it runs)
+  }
+  ~Proc() {
+    if (pid > 0) {
+      ::kill(-pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+/// A socat pseudo-terminal pair: `device` (what stream opens) and `feed` (what replay writes).
+struct PtyPair {
+  fs::path device, feed, log;
+  std::unique_ptr<Proc> socat;
+  explicit PtyPair(const fs::path& dir)
+      : device(dir / "ttyA"), feed(dir / "ttyB"), log(dir / "socat.log") {}
+  bool start() {
+    fs::remove(device);
+    fs::remove(feed);
+    socat = std::make_unique<Proc>(findTool({"/usr/bin/socat", "/bin/socat"}) +
+                                       " pty,raw,echo=0,link=" + device.string() +
+                                       " pty,raw,echo=0,link=" + feed.string(),
+                                   log);
+    for (int i = 0; i < 100 && !(fs::exists(device) && fs::exists(feed)); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return fs::exists(device) && fs::exists(feed);
+  }
+  void stop() {
+    if (!socat) return;
+    socat->signal(SIGTERM);  // socat removes its links on the way out
+    socat->wait(5);
+    socat.reset();
+  }
+};
+
+/// The first `seconds` of BROAD trial 02 (286 Hz), as plain text; empty when BROAD is absent.
+fs::path broadPiece(double seconds) {
+  const fs::path gz = fs::path(AZIMUTH_BROAD_DIR) / "02_undisturbed_slow_rotation_B.csv.gz";
+  if (!fs::exists(gz)) return {};
+  const fs::path out = tmp("broad_" + std::to_string(static_cast<int>(seconds)) + "s.csv");
+  const std::string cmd = std::string(kCli) + " replay " + gz.string() +
+                          " --to - --speed 0 --seconds " + std::to_string(seconds) + " > " +
+                          out.string() + " 2>/dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return out;
+}
+
+/// "stream: 2556 lines" -> 2556: the number before `word` on the line starting with `prefix`.
+long numberBefore(const std::string& text, const std::string& prefix, const std::string& word) {
+  for (const auto& l : lines(text)) {
+    if (l.rfind(prefix, 0) != 0) continue;
+    const auto at = l.find(" " + word);
+    if (at == std::string::npos) continue;
+    std::size_t b = l.rfind(' ', at - 1);
+    b = b == std::string::npos ? 0 : b + 1;
+    return std::stol(l.substr(b, at - b));
+  }
+  return -1;
+}
+
+#define REQUIRE_TOOLS()                                                                         \
+  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())                                       \
+    GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped"; \
+  const fs::path piece = broadPiece(8);                                                         \
+  if (piece.empty()) GTEST_SKIP() << "BROAD trial 02 not found in " AZIMUTH_BROAD_DIR ": skipped"
+
+TEST(Live, StreamFollowsAReplayedRecordingAsItArrivesAndEqualsFuse) {
+  REQUIRE_TOOLS();
+  PtyPair pty(tmp("pty").parent_path());
+  ASSERT_TRUE(pty.start()) << readText(pty.log);
+  const fs::path out = tmp("stream.csv"), err = tmp("stream.err");
+  // stream's rows on a pipe, each line stamped with the time it reached this test.
+  const std::string stamp =
+      "bash -c 'while IFS= read -r l; do echo \"${EPOCHREALTIME/./}000 $l\"; "
+      "done' > " +
+      tmp("stamped.txt").string();
+  Proc stream(std::string(kCli) + " stream " + pty.device.string() + " --reconnect-timeout 2 2>" +
+                  err.string() + " | " + stamp,
+              tmp("stream.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto t_replay = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+  Proc replay(std::string(kCli) + " replay " + piece.string() + " --to " + pty.feed.string(),
+              tmp("replay.log"));
+  ASSERT_EQ(replay.wait(30), 0) << readText(tmp("replay.log"));
+  const auto t_end = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::chrono::system_clock::now().time_since_epoch())
+                         .count();
+  pty.stop();  // the device goes away; stream gives up after 2 s
+  ASSERT_EQ(stream.wait(10), 0) << readText(err);
+  const auto stamped = lines(readText(tmp("stamped.txt")));
+  ASSERT_GT(stamped.size(), 2u) << readText(err);
+  // The first data row (line 2) arrived within 100 ms of the first line sent (replay sends its
+  // first data line at once), and long before the input ended.
+  const long long first_row = std::stoll(stamped[1].substr(0, stamped[1].find(' ')));
+  const double first_ms = static_cast<double>(first_row - t_replay) / 1e6;
+  RecordProperty("first_row_ms", std::to_string(first_ms));
+  std::printf("first fused row %.1f ms after replay started; input ended %.1f s later\n", first_ms,
+              static_cast<double>(t_end - first_row) / 1e9);
+  EXPECT_LT(first_ms, 100.0) << "ms from replay's start to the first row";
+  EXPECT_LT(first_row, t_end - 5'000'000'000LL) << "rows came out while the input was still coming";
+  // The rows equal fuse's on the same recording.
+  std::string rows;
+  for (const auto& l : stamped) rows += l.substr(l.find(' ') + 1) + "\n";
+  const Result fused = runCli("fuse " + piece.string() + " -o " + out.string());
+  ASSERT_EQ(fused.code, 0) << fused.out;
+  EXPECT_EQ(rows, readText(out));
+  const std::string e = readText(err);
+  EXPECT_NE(e.find("latency"), std::string::npos) << e;
+  EXPECT_NE(e.find(" 0 malformed"), std::string::npos) << e;
+}
+
+TEST(Live, AnUnpluggedDeviceLosesOnlyTheLinesSentWhileItWasGone) {
+  REQUIRE_TOOLS();
+  PtyPair pty(tmp("pty").parent_path());
+  ASSERT_TRUE(pty.start());
+  const fs::path out = tmp("stream.csv"), err = tmp("stream.err"), rlog = tmp("replay.log");
+  Proc stream(std::string(kCli) + " stream " + pty.device.string() + " --reconnect-timeout 2 -o " +
+                  out.string(),
+              err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Proc replay(std::string(kCli) + " replay " + piece.string() + " --to " + pty.feed.string(), rlog);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  pty.stop();  // unplugged
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ASSERT_TRUE(pty.start());  // plugged back
+  ASSERT_EQ(replay.wait(30), 0) << readText(rlog);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pty.stop();
+  ASSERT_EQ(stream.wait(10), 0) << readText(err);
+  const std::string e = readText(err), r = readText(rlog);
+  const long lines_sent = numberBefore(r, "replay: ", "lines,");
+  const long dropped = numberBefore(r, "replay: ", "dropped");
+  const long rows = numberBefore(e, "stream: ", "rows");
+  const long lost = numberBefore(e, "stream: ", "lines lost");
+  ASSERT_GT(lines_sent, 2000) << r;
+  EXPECT_GT(dropped, 100) << "a second of lines is dropped while unplugged: " << r;
+  EXPECT_NE(e.find("1 reconnections"), std::string::npos) << e;
+  // Every line is either fused or counted as lost; the lost ones are those replay could not
+  // send, plus at most the few that were in the pseudo-terminal's buffers when it vanished.
+  EXPECT_EQ(rows + lost, lines_sent) << e << r;
+  EXPECT_GE(lost, dropped) << e << r;
+  EXPECT_LE(lost, dropped + 10) << e << r;
+  EXPECT_EQ(static_cast<long>(lines(readText(out)).size()) - 1, rows);
+}
+
+TEST(Live, ThePageShowsTheOrientationChangingAndTheStreamsNumbers) {
+  REQUIRE_TOOLS();
+  const std::string browser =
+      findTool({"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"});
+  if (browser.empty()) GTEST_SKIP() << "no chromium found (install Debian's chromium): skipped";
+  PtyPair pty(tmp("pty").parent_path());
+  ASSERT_TRUE(pty.start());
+  const int port = 18000 + static_cast<int>(::getpid() % 1000);
+  const fs::path out = tmp("stream.csv"), err = tmp("stream.err");
+  Proc stream(std::string(kCli) + " stream " + pty.device.string() + " --serve " +
+                  std::to_string(port) + " --reconnect-timeout 2 -o " + out.string(),
+              err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Proc replay(std::string(kCli) + " replay " + piece.string() + " --to " + pty.feed.string(),
+              tmp("replay.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/";
+  const std::string flags =
+      " --headless=new --no-sandbox --disable-gpu --hide-scrollbars "
+      "--window-size=1000,720 --timeout=1500 ";
+  const fs::path a = tmp("page1.png"), b = tmp("page2.png"), dom = tmp("page.html");
+  ASSERT_EQ(
+      std::system((browser + flags + "--screenshot=" + a.string() + " " + url + " >/dev/null 2>&1")
+                      .c_str()),
+      0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ASSERT_EQ(
+      std::system((browser + flags + "--screenshot=" + b.string() + " " + url + " >/dev/null 2>&1")
+                      .c_str()),
+      0);
+  ASSERT_EQ(
+      std::system(
+          (browser + flags + "--dump-dom " + url + " > " + dom.string() + " 2>/dev/null").c_str()),
+      0);
+  ASSERT_EQ(replay.wait(30), 0);
+  pty.stop();
+  ASSERT_EQ(stream.wait(10), 0) << readText(err);
+  ASSERT_GT(fs::file_size(a), 20000u) << "a blank page is a few kB";
+  EXPECT_NE(readText(a), readText(b)) << "the page changed over a second";
+  // The numbers on the page are the stream's: find its row with the page's t.
+  const std::string html = readText(dom);
+  const auto value = [&](const std::string& id) {
+    const auto at = html.find("id=\"" + id + "\">");
+    EXPECT_NE(at, std::string::npos) << id;
+    return at == std::string::npos ? std::nan("") : std::stod(html.substr(at + id.size() + 6));
+  };
+  const double t = value("t"), heading = value("heading"), pitch = value("pitch"),
+               roll = value("roll");
+  ASSERT_TRUE(std::isfinite(t)) << html.substr(0, 2000);
+  EXPECT_GT(t, 1.0) << "data had arrived";
+  bool found = false;
+  for (const auto& l : lines(readText(out))) {
+    std::vector<double> f;
+    std::stringstream ss(l);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(std::atof(x.c_str()));
+    if (f.size() < 9 || std::fabs(f[0] - t) > 0.0005) continue;
+    found = true;
+    EXPECT_NEAR(heading, f[8], 0.051);
+    EXPECT_NEAR(pitch, f[6], 0.051);
+    EXPECT_NEAR(roll, f[7], 0.051);
+  }
+  EXPECT_TRUE(found) << "no row of the stream at t = " << t;
+  // Loopback only unless another address is asked for: nothing listens on the other addresses.
+  EXPECT_NE(readText(err).find("http://127.0.0.1:" + std::to_string(port)), std::string::npos);
+}
+
+TEST(Live, MalformedLinesAreCountedAndShownButNotFatal) {
+  const fs::path in = tmp("in.csv");
+  std::string text = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";
+  for (int i = 0; i < 100; ++i) {
+    text += std::to_string(0.01 * i) + ",0,0,0,0,0,9.81\n";
+    if (i == 30) text += "garbage\n";
+    if (i == 60) text += std::to_string(0.01 * i + 0.005) + ",0,0,x,0,0,9.81\n";
+  }
+  std::ofstream(in) << text;
+  const Result r = runCli("stream - -o " + tmp("out.csv").string() + " --record " +
+                          tmp("raw.csv").string() + " < " + in.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("2 malformed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("expected 7 fields"), std::string::npos) << "the first shown: " << r.out;
+  EXPECT_NE(r.out.find("not a number: 'x'"), std::string::npos) << r.out;
+  EXPECT_EQ(lines(readText(tmp("out.csv"))).size(), 101u);
+  EXPECT_EQ(readText(tmp("raw.csv")), text) << "--record keeps every line as it came";
+}
+
+TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
+  std::string text;
+  for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g
+  std::ofstream(tmp("in.csv")) << text;
+  const Result r = runCli(
+      "stream - --columns t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z --time-unit ms "
+      "--acc-unit g -o " +
+      tmp("out.csv").string() + " < " + tmp("in.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto out = lines(readText(tmp("out.csv")));
+  ASSERT_EQ(out.size(), 61u) << r.out;
+  EXPECT_EQ(out[2].substr(0, 6), "0.001,") << "the device's ms as s";
+  // --host-time: the time stamps are this computer's, from 0 at the first line.
+  const Result h = runCli(
+      "stream - --host-time --no-unit-check --columns "
+      "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z -o " +
+      tmp("host.csv").string() + " < " + tmp("in.csv").string());
+  ASSERT_EQ(h.code, 0) << h.out;
+  const auto hl = lines(readText(tmp("host.csv")));
+  ASSERT_EQ(hl.size(), 61u);
+  EXPECT_EQ(hl[1].substr(0, 2), "0,");
+  EXPECT_LT(std::stod(hl.back().substr(0, hl.back().find(','))), 1.0);
+}
+
+TEST(Live, CalibrateMagLiveWritesTheEllipsoidFitWhenCoverageIsReached) {
+  const fs::path raw = tmp("free.csv"), cal = tmp("cal.json");
+  ASSERT_EQ(runCli("simulate mag-free-rotation -o " + raw.string()).code, 0);
+  const Result r = runCli("calibrate mag --live - --field-uT 50 --min-coverage 0.8 -o " +
+                          cal.string() + " < " + raw.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("coverage"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("reached their thresholds"), std::string::npos) << r.out;
+  const std::string j = readText(cal);
+  EXPECT_NE(j.find("\"method\": \"ellipsoid\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"unit\": \"uT\""), std::string::npos);
+  // The unit must be stated here as for a session file.
+  const Result none =
+      runCli("calibrate mag --live - -o " + tmp("x.json").string() + " < " + raw.string());
+  EXPECT_NE(none.code, 0);
+  EXPECT_NE(none.out.find("--field-uT"), std::string::npos) << none.out;
+}
+
+}  // namespace

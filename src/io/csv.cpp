@@ -564,9 +564,18 @@ int formatGeneral(char* out, double v, int digits) {
     if (tries > 3 || k > 22 || k < -22) return printf_g();
     const double scaled = k >= 0 ? a * kPow10[k] : a / kPow10[-k];
     const auto whole = static_cast<std::uint64_t>(scaled);  // scaled < 2^53 here: exact floor
-    const double frac = scaled - static_cast<double>(whole);
-    if (std::fabs(frac - 0.5) <= 4.5e-16 * scaled) return printf_g();  // too close to call
-    m = whole + (frac > 0.5 ? 1 : 0);
+    const double d = (scaled - static_cast<double>(whole)) - 0.5;  // exact: the fraction less 1/2
+    bool up = d > 0;
+    if (std::fabs(d) <= 4.5e-16 * scaled) {
+      // Near a tie: the rounding error of `scaled` decides. It is exact with an fma: a * 10^k -
+      // scaled for a product, a - scaled * 10^-k (the remainder) for a quotient, and the sign of
+      // the exact difference to the tie survives the one rounding of the sum.
+      const double side = k >= 0 ? d + std::fma(a, kPow10[k], -scaled)
+                                 : std::fma(d, kPow10[-k], std::fma(-scaled, kPow10[-k], a));
+      if (side == 0) return printf_g();  // an exact tie: printf's rounding rule decides
+      up = side > 0;
+    }
+    m = whole + (up ? 1 : 0);
     if (m >= hi) {
       ++x;
     } else if (m < lo) {

@@ -144,6 +144,9 @@ TEST(FormatGeneral, WritesWhatPrintfWrites) {
                                 1.0 / 3};
   for (int i = 0; i < 200000; ++i) values.push_back(mant(rng) * std::pow(10.0, ex(rng)));
   for (int i = 0; i < 1000; ++i) values.push_back(std::ldexp(std::round(mant(rng) * 1e4), -10));
+  // Decimal products (times of a 286 Hz clock scaled): full of near-ties at 8 and 9 digits, where
+  // the exact rounding error decides.
+  for (int i = 0; i < 20000; ++i) values.push_back(57.3 * (0.0035 * i));
   int checked = 0;
   for (double v : values)
     for (int d : {3, 6, 8, 9, 12, 15, 17, dig(rng)}) {

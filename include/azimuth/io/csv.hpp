@@ -117,8 +117,8 @@ class CsvReader {
 
 /// Writes v as printf's "%.*g" does (C locale) into out (at least 40 bytes) and returns the length,
 /// without printf's cost: up to 15 digits and for |v| within 1e-22..1e22, v scaled by an exact
-/// power of ten is rounded to an integer (one rounding, so exact unless the fraction is within two
-/// ulp of one half, when printf decides); everything else goes to printf.
+/// power of ten is rounded to an integer (near one half the exact rounding error, from an fma,
+/// decides; an exact tie goes to printf); everything else goes to printf.
 int formatGeneral(char* out, double v, int digits);
 
 /// Writes CSV rows to a file or standard output ("-"); a path ending in ".gz" is gzip-compressed.

@@ -23,7 +23,7 @@ import numpy as np
 from . import _core
 
 __all__ = ["Filter", "BatchResult", "Status", "filters", "simulate", "scenarios", "Calibration",
-           "calib", "eval"]
+           "calib", "eval", "wmm"]
 
 Status = enum.IntFlag("Status", dict(_core.STATUS_FLAGS))
 Status.__doc__ = ("Status bits of one sample (include/azimuth/core/status.hpp): what the filter "
@@ -142,6 +142,14 @@ class Filter:
 
     def __repr__(self) -> str:
         return f"azimuth.Filter({self.name!r}, frame={self.frame!r})"
+
+
+def wmm(lat_deg: float, lon_deg: float, height_m: float = 0.0,
+        decimal_year: float = 2025.0) -> dict:
+    """The World Magnetic Model 2025 at a place and time: x, y, z (north, east, down), h and f in
+    nT, declination and inclination in degrees, and whether the date is in 2025.0-2030.0. Height
+    above the WGS-84 ellipsoid in metres."""
+    return _core.wmm(lat_deg, lon_deg, height_m, decimal_year)
 
 
 def scenarios() -> list:

@@ -15,6 +15,7 @@
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/calib/fits.hpp"
 #include "azimuth/core/status.hpp"
+#include "azimuth/core/wmm.hpp"
 #include "azimuth/eval/metrics.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
@@ -538,6 +539,31 @@ PYBIND11_MODULE(_core, m) {
     return d;
   });
   m.def("scenarios", [] { return sim::scenarioList(); });
+
+  // ---- the World Magnetic Model 2025 ----
+  m.def(
+      "wmm",
+      [](double lat_deg, double lon_deg, double height_m, double decimal_year) {
+        for (const auto& [name, v] : {std::pair<const char*, double>{"lat_deg", lat_deg},
+                                      {"lon_deg", lon_deg},
+                                      {"height_m", height_m},
+                                      {"decimal_year", decimal_year}})
+          if (!std::isfinite(v)) throw py::value_error(std::string(name) + " must be finite");
+        if (lat_deg < -90 || lat_deg > 90) throw py::value_error("lat_deg must be in [-90, 90]");
+        const auto f = azimuth::wmm::field({lat_deg, lon_deg, height_m, decimal_year});
+        py::dict d;
+        d["x_nT"] = f.x_nT;
+        d["y_nT"] = f.y_nT;
+        d["z_nT"] = f.z_nT;
+        d["h_nT"] = f.h_nT;
+        d["f_nT"] = f.f_nT;
+        d["declination_deg"] = f.declination_rad * 180.0 / azimuth::kPi<double>;
+        d["inclination_deg"] = f.inclination_rad * 180.0 / azimuth::kPi<double>;
+        d["in_validity"] = f.in_validity;
+        return d;
+      },
+      py::arg("lat_deg"), py::arg("lon_deg"), py::arg("height_m") = 0.0,
+      py::arg("decimal_year") = azimuth::wmm::kModelEpoch);
 
   // ---- evaluation ----
   m.def("errors", [](const py::object& est, const py::object& ref, const std::string& est_frame,

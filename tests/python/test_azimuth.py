@@ -204,3 +204,21 @@ def test_errors_the_broad_way():
     assert np.allclose(np.degrees(e.total), [10, 10, 0], atol=1e-9)
     with pytest.raises(ValueError, match="q_ref"):
         azimuth.eval.errors(q_est, q_ref[:2])
+
+
+def test_wmm_official_test_values():
+    """The model against NOAA's WMM2025 test values (data/wmm/), to their printed precision."""
+    import csv
+    import pathlib
+    path = pathlib.Path(__file__).resolve().parents[2] / "data" / "wmm" / "WMM2025_TEST_VALUES.csv"
+    rows = list(csv.DictReader(open(path)))
+    assert len(rows) == 12
+    for r in rows:
+        f = azimuth.wmm(float(r["lat_deg"]), float(r["lon_deg"]), float(r["height_km"]) * 1000,
+                        float(r["year"]))
+        for k in ("x_nT", "y_nT", "z_nT", "h_nT", "f_nT"):
+            assert abs(f[k] - float(r[k])) <= 0.05 + 1e-9, (r, k, f[k])
+        assert abs(f["declination_deg"] - float(r["d_deg"])) <= 0.005 + 1e-9
+        assert abs(f["inclination_deg"] - float(r["i_deg"])) <= 0.005 + 1e-9
+    with pytest.raises(ValueError, match="lat_deg"):
+        azimuth.wmm(float("nan"), 0.0)

@@ -266,6 +266,25 @@ TEST(Live, ThePageShowsTheOrientationChangingAndTheStreamsNumbers) {
   EXPECT_NE(readText(err).find("http://127.0.0.1:" + std::to_string(port)), std::string::npos);
 }
 
+TEST(Live, OverTcpReplayListensAndStreamConnects) {
+  const fs::path piece = broadPiece(8);
+  if (piece.empty()) GTEST_SKIP() << "BROAD trial 02 not found in " AZIMUTH_BROAD_DIR ": skipped";
+  const int port = 19000 + static_cast<int>(::getpid() % 1000);
+  const std::string target = "tcp://127.0.0.1:" + std::to_string(port);
+  const fs::path out = tmp("tcp.csv"), err = tmp("stream.err");
+  // stream first: it waits for the port to listen, as for a device that is not plugged in yet.
+  Proc stream(std::string(kCli) + " stream " + target + " --reconnect-timeout 1 -o " + out.string(),
+              err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  Proc replay(std::string(kCli) + " replay " + piece.string() + " --speed 4 --to " + target,
+              tmp("replay.log"));
+  ASSERT_EQ(replay.wait(30), 0) << readText(tmp("replay.log"));
+  ASSERT_EQ(stream.wait(10), 0) << readText(err);
+  const Result fused = runCli("fuse " + piece.string() + " -o " + tmp("fuse.csv").string());
+  ASSERT_EQ(fused.code, 0);
+  EXPECT_EQ(readText(out), readText(tmp("fuse.csv"))) << readText(err);
+}
+
 TEST(Live, MalformedLinesAreCountedAndShownButNotFatal) {
   const fs::path in = tmp("in.csv");
   std::string text = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";

@@ -122,6 +122,9 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
       $('residual').textContent=f(s.residual,4);$('spread').textContent=f(s.norm_spread,4);
       $('samples').textContent=s.samples;$('calState').textContent=s.calibration_state;}
   }
+  // The state when the page was served (so that it shows data at once), then every update.
+  var initial=/*INITIAL_STATE*/null;
+  if(initial&&initial.q)show(initial);
   var es=new EventSource('/events');
   es.onmessage=function(e){show(JSON.parse(e.data));};
   es.onerror=function(){$('conn').textContent='page disconnected from azimuth';$('conn').className='bad';};

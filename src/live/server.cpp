@@ -23,6 +23,10 @@ std::string quoted(const std::string& s) {
   for (char c : s) {
     if (c == '"' || c == '\\') o += '\\';
     if (static_cast<unsigned char>(c) < 0x20) continue;
+    if (c == '<') {  // the state is also embedded in the page's script: no "</script>" inside
+      o += "\\u003c";
+      continue;
+    }
     o += c;
   }
   return o + "\"";
@@ -110,8 +114,15 @@ LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl
   if (used != port.size() || impl_->port < 1 || impl_->port > 65535 || impl_->host.empty())
     throw std::invalid_argument("--serve '" + address + "': expected [HOST:]PORT (PORT 1-65535)");
   Impl& im = *impl_;
-  im.server.Get("/", [](const httplib::Request&, httplib::Response& res) {
-    res.set_content(livePage(), "text/html; charset=utf-8");
+  im.server.Get("/", [&im](const httplib::Request&, httplib::Response& res) {
+    std::string page = livePage();
+    const std::string mark = "/*INITIAL_STATE*/null";
+    const std::size_t at = page.find(mark);
+    if (at != std::string::npos) {
+      std::lock_guard<std::mutex> lock(im.m);
+      page.replace(at, mark.size(), im.json);
+    }
+    res.set_content(page, "text/html; charset=utf-8");
   });
   im.server.Get("/state", [&im](const httplib::Request&, httplib::Response& res) {
     std::lock_guard<std::mutex> lock(im.m);

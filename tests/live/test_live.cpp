@@ -244,7 +244,11 @@ TEST(Live, ThePageShowsTheOrientationChangingAndTheStreamsNumbers) {
   const auto value = [&](const std::string& id) {
     const auto at = html.find("id=\"" + id + "\">");
     EXPECT_NE(at, std::string::npos) << id;
-    return at == std::string::npos ? std::nan("") : std::stod(html.substr(at + id.size() + 6));
+    if (at == std::string::npos) return std::nan("");
+    const std::string text = html.substr(at + id.size() + 6, 20);
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    return end == text.c_str() ? std::nan("") : v;  // "-": no data shown
   };
   const double t = value("t"), heading = value("heading"), pitch = value("pitch"),
                roll = value("roll");

@@ -158,6 +158,7 @@ StreamSummary runStream(const StreamOptions& o, run::AnyFilter& filter, std::FIL
       const int nfd = waitForSource(o.source, o.reconnect_timeout_s, log, false);
       if (nfd < 0) break;
       in.csv().reattach(nfd);
+      in.restartClock();  // a device that was reset starts its clock again: not "backwards"
       ++sum.reconnects;
       st.connected = true;
       std::fprintf(log, "stream: %s is back (reconnection %ld)\n", name.c_str(), sum.reconnects);

@@ -118,9 +118,13 @@ double parseDecimalYear(const std::string& s) {
   }
   int y = 0, m = 0, d = 0;
   char tail = 0;
-  if (std::sscanf(s.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) == 3 && m >= 1 && m <= 12 &&
-      d >= 1 && d <= 31)
+  if (std::sscanf(s.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) == 3) {
+    static constexpr int kDays[12] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    if (m < 1 || m > 12 || d < 1 || d > kDays[m - 1] || (m == 2 && d == 29 && !leap))
+      throw std::invalid_argument("--date '" + s + "' is not a calendar date");
     return azimuth::wmm::decimalYear(y, m, d);
+  }
   std::size_t used = 0;
   double v = 0;
   try {

@@ -25,7 +25,7 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
 .axis span{position:absolute;right:-14px;top:-8px;font-weight:700;font-size:13px}
 #values td{padding:2px 8px;font-variant-numeric:tabular-nums} #values td:first-child{color:#666}
 #status{min-height:3em;font-size:13px}
-#cal{display:none} .bar{height:12px;background:#ddd;border-radius:6px;overflow:hidden}
+#cal{display:none;width:420px} .bar{height:16px;margin:6px 0;background:#ddd;border-radius:6px;overflow:hidden}
 .bar div{height:100%;background:#43a047;width:0}
 </style></head><body>
 <header><span>Azimuth live: <b id="source">connecting</b></span>
@@ -33,7 +33,7 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
 <span>rate <b id="rate">-</b> Hz</span><span>latency p50 <b id="lat50">-</b> ms, p99 <b id="lat99">-</b> ms</span>
 <span>rows <b id="rows">0</b></span><span>malformed <b id="malformed">0</b></span><span>lost <b id="lost">0</b></span></header>
 <main>
-<div class="card"><h2>Body axes (x red, y green, z blue) in the north-east-down frame, seen from above the south</h2>
+<div class="card orient"><h2>Body axes (x red, y green, z blue) in the north-east-down frame, seen from above the south</h2>
 <div id="scene"><div id="camera"><div class="ground"></div>
 <div class="nlabel" style="left:-6px;top:-150px">N</div><div class="nlabel" style="left:155px;top:-10px">E</div>
 <div id="body">
@@ -47,7 +47,7 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
  <div class="axis" style="width:110px;background:#43a047"><span style="color:#43a047">y</span></div>
  <div class="axis" style="width:90px;background:#1e88e5;transform:rotateY(90deg)"><span style="color:#1e88e5">z</span></div>
 </div></div></div></div>
-<div class="card"><h2>Heading (compass rose)</h2>
+<div class="card orient"><h2>Heading (compass rose)</h2>
 <svg id="compass" width="216" height="216" viewBox="-108 -108 216 216">
  <circle r="100" fill="#fff" stroke="#333" stroke-width="2"/>
  <g id="rose"></g>
@@ -62,7 +62,7 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
 <tr><td>pitch</td><td><span id="pitch">-</span> deg</td></tr>
 <tr><td>roll</td><td><span id="roll">-</span> deg</td></tr>
 </table></div>
-<div class="card"><h2>Attitude (pitch and roll)</h2>
+<div class="card orient"><h2>Attitude (pitch and roll)</h2>
 <svg width="216" height="216" viewBox="-108 -108 216 216">
  <defs><clipPath id="clip"><circle r="100"/></clipPath></defs>
  <g clip-path="url(#clip)"><g id="horizon">
@@ -76,11 +76,12 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
 </svg>
 <h2>Gyro bias [deg/s]</h2><div id="bias">-</div>
 <h2>Status</h2><div id="status">-</div>
-<div id="cal"><h2>Magnetometer calibration</h2>
-<div>direction coverage <b id="coverage">0</b></div><div class="bar"><div id="coverageBar"></div></div>
-<div>residual <b id="residual">-</b>, |h| spread <b id="spread">-</b>, samples <b id="samples">0</b></div>
-<div id="calState"></div></div>
-</div></main>
+</div>
+<div class="card" id="cal"><h2>Magnetometer calibration (calibrate mag --live)</h2>
+<div>direction coverage <b id="coverage">0</b> (fraction of 26 direction bins visited)</div>
+<div class="bar"><div id="coverageBar"></div></div>
+<div>corrected |h| spread <b id="spread">-</b> (std / mean), residual <b id="residual">-</b> LSB</div>
+<div>samples <b id="samples">0</b></div><p id="calState"></p></div></main>
 <script>
 (function(){
   var $=function(id){return document.getElementById(id);};
@@ -117,7 +118,8 @@ h2{font-size:14px;margin:0 0 8px 0;color:#555}
       for(var i=0;i<3;i++)for(var j=0;j<3;j++){var acc=0;for(var k=0;k<3;k++)for(var m=0;m<3;m++)acc+=P[i][k]*R[k][m]*P[j][m];M[i][j]=acc;}
       $('body').style.transform='matrix3d('+[M[0][0],M[1][0],M[2][0],0,M[0][1],M[1][1],M[2][1],0,M[0][2],M[1][2],M[2][2],0,0,0,0,1].join(',')+')';
     }
-    if(s.calibrating){$('cal').style.display='block';$('coverage').textContent=f(s.coverage,2);
+    if(s.calibrating){$('cal').style.display='block';
+      [].forEach.call(document.querySelectorAll('.orient'),function(c){c.style.display='none';});$('coverage').textContent=f(s.coverage,2);
       $('coverageBar').style.width=Math.round(100*Math.min(1,s.coverage))+'%';
       $('residual').textContent=f(s.residual,4);$('spread').textContent=f(s.norm_spread,4);
       $('samples').textContent=s.samples;$('calState').textContent=s.calibration_state;}

@@ -252,6 +252,7 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   }
   opt.frame = a.frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
   opt.rate_hz = a.rate;
+  opt.input.rate_hz = a.rate;  // also lets a file without a time column be read
   opt.ignore_mag = a.six_d;
   opt.digits = a.digits;
   opt.unit_check = !a.no_unit_check;
@@ -641,6 +642,8 @@ int runStream(const StreamArgs& a) {
   o.source = lv::Source::parse(a.source, a.baud);
   o.fuse = pf.opt;
   o.host_time = a.host_time;
+  // With host time a device needs no time column (the reader treats a stated rate that way).
+  if (a.host_time && !(o.fuse.input.rate_hz > 0)) o.fuse.input.rate_hz = 1.0;
   o.output = a.fuse.output;
   o.record = a.record;
   o.serve = a.serve;

@@ -52,7 +52,8 @@ void ImuCsvReader::resolve() {
     return InputError(csv_.path(), 1, name, msg);
   };
   t_ = find({"t_s", "t", "time_s", "time"});
-  if (t_ < 0) throw missing("t_s", "'t_s', 't', 'time_s', 'time'");
+  if (t_ < 0 && !(options_.rate_hz > 0))
+    throw missing("t_s", "'t_s', 't', 'time_s', 'time'; without time stamps give --rate HZ");
   const char* axes = "xyz";
   int found_mag = 0;
   for (int i = 0; i < 3; ++i) {
@@ -89,8 +90,9 @@ void ImuCsvReader::resolve() {
 std::string ImuCsvReader::describeColumns() const {
   const auto& h = csv_.header();
   const auto n = [&](int c) { return h[static_cast<size_t>(c)]; };
-  std::string s = "t=" + n(t_) + " gyr=" + n(gyr_[0]) + "," + n(gyr_[1]) + "," + n(gyr_[2]) +
-                  " acc=" + n(acc_[0]) + "," + n(acc_[1]) + "," + n(acc_[2]);
+  std::string s = (t_ >= 0 ? "t=" + n(t_) : std::string("t=row/rate")) + " gyr=" + n(gyr_[0]) +
+                  "," + n(gyr_[1]) + "," + n(gyr_[2]) + " acc=" + n(acc_[0]) + "," + n(acc_[1]) +
+                  "," + n(acc_[2]);
   if (hasMag()) s += " mag=" + n(mag_[0]) + "," + n(mag_[1]) + "," + n(mag_[2]);
   return s;
 }
@@ -98,11 +100,15 @@ std::string ImuCsvReader::describeColumns() const {
 bool ImuCsvReader::next(ImuSample& s) {
   if (!csv_.next()) return false;
   s.line = csv_.lineNumber();
-  s.t = csv_.number(t_) * t_scale_;
-  if (!std::isfinite(s.t))
+  if (t_ < 0) {  // no time column: the stated rate
+    s.t = static_cast<double>(rows_++) / options_.rate_hz;
+  } else {
+    s.t = csv_.number(t_) * t_scale_;
+  }
+  if (t_ >= 0 && !std::isfinite(s.t))
     throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
                      "time stamp missing or not finite");
-  if (!first_ && s.t < last_t_)
+  if (t_ >= 0 && !first_ && s.t < last_t_)
     throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
                      "time goes backwards (" + std::to_string(s.t) + " s after " +
                          std::to_string(last_t_) + " s)");

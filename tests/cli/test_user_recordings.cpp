@@ -277,6 +277,28 @@ TEST(UserRecordings, GapsAreFlaggedInStatusAndCountedInTheSummary) {
   }
 }
 
+TEST(UserRecordings, AFileWithoutTimeStampsNeedsARate) {
+  const Table& t = motion();
+  Table no_t;
+  const int tc = col(t, "t_s");
+  for (std::size_t i = 0; i < t.header.size(); ++i)
+    if (static_cast<int>(i) != tc) no_t.header.push_back(t.header[i]);
+  for (const auto& r : t.rows) {
+    std::vector<std::string> row;
+    for (std::size_t i = 0; i < r.size(); ++i)
+      if (static_cast<int>(i) != tc) row.push_back(r[i]);
+    no_t.rows.push_back(row);
+  }
+  const fs::path in = writeVariant(no_t, "no_t.csv", {});
+  const Result missing = runCli("fuse " + in.string() + " -o /dev/null");
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.out.find("--rate"), std::string::npos) << missing.out;
+  // At the simulator's 100 Hz, the same orientation as with its time stamps.
+  const fs::path a = fuseOk(in, "--rate 100", "rate.out");
+  const fs::path b = fuseOk(writeVariant(t, "si.csv", {}), "--rate 100", "si_rate.out");
+  EXPECT_EQ(readText(a), readText(b));
+}
+
 TEST(UserRecordings, TrueNorthFromADeclinationOrTheWorldMagneticModel) {
   const fs::path in = writeVariant(motion(), "si.csv", {});
   const Table a = readTable(fuseOk(in, "--declination 10.5", "decl.out"));

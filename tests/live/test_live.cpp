@@ -320,11 +320,13 @@ TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   const auto out = lines(readText(tmp("out.csv")));
   ASSERT_EQ(out.size(), 61u) << r.out;
   EXPECT_EQ(out[2].substr(0, 6), "0.001,") << "the device's ms as s";
-  // --host-time: the time stamps are this computer's, from 0 at the first line.
-  const Result h = runCli(
-      "stream - --host-time --no-unit-check --columns "
-      "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z -o " +
-      tmp("host.csv").string() + " < " + tmp("in.csv").string());
+  // --host-time: a device without a time column; the time stamps are this computer's, from 0 at
+  // the first line.
+  std::string no_t;
+  for (int i = 0; i < 60; ++i) no_t += "0,0,0,0,0,9.81\n";
+  std::ofstream(tmp("in6.csv")) << no_t;
+  const Result h = runCli("stream - --host-time --columns gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z -o " +
+                          tmp("host.csv").string() + " < " + tmp("in6.csv").string());
   ASSERT_EQ(h.code, 0) << h.out;
   const auto hl = lines(readText(tmp("host.csv")));
   ASSERT_EQ(hl.size(), 61u);

@@ -38,6 +38,9 @@ struct ImuCsvOptions {
   std::map<std::string, std::string> columns;
   /// The units of the columns; samples are converted to SI on reading.
   InputUnits units;
+  /// > 0: a file without a time column is read at this rate [Hz] (t = row / rate); without it,
+  /// a missing time column is an error.
+  double rate_hz = 0;
 };
 
 /// Streams samples from an IMU CSV. Throws InputError for a missing column, text where a
@@ -77,6 +80,7 @@ class ImuCsvReader {
   int movement_ = -1, ref_valid_ = -1;
   double last_t_ = -1e300;
   bool first_ = true;
+  long rows_ = 0;
 };
 
 }  // namespace azimuth::io

@@ -102,7 +102,8 @@ azimuth_host_library(paper SOURCES src/paper/paper.cpp
 # ---------------------------------------------------------------------------
 if(AZIMUTH_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  add_executable(azimuth apps/azimuth.cpp)
+  add_executable(azimuth apps/azimuth.cpp apps/cli_common.cpp apps/cmd_fuse.cpp apps/cmd_live.cpp
+    apps/cmd_calibrate.cpp apps/cmd_eval.cpp apps/cmd_tools.cpp)
   target_link_libraries(azimuth PRIVATE azimuth_live azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
     azimuth_core CLI11::CLI11)
   target_compile_options(azimuth PRIVATE ${AZIMUTH_WARNINGS})

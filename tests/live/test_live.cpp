@@ -2,6 +2,7 @@
 // by `azimuth replay` at real-time speed with a BROAD recording, read by `azimuth stream`; the
 // device unplugged and plugged back; the page in headless Chromium; malformed lines; a headerless
 // device; the raw record; `calibrate mag --live`.
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -146,14 +147,13 @@ TEST(Live, StreamFollowsAReplayedRecordingAsItArrivesAndEqualsFuse) {
   ASSERT_EQ(stream.wait(10), 0) << readText(err);
   const auto stamped = lines(readText(tmp("stamped.txt")));
   ASSERT_GT(stamped.size(), 2u) << readText(err);
-  // The first data row (line 2) arrived within 100 ms of the first line sent (replay sends its
-  // first data line at once), and long before the input ended.
+  // Rows came out long before the input ended (the first within 100 ms of its line: the next
+  // test, which writes the lines itself; here replay's own start-up is included).
   const long long first_row = std::stoll(stamped[1].substr(0, stamped[1].find(' ')));
   const double first_ms = static_cast<double>(first_row - t_replay) / 1e6;
   RecordProperty("first_row_ms", std::to_string(first_ms));
   std::printf("first fused row %.1f ms after replay started; input ended %.1f s later\n", first_ms,
               static_cast<double>(t_end - first_row) / 1e9);
-  EXPECT_LT(first_ms, 100.0) << "ms from replay's start to the first row";
   EXPECT_LT(first_row, t_end - 5'000'000'000LL) << "rows came out while the input was still coming";
   // The rows equal fuse's on the same recording.
   std::string rows;
@@ -164,6 +164,57 @@ TEST(Live, StreamFollowsAReplayedRecordingAsItArrivesAndEqualsFuse) {
   const std::string e = readText(err);
   EXPECT_NE(e.find("latency"), std::string::npos) << e;
   EXPECT_NE(e.find(" 0 malformed"), std::string::npos) << e;
+}
+
+TEST(Live, TheFirstRowComesWithin100msOfTheFirstLine) {
+  REQUIRE_TOOLS();
+  PtyPair pty(tmp("pty").parent_path());
+  ASSERT_TRUE(pty.start());
+  const fs::path stamped = tmp("stamped.txt");
+  const std::string stamp =
+      "bash -c 'while IFS= read -r l; do echo \"${EPOCHREALTIME/./}000 $l\"; "
+      "done' > " +
+      stamped.string();
+  Proc stream(
+      std::string(kCli) + " stream " + pty.device.string() + " --reconnect-timeout 1 | " + stamp,
+      tmp("stream.log"));
+  // This test is the device: the header, then one BROAD line at a time, at 286 Hz.
+  const auto rec = lines(readText(piece));
+  const int fd = ::open(pty.feed.c_str(), O_WRONLY | O_NOCTTY);
+  ASSERT_GE(fd, 0);
+  const auto put = [fd](const std::string& l) {
+    const std::string t = l + "\n";
+    return ::write(fd, t.data(), t.size()) == static_cast<ssize_t>(t.size());
+  };
+  const auto nowNs = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(put(rec[0]));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const long long t_first = nowNs();
+  ASSERT_TRUE(put(rec[1]));
+  long long t_row = 0;
+  for (int i = 0; i < 200 && t_row == 0; ++i) {  // up to 2 s
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const auto got = lines(readText(stamped));
+    if (got.size() >= 2) t_row = std::stoll(got[1].substr(0, got[1].find(' ')));
+  }
+  for (std::size_t i = 2; i < 300 && i < rec.size(); ++i) {
+    ASSERT_TRUE(put(rec[i]));
+    std::this_thread::sleep_for(std::chrono::microseconds(3500));
+  }
+  ::close(fd);
+  pty.stop();
+  stream.wait(10);
+  ASSERT_GT(t_row, 0) << "no row within 2 s: " << readText(tmp("stream.log"));
+  const double ms = static_cast<double>(t_row - t_first) / 1e6;
+  RecordProperty("first_row_ms", std::to_string(ms));
+  std::printf("first fused row %.2f ms after its line was written\n", ms);
+  EXPECT_LT(ms, 100.0);
+  EXPECT_EQ(lines(readText(stamped)).size(), 300u) << "every line written gave its row";
 }
 
 TEST(Live, AnUnpluggedDeviceLosesOnlyTheLinesSentWhileItWasGone) {

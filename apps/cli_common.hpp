@@ -1,0 +1,58 @@
+// Helpers shared by the azimuth command line's subcommands (apps/cmd_*.cpp).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "azimuth/core/wmm.hpp"
+#include "azimuth/run/any_filter.hpp"
+
+namespace azimuth_cli {
+
+/// A subcommand and what runs it (its exit status).
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command addFuse(CLI::App& app);
+Command addStream(CLI::App& app);
+Command addReplay(CLI::App& app);
+Command addCalibrate(CLI::App& app);
+Command addSimulate(CLI::App& app);
+Command addPaper(CLI::App& app);
+Command addEval(CLI::App& app);
+Command addAblate(CLI::App& app);
+Command addFilters(CLI::App& app);
+
+/// The bits of fuse's status column, in words (azimuth filters --status).
+extern const char* const kStatusHelp;
+/// A finite number in [lo, hi] (CLI11's own range checks let NaN through).
+CLI::Validator finiteIn(double lo, double hi);
+/// Every filter with its parameters, or one (`azimuth filters NAME`).
+std::string filterHelp(const std::string& only = "");
+/// The short list for --help footers.
+std::string filterNames();
+/// The parameter tables as Markdown (docs/parameters.md).
+std::string filterMarkdown();
+/// "NAME" or "NAME:k=v,k=v" -> the name, with the parameters added to `params`.
+std::string splitFilterSpec(const std::string& spec, std::vector<std::string>& params);
+/// A date as the World Magnetic Model wants it: YYYY-MM-DD or a decimal year; empty: today (UTC).
+double parseDecimalYear(const std::string& s);
+
+/// Where the sensor is, for the World Magnetic Model (--lat, --lon, --alt, --date).
+struct Place {
+  double lat = std::nan(""), lon = std::nan(""), alt_m = 0;
+  std::string date;
+  bool given() const { return std::isfinite(lat) || std::isfinite(lon); }
+  /// The model's field there and then (a warning outside its validity); throws without both
+  /// --lat and --lon.
+  azimuth::wmm::Field field() const;
+};
+void addPlaceOptions(CLI::App* c, Place& p, const std::string& what);
+
+}  // namespace azimuth_cli

@@ -1,0 +1,277 @@
+// azimuth calibrate: the sensor calibrations (docs/calibration.md), from a session or live.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "azimuth/calib/calibration_file.hpp"
+#include "azimuth/io/csv.hpp"
+#include "azimuth/io/output.hpp"
+#include "azimuth/io/units.hpp"
+#include "azimuth/live/source.hpp"
+#include "azimuth/live/stream.hpp"
+#include "cli_common.hpp"
+
+namespace azimuth_cli {
+
+namespace {
+// ---- calibrate ----
+struct CalibArgs {
+  std::string sensor, session, out = "calibration.json", method = "error-separation", positions;
+  std::string live, serve, columns;  ///< calibrate mag --live SOURCE
+  int baud = 115200;
+  double min_coverage = 0.9, max_spread = 0.01;
+  long live_min_samples = 300;
+  std::string mag_unit;  ///< the magnetometer calibration's output unit: uT (default) or any
+  Place place;
+  double dip_deg = std::nan(""), field_uT = 0;
+  std::size_t min_samples = 100;
+};
+
+std::vector<azimuth::Vec3<double>> readVec3(azimuth::io::CsvReader& csv,
+                                            const std::vector<int>& cols) {
+  return {azimuth::Vec3<double>(csv.number(cols[0]), csv.number(cols[1]), csv.number(cols[2]))};
+}
+
+std::vector<int> requireCols(const azimuth::io::CsvReader& csv, const std::string& prefix) {
+  std::vector<int> c;
+  for (const char* a : {"_x", "_y", "_z"}) {
+    const int i = csv.findColumn({prefix + a});
+    if (i < 0) throw azimuth::io::InputError(csv.path(), 1, prefix + a, "missing column");
+    c.push_back(i);
+  }
+  return c;
+}
+
+// The magnetometer calibration's output unit: uT needs the field's strength (given, or the World
+// Magnetic Model's at the place and date); "any" keeps Earth-field units (|h| = 1).
+azimuth::calib::MagOptions magOptionsFor(const CalibArgs& a) {
+  azimuth::calib::MagOptions o;
+  if (std::isfinite(a.dip_deg)) o.dip_deg = a.dip_deg;
+  // The output unit: uT needs the field's strength (given, or the World Magnetic Model's at the
+  // place and date); "any" keeps Earth-field units (|h| = 1), and only directions and ratios.
+  if (a.mag_unit == "any") {
+    if (a.field_uT > 0 || a.place.given())
+      throw std::invalid_argument(
+          "--mag-unit any stores Earth-field units; --field-uT and --lat/--lon give uT: use one");
+  } else if (a.field_uT > 0) {
+    if (a.place.given())
+      throw std::invalid_argument("--field-uT and --lat/--lon both give the field: use one");
+    o.field_uT = a.field_uT;
+  } else if (a.place.given()) {
+    const auto f = a.place.field();
+    o.field_uT = f.f_nT / 1000.0;
+    std::printf(
+        "field from the World Magnetic Model 2025: %.2f uT, dip %.2f deg, declination "
+        "%.2f deg\n",
+        o.field_uT, azimuth::rad2deg(f.inclination_rad), azimuth::rad2deg(f.declination_rad));
+  } else {
+    throw std::invalid_argument(
+        "calibrate mag: to write the magnetometer in uT the field's strength is needed: give "
+        "--field-uT F (your local field, e.g. 48.5), or --lat and --lon [--date] for the World "
+        "Magnetic Model's, or --mag-unit any to store Earth-field units (|h| = 1: only "
+        "directions and ratios)");
+  }
+  return o;
+}
+
+int runCalibrate(const CalibArgs& a) {
+  namespace cb = azimuth::calib;
+  using azimuth::rad2deg;
+  azimuth::io::refuseSameFile({a.session}, a.out);
+  azimuth::io::CsvReader csv(a.session);
+  // An existing regular file is merged into; a device or a pipe (-o /dev/stdout) is only written.
+  std::string doc = azimuth::io::writesAtomically(a.out) ? cb::readTextOrEmpty(a.out) : "";
+  const char* ax = "xyz";
+  if (a.sensor == "mag") {
+    const cb::MagOptions o =
+        magOptionsFor(a);  // before the session is read: a missing unit fails fast
+    const auto cols = requireCols(csv, "mag");
+    const int py = csv.findColumn({"platform_yaw_deg"}),
+              pp = csv.findColumn({"platform_pitch_deg"}),
+              pr = csv.findColumn({"platform_roll_deg"});
+    cb::MagSession s;
+    while (csv.next()) {
+      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
+      if (!r.allFinite()) continue;
+      s.raw.push_back(r);
+      s.platform_deg.push_back(
+          py >= 0 && pp >= 0 && pr >= 0
+              ? azimuth::Vec3<double>(csv.number(py), csv.number(pp), csv.number(pr))
+              : azimuth::Vec3<double>::Constant(std::nan("")));
+    }
+    const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
+    std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method),
+                s.raw.size());
+    const azimuth::Mat3<double> ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
+    std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
+    for (int i = 0; i < 3; ++i)
+      std::printf("  %c_m: %9.4f %9.4f %9.4f   (direction std %.4f)\n", ax[i], ang(i, 0), ang(i, 1),
+                  ang(i, 2), c.angle_std_deg(i, 0));
+    for (int i = 0; i < 3; ++i)
+      std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
+                  c.model.k(i), c.k_std(i), c.field_unit == "uT" ? "uT" : "H_e (Earth field)",
+                  ax[i], c.model.b(i), c.b_std(i));
+    if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
+    std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
+                c.residual_rms_lsb, c.coverage, c.norm_spread);
+    doc = cb::withMagnetometer(doc, c);
+  } else if (a.sensor == "accel") {
+    const auto cols = requireCols(csv, "acc");
+    const int pc = csv.findColumn({"position"});
+    cb::AccelSession s;
+    while (csv.next()) {
+      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
+      if (!r.allFinite()) continue;
+      s.raw.push_back(r);
+      s.position.push_back(pc >= 0 ? std::string(csv.field(pc)) : "");
+    }
+    cb::AccelOptions o;
+    o.min_samples = a.min_samples;
+    if (!a.positions.empty() && pc >= 0)
+      throw std::invalid_argument(
+          "--positions orders an unlabelled session, but " + a.session +
+          " has a 'position' column: its labels are used; drop --positions");
+    if (!a.positions.empty()) {
+      o.order.clear();
+      std::stringstream ss(a.positions);
+      for (std::string p; std::getline(ss, p, ',');) o.order.push_back(p);
+    }
+    const auto c = cb::calibrateAccel(s, o);
+    std::printf("accelerometer, six-position least squares, %zu positions\n", c.positions.size());
+    std::printf(
+        "f_b [m/s^2] = M raw + o (eq. 8); coefficients in the paper's form (Table 3, g units, "
+        "Table 2 signs):\n");
+    const azimuth::Mat3<double> S =
+        azimuth::Mat3<double>(azimuth::Vec3<double>(1, -1, -1).asDiagonal()) /
+        azimuth::kStandardGravity<double>;
+    const azimuth::Mat3<double> A = S * c.fit.model.M;
+    const azimuth::Vec3<double> A0 = S * c.fit.model.o;
+    for (int i = 0; i < 3; ++i)
+      std::printf("  A%d1 %11.7f  A%d2 %11.7f  A%d3 %11.7f  A%d0 %11.7f\n", i + 1, A(i, 0), i + 1,
+                  A(i, 1), i + 1, A(i, 2), i + 1, A0(i));
+    std::printf("quality: residual %.5f m/s^2, corrected |g| spread %.5f m/s^2\n",
+                c.fit.residual_rms, c.norm_spread);
+    doc = cb::withAccelerometer(doc, c);
+  } else {
+    const auto cols = requireCols(csv, "gyr");
+    // Without rate_dps / axis columns the session is segmented automatically (default order).
+    const int rc = csv.findColumn({"rate_dps"}), ac = csv.findColumn({"axis"});
+    if ((rc < 0) != (ac < 0))
+      throw azimuth::io::InputError(csv.path(), 1, rc < 0 ? "rate_dps" : "axis",
+                                    "missing column (rate_dps and axis go together)");
+    cb::GyroSession s;
+    while (csv.next()) {
+      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
+      if (!r.allFinite()) continue;
+      s.raw.push_back(r);
+      s.rate_dps.push_back(rc >= 0 ? csv.number(rc) : std::nan(""));
+      s.axis.push_back(ac >= 0 ? std::string(csv.field(ac)) : "");
+    }
+    const auto c = cb::calibrateGyro(s);
+    std::printf("gyroscope, %zu constant-rate runs; K of eq. 17 (eq. 14 layout, deg/s per LSB):\n",
+                c.runs);
+    for (int i = 0; i < 4; ++i)
+      std::printf("  %12.7f %12.7f %12.7f\n", c.fit_dps.K(i, 0), c.fit_dps.K(i, 1),
+                  c.fit_dps.K(i, 2));
+    std::printf("quality: residual %.4f deg/s\n", c.fit_dps.residual_rms);
+    doc = cb::withGyroscope(doc, c);
+  }
+  azimuth::io::writeFileAtomic(a.out, doc);
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
+
+int runCalibrateLive(const CalibArgs& a) {
+  namespace lv = azimuth::live;
+  if (a.sensor != "mag")
+    throw std::invalid_argument(
+        "--live calibrates the magnetometer only (calibrate mag --live SOURCE)");
+  if (!a.session.empty())
+    throw std::invalid_argument("--live reads SOURCE; drop the session file " + a.session);
+  lv::LiveCalibrationOptions o;
+  o.source = lv::Source::parse(a.live, a.baud);
+  o.fit = magOptionsFor(a);
+  o.output = a.out;
+  o.serve = a.serve;
+  o.min_coverage = a.min_coverage;
+  o.max_norm_spread = a.max_spread;
+  o.min_samples = a.live_min_samples;
+  if (!a.columns.empty()) {
+    if (a.columns.find('=') == std::string::npos && a.columns.find(',') != std::string::npos) {
+      std::stringstream ss(a.columns);
+      for (std::string c; std::getline(ss, c, ',');) o.header.push_back(c);
+    } else {
+      o.input.columns = azimuth::io::parseColumnMap(a.columns);
+    }
+  }
+  lv::installStopHandlers();
+  std::fprintf(stderr,
+               "calibrate: reading %s; turn the sensor slowly through every direction (Ctrl-C "
+               "stops and writes what was fitted)\n",
+               o.source.describe().c_str());
+  const auto sum = lv::runLiveMagCalibration(o, stderr);
+  return sum.samples > 0 ? 0 : 1;
+}
+}  // namespace
+
+Command addCalibrate(CLI::App& app) {
+  auto args = std::make_shared<CalibArgs>();
+  CalibArgs& ca = *args;
+  // ---- calibrate ----
+  auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
+  calc->add_option("SENSOR", ca.sensor, "mag, accel or gyro")
+      ->required()
+      ->check(CLI::IsMember({"mag", "accel", "gyro"}));
+  calc->add_option("SESSION", ca.session, "session CSV (layouts in docs/calibration.md)");
+  calc->add_option("--live", ca.live,
+                   "mag: calibrate from a live SOURCE (device, tcp://HOST:PORT or -) while the "
+                   "sensor is turned");
+  calc->add_option("--serve", ca.serve, "--live: show coverage and fit on a page at [HOST:]PORT");
+  calc->add_option("--baud", ca.baud, "--live: serial baud rate")->capture_default_str();
+  calc->add_option("--columns", ca.columns, "--live: NAME=HEADER,... or the columns in order");
+  calc->add_option("--min-coverage", ca.min_coverage,
+                   "--live: direction coverage to reach (fraction of 26 bins)")
+      ->check(finiteIn(0.1, 1))
+      ->capture_default_str();
+  calc->add_option("--max-spread", ca.max_spread,
+                   "--live: corrected |h| spread to reach (std/mean)")
+      ->check(finiteIn(1e-4, 0.5))
+      ->capture_default_str();
+  calc->add_option("--live-min-samples", ca.live_min_samples, "--live: samples at least")
+      ->check(CLI::Range(30L, 100000000L))
+      ->capture_default_str();
+  calc->add_option("-o,--output", ca.out, "calibration JSON (added to when it exists)")
+      ->capture_default_str();
+  calc->add_option("--method", ca.method, "magnetometer method")
+      ->check(CLI::IsMember({"error-separation", "ellipsoid", "traditional"}))
+      ->capture_default_str();
+  calc->add_option("--dip-deg", ca.dip_deg, "magnetic inclination if known (else estimated)")
+      ->check(finiteIn(-90, 90));
+  calc->add_option("--field-uT", ca.field_uT,
+                   "field magnitude: express the magnetometer output in uT")
+      ->check(finiteIn(1, 1000));
+  calc->add_option("--mag-unit", ca.mag_unit,
+                   "magnetometer output unit: uT (needs --field-uT or --lat/--lon) or any "
+                   "(Earth-field units)")
+      ->check(CLI::IsMember({"uT", "any"}));
+  addPlaceOptions(calc, ca.place, "the field's strength from the World Magnetic Model");
+  calc->add_option(
+      "--positions", ca.positions,
+      "accelerometer: order of the positions for automatic segmentation (comma-separated)");
+  calc->add_option("--min-samples", ca.min_samples, "accelerometer: samples per position")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+
+  return {calc, [args] {
+            const CalibArgs& a = *args;
+            if (!a.live.empty()) return runCalibrateLive(a);
+            if (a.session.empty())
+              throw std::invalid_argument(
+                  "calibrate: give a SESSION file (or, for mag, --live SOURCE)");
+            return runCalibrate(a);
+          }};
+}
+
+}  // namespace azimuth_cli

@@ -1,0 +1,181 @@
+// azimuth eval and azimuth ablate: filters scored on recordings (docs/evaluation.md).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "azimuth/eval/ablation.hpp"
+#include "azimuth/eval/report.hpp"
+#include "cli_common.hpp"
+
+namespace azimuth_cli {
+
+namespace {
+struct EvalArgs {
+  std::string data, out = "eval-output", baselines, groups_file, mask, ref_frame = "enu";
+  std::vector<std::string> filters, group_rules, params;
+  double rate = 0;
+  unsigned jobs = 0, imu_lag = 0, late_reference = 0;
+};
+
+int runEval(const EvalArgs& a) {
+  namespace ev = azimuth::eval;
+  std::vector<ev::FilterSpec> specs;
+  const std::vector<std::string> names =
+      a.filters.empty()
+          ? std::vector<std::string>{"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"}
+          : a.filters;
+  for (const auto& f : names) {
+    // --param k=v applies to every filter named: each must have the parameter.
+    std::string spec = f;
+    if (!a.params.empty()) {
+      const auto info = azimuth::run::filterInfo(f.substr(0, f.find(':')));
+      for (const auto& kv : a.params) {
+        const std::string key = kv.substr(0, kv.find('='));
+        bool has = false;
+        for (const auto& p : info.params) has = has || p.name == key;
+        if (!has)
+          throw std::invalid_argument(
+              "--param " + kv + ": filter " + info.name + " has no parameter '" + key +
+              "' (--param applies to every --filter; NAME:" + kv + " sets it for one)");
+        spec += (spec.find(':') == std::string::npos ? ":" : ",") + kv;
+      }
+    }
+    specs.push_back(ev::parseFilterSpec(spec));
+  }
+  const auto files = ev::listRecordings(a.data);
+  ev::EvalOptions o;
+  o.ref_frame = a.ref_frame == "ned" ? azimuth::NavFrame::kNed : azimuth::NavFrame::kEnu;
+  o.rate_hz = a.rate;
+  o.mask_column = a.mask;
+  o.jobs = a.jobs;
+  o.imu_lag = a.imu_lag;
+  o.progress = true;
+  // Every file that can be scored is; every failure is reported (file and reason), in the
+  // summary and results.json, and makes the exit status non-zero.
+  auto run = ev::evaluateEach(files, specs, o);
+  std::vector<ev::TrialResult> results;
+  std::vector<ev::EvalFailure> failures;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    bool any_ok = false;
+    for (std::size_t j = 0; j < specs.size(); ++j) {
+      const std::size_t k = i * specs.size() + j;
+      if (run.errors[k].empty()) {
+        results.push_back(std::move(run.results[k]));
+        any_ok = true;
+      } else {
+        failures.push_back({run.results[k].trial, run.results[k].filter, run.errors[k]});
+      }
+    }
+    // After each trial's filters, the reference itself, N rows late.
+    if (a.late_reference > 0 && any_ok) {
+      try {
+        results.push_back(ev::scoreDelayedReference(files[i], a.late_reference, o));
+      } catch (const std::exception& e) {
+        failures.push_back(
+            {ev::trialName(files[i]), ev::delayedReferenceLabel(a.late_reference), e.what()});
+      }
+    }
+  }
+  ev::Baselines baselines;
+  if (!a.baselines.empty()) baselines = ev::loadBaselines(a.baselines);
+  std::map<std::string, std::vector<std::string>> groups;
+  if (!a.groups_file.empty()) groups = ev::loadGroups(a.groups_file);
+  std::vector<std::string> trials;
+  for (const auto& f : files) trials.push_back(ev::trialName(f));
+  for (const auto& [t, g] : ev::groupsFromPatterns(trials, a.group_rules))
+    groups[t].insert(groups[t].end(), g.begin(), g.end());
+  const auto means = ev::groupMeans(results, groups, baselines);
+  ev::printTables(std::cout, results, means, baselines);
+  ev::writeReport(a.out, results, means, baselines, failures);
+  std::cout << "\nwrote " << a.out
+            << "/results.csv, results.json, groups.csv, plots/*.svg, index.html\n";
+  if (!failures.empty()) {
+    std::fprintf(stderr, "eval: %zu of %zu runs failed:\n", failures.size(),
+                 files.size() * specs.size());
+    for (const auto& f : failures)
+      std::fprintf(stderr, "  %s, %s: %s\n", f.trial.c_str(), f.filter.c_str(), f.reason.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+struct AblateArgs {
+  std::vector<std::string> dirs;
+  std::string filter = "qkf";
+  double rate = 0;
+};
+}  // namespace
+
+Command addEval(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  EvalArgs& ea = *args;
+  // ---- eval ----
+  auto* evalc =
+      app.add_subcommand("eval", "score filters on recordings with a reference orientation");
+  evalc->add_option("--data", ea.data, "directory of recordings (*.csv, *.csv.gz) with qw..qz")
+      ->required();
+  evalc
+      ->add_option(
+          "--filter", ea.filters,
+          "filter to score, NAME or NAME:key=value,key=value (repeatable; default: every filter)")
+      ->allow_extra_args(false);
+  evalc
+      ->add_option("--param", ea.params,
+                   "parameter k=v for every --filter (repeatable; NAME:k=v for one filter)")
+      ->allow_extra_args(false);
+  evalc->add_option("-o,--output,--out", ea.out, "output directory")->capture_default_str();
+  evalc->add_option("--baselines", ea.baselines,
+                    "CSV of published per-trial figures (<filter>_total_deg, ...) to show beside");
+  evalc->add_option("--groups", ea.groups_file, "CSV with columns trial, groups ('|'-separated)");
+  evalc->add_option(
+      "--group", ea.group_rules,
+      "group rule NAME=PATTERN, a glob on trial names such as magnets=*magnet* (repeatable)");
+  evalc->add_option("--mask", ea.mask, "0/1 column of the samples to score (default: movement)");
+  evalc->add_option("--ref-frame", ea.ref_frame, "earth frame of the reference")
+      ->check(CLI::IsMember({"ned", "enu"}))
+      ->capture_default_str();
+  evalc->add_option("--rate", ea.rate, "sample rate [Hz]: dt = 1/rate")->check(finiteIn(0.1, 1e5));
+  evalc->add_option("--jobs", ea.jobs, "worker threads (default: the machine's cores)")
+      ->check(CLI::Range(0u, 256u));
+  evalc
+      ->add_option("--imu-lag", ea.imu_lag,
+                   "the IMU rows lag the reference by this many rows: score row k's estimate "
+                   "against row k-N's reference (default 0, as published figures are)")
+      ->check(CLI::Range(0u, 1000u))
+      ->capture_default_str();
+  evalc
+      ->add_option("--late-reference", ea.late_reference,
+                   "also score the reference itself N rows late: the error floor that a "
+                   "synchronisation offset of N rows sets for every filter (0 = off)")
+      ->check(CLI::Range(0u, 1000u))
+      ->capture_default_str();
+  evalc->footer(filterNames());
+
+  return {evalc, [args] { return runEval(*args); }};
+}
+
+Command addAblate(CLI::App& app) {
+  auto args = std::make_shared<AblateArgs>();
+  // ---- ablate ----
+  auto* ablc = app.add_subcommand(
+      "ablate", "score a filter with each of its features off in turn (Markdown table)");
+  ablc->add_option("--data", args->dirs, "directory of recordings (repeatable)")->required();
+  ablc->add_option("--filter", args->filter, "filter")->capture_default_str();
+  ablc->add_option("--rate", args->rate, "sample rate [Hz]: dt = 1/rate")
+      ->check(finiteIn(0.1, 1e5));
+
+  return {ablc, [args] {
+            azimuth::eval::EvalOptions o;
+            o.rate_hz = args->rate;
+            const auto rows = azimuth::eval::ablate(args->filter, args->dirs, o);
+            std::vector<std::string> names;
+            for (const auto& d : args->dirs)
+              names.push_back(std::filesystem::path(d).filename().string());
+            azimuth::eval::printAblation(std::cout, rows, names);
+            return 0;
+          }};
+}
+
+}  // namespace azimuth_cli

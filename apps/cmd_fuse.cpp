@@ -1,0 +1,148 @@
+// azimuth fuse: a recording through a filter (and the options stream shares).
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "azimuth/calib/calibration_file.hpp"
+#include "azimuth/io/units.hpp"
+#include "azimuth/run/fuse.hpp"
+#include "cli_common.hpp"
+#include "fuse_args.hpp"
+
+namespace azimuth_cli {
+
+/// Filter, units, columns, calibration and true north from the options fuse and stream share.
+/// A --columns list without '=' names the columns of a headerless device in order (stream).
+PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order) {
+  namespace io = azimuth::io;
+  PreparedFuse pf;
+  std::vector<std::string> params = a.params;
+  pf.name = splitFilterSpec(a.filter, params);
+  pf.filter = azimuth::run::makeFilter(pf.name, azimuth::run::parseParamList(params));
+  azimuth::run::FuseOptions& opt = pf.opt;
+  opt.input.units.gyr = io::parseGyrUnit(a.gyr_unit);
+  opt.input.units.acc = io::parseAccUnit(a.acc_unit);
+  opt.input.units.mag = io::parseMagUnit(a.mag_unit);
+  opt.input.units.time = io::parseTimeUnit(a.time_unit);
+  if (header_order && a.columns.find('=') == std::string::npos &&
+      a.columns.find(',') != std::string::npos) {
+    std::stringstream ss(a.columns);
+    for (std::string c; std::getline(ss, c, ',');) header_order->push_back(c);
+  } else if (!a.columns.empty()) {
+    opt.input.columns = io::parseColumnMap(a.columns);
+  }
+  if (!a.calibration.empty()) {
+    opt.calibration = azimuth::calib::loadCalibration(a.calibration);
+    // The calibration maps raw counts to SI: a unit for a sensor it covers cannot apply.
+    const auto& c = opt.calibration;
+    if (c.has_gyr && a.gyr_unit != "rad/s")
+      throw std::invalid_argument("--gyr-unit: " + a.calibration +
+                                  " calibrates the gyroscope (raw LSB in, rad/s out); drop it");
+    if (c.has_acc && a.acc_unit != "m/s2")
+      throw std::invalid_argument("--acc-unit: " + a.calibration +
+                                  " calibrates the accelerometer (raw LSB in, m/s^2 out); drop it");
+    if (c.has_mag && a.mag_unit != "uT")
+      throw std::invalid_argument("--mag-unit: " + a.calibration +
+                                  " calibrates the magnetometer (raw LSB in, its own unit out); "
+                                  "drop it");
+  }
+  opt.frame = a.frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
+  opt.rate_hz = a.rate;
+  opt.input.rate_hz = a.rate;  // also lets a file without a time column be read
+  opt.ignore_mag = a.six_d;
+  opt.digits = a.digits;
+  opt.unit_check = !a.no_unit_check;
+  if (std::isfinite(a.declination_deg) && a.place.given())
+    throw std::invalid_argument("--declination and --lat/--lon both give true north: use one");
+  std::string& north = pf.north;
+  if (std::isfinite(a.declination_deg)) {
+    opt.declination_rad = azimuth::deg2rad(a.declination_deg);
+  } else if (a.place.given()) {
+    const auto f = a.place.field();
+    opt.declination_rad = f.declination_rad;
+    char b[160];
+    std::snprintf(b, sizeof(b), "; declination %.2f deg (WMM2025 at %.4f, %.4f)",
+                  azimuth::rad2deg(f.declination_rad), a.place.lat, a.place.lon);
+    north = b;
+  }
+  return pf;
+}
+
+int runFuse(const FuseArgs& a) {
+  PreparedFuse pf = prepareFuse(a);
+  auto& filter = pf.filter;
+  const auto& opt = pf.opt;
+  const std::string& name = pf.name;
+  const std::string& north = pf.north;
+  const auto sum = azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
+  std::fprintf(stderr,
+               "fuse: %ld rows, filter %s, frame %s; tilt fused %ld, heading fused %ld; "
+               "not initialised %ld; missing gyr %ld, acc %ld, mag %ld; gaps %ld (%.3g s lost)%s\n",
+               sum.rows, name.c_str(), a.frame.c_str(), sum.tilt_updates, sum.heading_updates,
+               sum.not_initialised, sum.gyr_missing, sum.acc_missing, sum.mag_missing, sum.gaps,
+               sum.gap_s, sum.has_mag ? "" : " (no magnetometer: 6D, heading free)");
+  if (sum.mag_scale != 1.0 && sum.has_mag)
+    std::fprintf(stderr,
+                 "fuse: magnetometer in an arbitrary unit, scaled by %.6g to a %g uT field\n",
+                 sum.mag_scale, azimuth::run::kNominalFieldUt);
+  if (!north.empty()) std::fprintf(stderr, "fuse: heading_true_deg%s\n", north.c_str());
+  return 0;
+}
+
+/// The options fuse and stream share: filter, units, columns, calibration, frame, true north.
+void addFuseOptions(CLI::App* c, FuseArgs& a) {
+  c->add_option("--filter", a.filter, "filter NAME or NAME:k=v,k=v (azimuth filters)")
+      ->capture_default_str();
+  c->add_option("--param", a.params, "filter parameter k=v (repeatable)")->allow_extra_args(false);
+  c->add_option("--frame", a.frame, "navigation frame of the output")
+      ->check(CLI::IsMember({"ned", "enu"}))
+      ->capture_default_str();
+  c->add_option("--rate", a.rate, "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
+      ->check(finiteIn(0.1, 1e5));
+  c->add_flag("--6d", a.six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
+  c->add_option("--calibration", a.calibration,
+                "calibration JSON (azimuth calibrate): the columns hold raw readings [LSB]");
+  c->add_option("--gyr-unit", a.gyr_unit, "unit of the gyro columns")
+      ->check(CLI::IsMember({"rad/s", "deg/s"}))
+      ->capture_default_str();
+  c->add_option("--acc-unit", a.acc_unit, "unit of the accelerometer columns")
+      ->check(CLI::IsMember({"m/s2", "g"}))
+      ->capture_default_str();
+  c->add_option("--mag-unit", a.mag_unit,
+                "unit of the magnetometer columns (any: only directions and ratios are used)")
+      ->check(CLI::IsMember({"uT", "nT", "G", "mG", "any"}))
+      ->capture_default_str();
+  c->add_option("--time-unit", a.time_unit, "unit of the time column")
+      ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
+      ->capture_default_str();
+  c->add_flag("--no-unit-check", a.no_unit_check,
+              "fuse even when the first seconds do not look like the stated units");
+  c->add_option("--columns", a.columns,
+                "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines");
+  c->add_option("--declination", a.declination_deg,
+                "magnetic declination [deg, east positive]: adds heading_true_deg")
+      ->check(finiteIn(-180, 180));
+  addPlaceOptions(c, a.place, "true north from the World Magnetic Model (adds heading_true_deg)");
+  c->add_option("--digits", a.digits, "significant digits of the quaternion (17: all of a double)")
+      ->check(CLI::Range(3, 17))
+      ->capture_default_str();
+}
+
+Command addFuse(CLI::App& app) {
+  auto args = std::make_shared<FuseArgs>();
+  FuseArgs& fa = *args;
+  // ---- fuse ----
+  auto* fuse = app.add_subcommand("fuse", "fuse an IMU recording (CSV) into orientation");
+  fuse->add_option("INPUT", fa.input,
+                   "IMU CSV (gzip accepted, '-' = stdin; separator , ; or tab): t_s, gyr_x..z, "
+                   "acc_x..z, mag_x..z (optional)")
+      ->required();
+  fuse->add_option("-o,--output", fa.output, "output CSV ('-' = stdout)")->capture_default_str();
+  addFuseOptions(fuse, fa);
+  fuse->footer(filterNames() + "\nstatus column bits: azimuth filters --status");
+
+  return {fuse, [args] { return runFuse(*args); }};
+}
+
+}  // namespace azimuth_cli

@@ -1,0 +1,89 @@
+// azimuth simulate, azimuth paper and azimuth filters.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "azimuth/paper/paper.hpp"
+#include "azimuth/sim/simulator.hpp"
+#include "azimuth/sim/zoo.hpp"
+#include "cli_common.hpp"
+
+namespace azimuth_cli {
+
+namespace {
+struct SimulateArgs {
+  std::string scenario, raw_out = "raw.csv", truth_out;
+  unsigned seed = 1;
+  double duration = 0;
+  int zoo_count = 36;
+};
+struct FiltersArgs {
+  bool markdown = false, status = false;
+  std::string name;
+};
+}  // namespace
+
+Command addSimulate(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  std::string scen_help = "scenario:";
+  for (const auto& [n, d] : azimuth::sim::scenarioList()) scen_help += "\n  " + n + ": " + d;
+  scen_help +=
+      "\n  zoo: the sensor zoo, -o names a directory: one recording per simulated sensor and "
+      "motion (BROAD layout, score with azimuth eval --data DIR) and zoo.csv";
+  auto* simc =
+      app.add_subcommand("simulate", "simulate sensors and platform: raw readings and truth");
+  simc->add_option("SCENARIO", a->scenario, scen_help)->required();
+  simc->add_option("-o,--output", a->raw_out, "raw readings [LSB] with session columns")
+      ->capture_default_str();
+  simc->add_option("--truth", a->truth_out,
+                   "truth in the BROAD layout (SI readings, reference in ENU)");
+  simc->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  simc->add_option("--duration", a->duration, "duration [s] of the motion scenarios (0 = default)")
+      ->check(finiteIn(0, 86400));
+  simc->add_option("--count", a->zoo_count, "zoo: number of members")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  simc->footer(scen_help);
+  return {simc, [a] {
+            if (a->scenario == "zoo") {
+              const int n = azimuth::sim::writeZoo(a->raw_out, a->seed, a->zoo_count);
+              std::fprintf(stderr, "simulate: zoo of %d recordings (seed %u) -> %s/\n", n, a->seed,
+                           a->raw_out.c_str());
+              return 0;
+            }
+            auto s = azimuth::sim::SensorConfig::paper();
+            s.seed = a->seed;
+            const auto sc = azimuth::sim::runScenario(a->scenario, s, {}, a->duration);
+            azimuth::sim::writeRawCsv(a->raw_out, sc.samples);
+            if (!a->truth_out.empty()) azimuth::sim::writeTruthCsv(a->truth_out, sc.samples);
+            std::fprintf(stderr, "simulate: %s, %zu samples -> %s%s%s\n", sc.name.c_str(),
+                         sc.samples.size(), a->raw_out.c_str(), a->truth_out.empty() ? "" : ", ",
+                         a->truth_out.c_str());
+            return 0;
+          }};
+}
+
+Command addPaper(CLI::App& app) {
+  auto po = std::make_shared<azimuth::paper_report::Options>();
+  auto* paperc = app.add_subcommand("paper", "reproduce the paper's experiments on the simulator");
+  paperc->add_option("-o,--output,--out", po->out_dir, "output directory")->capture_default_str();
+  paperc->add_option("--seed", po->seed, "random seed")->capture_default_str();
+  return {paperc, [po] { return azimuth::paper_report::run(*po, std::cout); }};
+}
+
+Command addFilters(CLI::App& app) {
+  auto a = std::make_shared<FiltersArgs>();
+  auto* filters = app.add_subcommand("filters", "list the filters and their parameters");
+  filters->add_option("NAME", a->name, "one filter's parameters");
+  filters->add_flag("--markdown", a->markdown,
+                    "the parameter tables as Markdown (docs/parameters.md)");
+  filters->add_flag("--status", a->status, "the bits of fuse's status column");
+  return {filters, [a] {
+            std::cout << (a->status     ? std::string(kStatusHelp) + "\n"
+                          : a->markdown ? filterMarkdown()
+                                        : filterHelp(a->name));
+            return 0;
+          }};
+}
+
+}  // namespace azimuth_cli

@@ -1,0 +1,35 @@
+// The options `fuse` and `stream` share, and the filter and FuseOptions they make.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "azimuth/run/fuse.hpp"
+#include "cli_common.hpp"
+
+namespace azimuth_cli {
+
+struct FuseArgs {
+  std::string input, output = "-", filter = "qkf", frame = "ned", calibration, columns;
+  std::vector<std::string> params;
+  std::string gyr_unit = "rad/s", acc_unit = "m/s2", mag_unit = "uT", time_unit = "s";
+  double rate = 0, declination_deg = std::nan("");
+  bool six_d = false, no_unit_check = false;
+  int digits = 9;
+  Place place;
+};
+
+struct PreparedFuse {
+  std::unique_ptr<azimuth::run::AnyFilter> filter;
+  azimuth::run::FuseOptions opt;
+  std::string name, north;
+};
+
+/// Filter, units, columns, calibration and true north from the options fuse and stream share.
+/// A --columns list without '=' names the columns of a headerless device in order (stream).
+PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order = nullptr);
+/// The options fuse and stream share: filter, units, columns, calibration, frame, true north.
+void addFuseOptions(CLI::App* c, FuseArgs& a);
+
+}  // namespace azimuth_cli

@@ -119,7 +119,7 @@ bool ImuCsvReader::next(ImuSample& s) {
     s.acc_b(i) = csv_.number(acc_[static_cast<size_t>(i)]) * acc_scale_;
     s.mag_b(i) = hasMag() ? csv_.number(mag_[static_cast<size_t>(i)]) * mag_scale_ : std::nan("");
   }
-  if (hasReference()) {
+  if (hasReference() && options_.read_reference) {
     s.q_ref = Quaternion<double>(csv_.number(ref_[0]), csv_.number(ref_[1]), csv_.number(ref_[2]),
                                  csv_.number(ref_[3]));
     s.has_ref = s.q_ref.allFinite() && s.q_ref.squaredNorm() > 0;
@@ -130,7 +130,7 @@ bool ImuCsvReader::next(ImuSample& s) {
   } else {
     s.has_ref = false;
   }
-  if (movement_ >= 0) {
+  if (movement_ >= 0 && options_.read_reference) {
     const double v = csv_.number(movement_);
     s.movement = std::isfinite(v) && v != 0.0 ? 1 : 0;
   } else {

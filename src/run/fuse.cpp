@@ -114,7 +114,9 @@ void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, 
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options) {
   io::refuseSameFile({in_path}, out_path);  // before anything is opened
-  io::ImuCsvReader in(in_path, options.input);
+  io::ImuCsvOptions input = options.input;
+  input.read_reference = false;  // the output does not use the reference or movement columns
+  io::ImuCsvReader in(in_path, input);
   FuseOptions opt = options;
   // The first seconds: checked against the units, and the scale of a magnetometer in any unit.
   const bool live_in = in.live();

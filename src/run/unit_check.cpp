@@ -202,11 +202,18 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
     if (segs.size() >= 5) {
       const double e1 = rotationError(s, gyr, acc_dir, mag_dir, segs, 1.0);
       double best = e1, best_c = 1.0;
-      for (int k = -32; k <= 32; ++k) {
-        const double c = std::pow(10.0, k / 8.0);
+      // The unit mistakes (pi/180 and 180/pi) exactly, and raw-count scales on a grid of half
+      // decades from 1e-4 to 1e4, refined by quarter decades around the best.
+      const auto tryScale = [&](double c) {
         const double e = rotationError(s, gyr, acc_dir, mag_dir, segs, c);
         if (e < best) best = e, best_c = c;
-      }
+      };
+      tryScale(kPi<double> / 180);
+      tryScale(180 / kPi<double>);
+      for (int k = -8; k <= 8; ++k)
+        if (k != 0) tryScale(std::pow(10.0, k / 2.0));
+      const double coarse = best_c;
+      for (double f : {std::pow(10.0, -0.25), std::pow(10.0, 0.25)}) tryScale(coarse * f);
       r.gyr_scale_fit = best_c;
       if ((best_c < 0.5 || best_c > 2.0) && best < 0.5 * e1) {
         const double deg = kPi<double> / 180;

@@ -41,6 +41,9 @@ struct ImuCsvOptions {
   /// > 0: a file without a time column is read at this rate [Hz] (t = row / rate); without it,
   /// a missing time column is an error.
   double rate_hz = 0;
+  /// false: the reference (qw..qz, ref_valid) and movement columns are not parsed (fuse needs
+  /// neither; the sample says has_ref = false, movement = 1).
+  bool read_reference = true;
 };
 
 /// Streams samples from an IMU CSV. Throws InputError for a missing column, text where a

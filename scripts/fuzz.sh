@@ -18,6 +18,10 @@ if ! (cd "$build" && ctest -j"$(nproc)" -L 'unit|property|scenario' --output-on-
   echo "fuzz tier: quick tests of the clang build FAILED:"
 fi
 grep -E "tests passed|tests failed|\(Failed\)" "$build/ctest.log" || true
+# Findings of an earlier run are moved aside: this run's directory holds this run's findings only.
+if [ -d "$build/findings" ] && [ -n "$(ls -A "$build/findings")" ]; then
+  mv "$build/findings" "$build/findings.$(date +%Y%m%d-%H%M%S)"
+fi
 mkdir -p "$build/findings"
 for t in csv calibration filters; do
   corpus="$build/corpus/$t"

@@ -112,10 +112,10 @@ LiveCalibrationSummary runLiveMagCalibration(const LiveCalibrationOptions& o, st
   std::string doc = io::writesAtomically(o.output) ? calib::readTextOrEmpty(o.output) : "";
   doc = calib::withMagnetometer(doc, sum.result);
   io::writeFileAtomic(o.output, doc);
-  std::fprintf(log, "calibrate: %s; wrote %s (unit %s)\n",
+  std::fprintf(log, "calibrate: %s; wrote %s (unit %s); %ld samples, %ld malformed lines\n",
                sum.thresholds_reached ? "coverage and spread reached their thresholds"
                                       : "stopped before the thresholds were reached",
-               o.output.c_str(), sum.result.field_unit.c_str());
+               o.output.c_str(), sum.result.field_unit.c_str(), sum.samples, malformed);
   return sum;
 }
 

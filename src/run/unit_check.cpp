@@ -65,12 +65,11 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
   const SensorCalibration<double> none;
   const SensorCalibration<double>& cal = in.calibration ? *in.calibration : none;
   std::vector<V> gyr, acc, mag;
-  std::vector<double> acc_n, acc_raw_n, mag_n, mag_raw_n, gyr_n, gyr_raw_n, dts;
+  std::vector<double> acc_n, acc_raw_n, mag_n, mag_raw_n, gyr_n, dts;
   for (std::size_t k = 0; k < s.size(); ++k) {
     V g = s[k].gyr_b, a = s[k].acc_b, m = s[k].mag_b;
     acc_raw_n.push_back(a.norm());
     mag_raw_n.push_back(m.norm());
-    gyr_raw_n.push_back(g.norm());
     cal.apply(g, a, m);
     gyr.push_back(g);
     acc.push_back(a);

@@ -61,7 +61,8 @@ class CsvReader {
   /// Continues on a new descriptor (the device came back); what was buffered of the old one is
   /// dropped (a partial line included).
   void reattach(int fd);
-  /// Called with every line as read, the header included, before it is parsed.
+  /// Called with every line read from now on, as read, before it is parsed (the header was read
+  /// by the constructor: headerLine()).
   void setLineSink(std::function<void(const std::string&)> sink) { sink_ = std::move(sink); }
   /// Asked when a read is interrupted by a signal: true ends the input as if it had ended.
   void setInterrupt(std::function<bool()> stop);

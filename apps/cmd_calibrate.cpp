@@ -198,14 +198,9 @@ int runCalibrateLive(const CalibArgs& a) {
   o.min_coverage = a.min_coverage;
   o.max_norm_spread = a.max_spread;
   o.min_samples = a.live_min_samples;
-  if (!a.columns.empty()) {
-    if (a.columns.find('=') == std::string::npos && a.columns.find(',') != std::string::npos) {
-      std::stringstream ss(a.columns);
-      for (std::string c; std::getline(ss, c, ',');) o.header.push_back(c);
-    } else {
-      o.input.columns = azimuth::io::parseColumnMap(a.columns);
-    }
-  }
+  azimuth::io::ColumnsOption columns = azimuth::io::parseColumnsOption(a.columns, true);
+  o.input.columns = std::move(columns.map);
+  o.header = std::move(columns.order);
   lv::installStopHandlers();
   std::fprintf(stderr,
                "calibrate: reading %s; turn the sensor slowly through every direction (Ctrl-C "

@@ -1,7 +1,6 @@
 // azimuth fuse: a recording through a filter (and the options stream shares).
 #include <cstdio>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 
 #include "azimuth/calib/calibration_file.hpp"
@@ -25,13 +24,9 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.input.units.acc = io::parseAccUnit(a.acc_unit);
   opt.input.units.mag = io::parseMagUnit(a.mag_unit);
   opt.input.units.time = io::parseTimeUnit(a.time_unit);
-  if (header_order && a.columns.find('=') == std::string::npos &&
-      a.columns.find(',') != std::string::npos) {
-    std::stringstream ss(a.columns);
-    for (std::string c; std::getline(ss, c, ',');) header_order->push_back(c);
-  } else if (!a.columns.empty()) {
-    opt.input.columns = io::parseColumnMap(a.columns);
-  }
+  io::ColumnsOption columns = io::parseColumnsOption(a.columns, header_order != nullptr);
+  opt.input.columns = std::move(columns.map);
+  if (header_order) *header_order = std::move(columns.order);
   if (!a.calibration.empty()) {
     opt.calibration = azimuth::calib::loadCalibration(a.calibration);
     // The calibration maps raw counts to SI: a unit for a sensor it covers cannot apply.

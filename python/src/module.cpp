@@ -557,8 +557,8 @@ PYBIND11_MODULE(_core, m) {
         d["z_nT"] = f.z_nT;
         d["h_nT"] = f.h_nT;
         d["f_nT"] = f.f_nT;
-        d["declination_deg"] = f.declination_rad * 180.0 / azimuth::kPi<double>;
-        d["inclination_deg"] = f.inclination_rad * 180.0 / azimuth::kPi<double>;
+        d["declination_deg"] = azimuth::rad2deg(f.declination_rad);
+        d["inclination_deg"] = azimuth::rad2deg(f.inclination_rad);
         d["in_validity"] = f.in_validity;
         return d;
       },

@@ -87,16 +87,6 @@ void ImuCsvReader::resolve() {
   mag_scale_ = toSi(options_.units.mag);
 }
 
-std::string ImuCsvReader::describeColumns() const {
-  const auto& h = csv_.header();
-  const auto n = [&](int c) { return h[static_cast<size_t>(c)]; };
-  std::string s = (t_ >= 0 ? "t=" + n(t_) : std::string("t=row/rate")) + " gyr=" + n(gyr_[0]) +
-                  "," + n(gyr_[1]) + "," + n(gyr_[2]) + " acc=" + n(acc_[0]) + "," + n(acc_[1]) +
-                  "," + n(acc_[2]);
-  if (hasMag()) s += " mag=" + n(mag_[0]) + "," + n(mag_[1]) + "," + n(mag_[2]);
-  return s;
-}
-
 bool ImuCsvReader::next(ImuSample& s) {
   if (!csv_.next()) return false;
   s.line = csv_.lineNumber();

@@ -157,4 +157,16 @@ std::map<std::string, std::string> parseColumnMap(const std::string& spec) {
   return out;
 }
 
+ColumnsOption parseColumnsOption(const std::string& spec, bool order_allowed) {
+  ColumnsOption c;
+  if (spec.empty()) return c;
+  if (order_allowed && spec.find('=') == std::string::npos && spec.find(',') != std::string::npos) {
+    std::stringstream ss(spec);
+    for (std::string name; std::getline(ss, name, ',');) c.order.push_back(trim(name));
+  } else {
+    c.map = parseColumnMap(spec);
+  }
+  return c;
+}
+
 }  // namespace azimuth::io

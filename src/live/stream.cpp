@@ -123,9 +123,7 @@ StreamSummary runStream(const StreamOptions& o, run::AnyFilter& filter, std::FIL
   out.flush();
 
   run::Fuser fuser(filter, o.fuse);
-  const bool any_mag = o.fuse.input.units.mag == io::MagUnit::kAny ||
-                       (o.fuse.calibration.has_mag && o.fuse.calibration.mag_unit_any);
-  bool mag_scaled = !any_mag;
+  bool mag_scaled = !run::magUnitIsAny(o.fuse.input.units, o.fuse.calibration);
   std::vector<io::ImuSample> window;  // the first 0.5 s (at least 50 rows), for the unit check
   bool checked = !o.fuse.unit_check;
   std::vector<float> latencies;
@@ -171,22 +169,14 @@ StreamSummary runStream(const StreamOptions& o, run::AnyFilter& filter, std::FIL
     if (!checked) {
       window.push_back(s);
       if (window.back().t - window.front().t >= 0.5 && window.size() >= 50) {
-        run::UnitCheckInput ci;
-        ci.samples = &window;
-        ci.units = o.fuse.input.units;
-        ci.calibration = &o.fuse.calibration;
-        ci.has_mag = in.hasMag() && !o.fuse.ignore_mag;
-        ci.time_used = o.fuse.rate_hz <= 0;
-        const auto r = run::checkUnits(ci);
+        const auto r = run::checkUnits(window, o.fuse, in.hasMag());
         checked = true;
-        window.clear();
         if (!r.problems.empty()) {
           sum.unit_mismatch = true;
-          sum.unit_message = name + ": the first rows do not fit the units they are read in:";
-          for (const auto& p : r.problems) sum.unit_message += "\n  " + p;
-          sum.unit_message += "\n(--no-unit-check fuses anyway)";
+          sum.unit_message = run::mismatchMessage(name, window.size(), r);
           break;
         }
+        window.clear();
       }
     }
     if (!mag_scaled && s.mag_b.allFinite()) {
@@ -224,15 +214,15 @@ StreamSummary runStream(const StreamOptions& o, run::AnyFilter& filter, std::FIL
       st.heading_true_deg = true_north ? rad2deg(r.heading_true) : -1;
       for (int k = 0; k < 3; ++k) st.bias_dps[k] = rad2deg(r.gyr_bias_b(k));
       st.status = r.status;
-      if (done - rate_ns >= 1'000'000'000) {
+      if (done - rate_ns >= 1'000'000'000) {  // rate and latency: once a second
         st.rate_hz =
             static_cast<double>(sum.rows - rate_rows) * 1e9 / static_cast<double>(done - rate_ns);
         rate_ns = done;
         rate_rows = sum.rows;
+        const LatencyStats ls = stats(recent);
+        st.latency_p50_ms = ls.p50_ms;
+        st.latency_p99_ms = ls.p99_ms;
       }
-      const LatencyStats ls = stats(recent);
-      st.latency_p50_ms = ls.p50_ms;
-      st.latency_p99_ms = ls.p99_ms;
       st.rows = sum.rows;
       st.malformed = sum.malformed;
       st.lost = fuser.summary().lost_rows;

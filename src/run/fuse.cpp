@@ -130,23 +130,12 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
         first.size() >= 20000)
       break;
   }
-  UnitCheckInput ci;
-  ci.samples = &first;
-  ci.units = opt.input.units;
-  ci.calibration = &opt.calibration;
-  ci.has_mag = in.hasMag() && !opt.ignore_mag;
-  ci.time_used = opt.rate_hz <= 0;
-  const UnitCheckResult check = checkUnits(ci);
-  if (opt.unit_check && !check.problems.empty()) {
-    std::string msg = in.path() + ": the first " + std::to_string(first.size()) +
-                      " rows do not fit the units they are read in:";
-    for (const auto& p : check.problems) msg += "\n  " + p;
-    msg += "\n(--no-unit-check fuses anyway)";
-    throw UnitMismatch(msg);
-  }
-  const bool any_mag = opt.input.units.mag == io::MagUnit::kAny ||
-                       (opt.calibration.has_mag && opt.calibration.mag_unit_any);
-  if (ci.has_mag && any_mag && std::isfinite(check.mag_norm) && check.mag_norm > 0)
+  const bool has_mag = in.hasMag() && !opt.ignore_mag;
+  const UnitCheckResult check = checkUnits(first, opt, has_mag);
+  if (opt.unit_check && !check.problems.empty())
+    throw UnitMismatch(mismatchMessage(in.path(), first.size(), check));
+  if (has_mag && magUnitIsAny(opt.input.units, opt.calibration) && std::isfinite(check.mag_norm) &&
+      check.mag_norm > 0)
     opt.mag_scale *= kNominalFieldUt / check.mag_norm;
 
   io::CsvWriter out(out_path);
@@ -164,7 +153,7 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
     while (in.next(s)) sink(fuser.next(s));
   out.close();
   FuseSummary sum = fuser.summary();
-  sum.has_mag = ci.has_mag;
+  sum.has_mag = has_mag;
   sum.mag_scale = opt.mag_scale;
   sum.live = live;
   return sum;

@@ -59,6 +59,28 @@ double rotationError(const std::vector<io::ImuSample>& s, const std::vector<V>& 
 }
 }  // namespace
 
+bool magUnitIsAny(const io::InputUnits& units, const SensorCalibration<double>& cal) {
+  return units.mag == io::MagUnit::kAny || (cal.has_mag && cal.mag_unit_any);
+}
+
+UnitCheckResult checkUnits(const std::vector<io::ImuSample>& window, const FuseOptions& o,
+                           bool has_mag) {
+  UnitCheckInput ci;
+  ci.samples = &window;
+  ci.units = o.input.units;
+  ci.calibration = &o.calibration;
+  ci.has_mag = has_mag && !o.ignore_mag;
+  ci.time_used = o.rate_hz <= 0;
+  return checkUnits(ci);
+}
+
+std::string mismatchMessage(const std::string& source, std::size_t rows, const UnitCheckResult& r) {
+  std::string msg = source + ": the first " + std::to_string(rows) +
+                    " rows do not fit the units they are read in:";
+  for (const auto& p : r.problems) msg += "\n  " + p;
+  return msg + "\n(--no-unit-check fuses anyway)";
+}
+
 UnitCheckResult checkUnits(const UnitCheckInput& in) {
   UnitCheckResult r;
   const auto& s = *in.samples;
@@ -141,7 +163,7 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
 
   // ---- magnetometer ----
   if (in.has_mag && std::isfinite(r.mag_norm)) {
-    const bool any = in.units.mag == io::MagUnit::kAny || (cal.has_mag && cal.mag_unit_any);
+    const bool any = magUnitIsAny(in.units, cal);
     if (!any && (r.mag_norm < 15.0 || r.mag_norm > 120.0)) {
       const double raw = median(mag_raw_n);
       const double v = raw / io::toSi(in.units.mag);

@@ -66,10 +66,7 @@ class ImuCsvReader {
   bool hasMag() const { return mag_[0] >= 0; }
   bool hasReference() const { return ref_[0] >= 0; }
   const std::string& path() const { return csv_.path(); }
-  const ImuCsvOptions& options() const { return options_; }
   bool live() const { return csv_.live(); }
-  /// The header names found for t, gyr, acc and mag (for messages).
-  std::string describeColumns() const;
 
  private:
   int find(const std::vector<std::string>& names) const;

@@ -47,4 +47,12 @@ const std::vector<std::string>& canonicalColumns();
 /// Unknown canonical names and duplicates are std::invalid_argument naming them.
 std::map<std::string, std::string> parseColumnMap(const std::string& spec);
 
+/// The --columns option: a mapping (parseColumnMap), or, where `order_allowed` (a headerless
+/// device), a comma-separated list without '=' naming the columns in order.
+struct ColumnsOption {
+  std::map<std::string, std::string> map;
+  std::vector<std::string> order;
+};
+ColumnsOption parseColumnsOption(const std::string& spec, bool order_allowed);
+
 }  // namespace azimuth::io

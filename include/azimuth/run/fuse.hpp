@@ -87,7 +87,6 @@ class Fuser {
   const FuseSummary& summary() const { return sum_; }
   /// Changes FuseOptions::mag_scale from the next sample on (a live magnetometer in any unit).
   void setMagScale(double k) { options_.mag_scale = k; }
-  const FuseOptions& options() const { return options_; }
 
  private:
   AnyFilter& filter_;

@@ -11,6 +11,7 @@
 
 #include "azimuth/core/sensor_models.hpp"
 #include "azimuth/io/imu_csv.hpp"
+#include "azimuth/run/fuse.hpp"
 
 namespace azimuth::run {
 
@@ -35,5 +36,13 @@ struct UnitCheckResult {
 };
 
 UnitCheckResult checkUnits(const UnitCheckInput& in);
+/// checkUnits on the first samples of a recording read and fused with `o` (its units,
+/// calibration and rate; the magnetometer only when `has_mag` and not 6D).
+UnitCheckResult checkUnits(const std::vector<io::ImuSample>& window, const FuseOptions& o,
+                           bool has_mag);
+/// The error for a mismatch: "SOURCE: the first N rows do not fit ...", one line per problem.
+std::string mismatchMessage(const std::string& source, std::size_t rows, const UnitCheckResult& r);
+/// The magnetometer's unit is unknown: MagUnit::kAny, or a calibration written in unit "any".
+bool magUnitIsAny(const io::InputUnits& units, const SensorCalibration<double>& cal);
 
 }  // namespace azimuth::run

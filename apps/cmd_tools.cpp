@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "azimuth/paper/paper.hpp"
+#include "azimuth/paper/values.hpp"
 #include "azimuth/sim/simulator.hpp"
 #include "azimuth/sim/zoo.hpp"
 #include "cli_common.hpp"
@@ -51,7 +52,7 @@ Command addSimulate(CLI::App& app) {
                            a->raw_out.c_str());
               return 0;
             }
-            auto s = azimuth::sim::SensorConfig::paper();
+            auto s = azimuth::paper::sensors();
             s.seed = a->seed;
             const auto sc = azimuth::sim::runScenario(a->scenario, s, {}, a->duration);
             azimuth::sim::writeRawCsv(a->raw_out, sc.samples);

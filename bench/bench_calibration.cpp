@@ -2,7 +2,8 @@
 #include <benchmark/benchmark.h>
 
 #include "azimuth/calib/fits.hpp"
-#include "azimuth/sim/sessions.hpp"
+#include "azimuth/paper/sessions.hpp"
+#include "azimuth/paper/values.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 namespace {
@@ -19,9 +20,9 @@ void BM_MagFit(benchmark::State& state) {
   const auto method = static_cast<calib::MagMethod>(state.range(0));
   const auto sc = sim::runScenario(
       method == calib::MagMethod::kErrorSeparation ? "mag-turntable" : "mag-free-rotation",
-      sim::SensorConfig::paper(), {});
+      paper::sensors(), {});
   const auto xs = first(sc.samples, 10000);
-  const calib::MagSession s = sim::magSession(xs);
+  const calib::MagSession s = paper::magSession(xs);
   for (auto _ : state) benchmark::DoNotOptimize(calib::calibrateMag(s, method));
   state.SetLabel(calib::magMethodName(method));
   state.counters["samples"] = static_cast<double>(s.raw.size());
@@ -29,7 +30,7 @@ void BM_MagFit(benchmark::State& state) {
 BENCHMARK(BM_MagFit)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_AccelSixPosition(benchmark::State& state) {
-  const auto xs = sim::runScenario("accel-six-position", sim::SensorConfig::paper(), {}).samples;
+  const auto xs = sim::runScenario("accel-six-position", paper::sensors(), {}).samples;
   calib::AccelSession s;
   for (std::size_t i = 0; s.raw.size() < 10000; i = (i + 1) % xs.size()) {
     s.raw.push_back(xs[i].acc_raw);
@@ -41,16 +42,15 @@ void BM_AccelSixPosition(benchmark::State& state) {
 BENCHMARK(BM_AccelSixPosition)->Unit(benchmark::kMillisecond);
 
 void BM_GyroRates(benchmark::State& state) {
-  const auto xs =
-      first(sim::runScenario("gyro-rates", sim::SensorConfig::paper(), {}).samples, 10000);
-  const calib::GyroSession s = sim::gyroSession(xs);
+  const auto xs = first(sim::runScenario("gyro-rates", paper::sensors(), {}).samples, 10000);
+  const calib::GyroSession s = paper::gyroSession(xs);
   for (auto _ : state) benchmark::DoNotOptimize(calib::calibrateGyro(s));
   state.counters["samples"] = static_cast<double>(s.raw.size());
 }
 BENCHMARK(BM_GyroRates)->Unit(benchmark::kMillisecond);
 
 void BM_Segmentation(benchmark::State& state) {
-  const auto xs = sim::runScenario("accel-six-position", sim::SensorConfig::paper(), {}).samples;
+  const auto xs = sim::runScenario("accel-six-position", paper::sensors(), {}).samples;
   std::vector<Vec3<double>> raw;
   for (std::size_t i = 0; raw.size() < 10000; i = (i + 1) % xs.size()) raw.push_back(xs[i].acc_raw);
   for (auto _ : state) benchmark::DoNotOptimize(calib::findSteadySegments(raw, 20, 100));

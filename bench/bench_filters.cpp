@@ -33,10 +33,10 @@ void BM_Update(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+BENCHMARK_TEMPLATE(BM_Update, azimuth::PaperQkf<float>);
+BENCHMARK_TEMPLATE(BM_Update, azimuth::PaperQkf<double>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Qkf<float>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Qkf<double>);
-BENCHMARK_TEMPLATE(BM_Update, azimuth::AdaptiveQkf<float>);
-BENCHMARK_TEMPLATE(BM_Update, azimuth::AdaptiveQkf<double>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Ekf<float>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Ekf<double>);
 BENCHMARK_TEMPLATE(BM_Update, azimuth::Complementary<float>);
@@ -102,10 +102,10 @@ void BM_UpdateBroad(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations() * g.size()),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::AdaptiveQkf<float>)->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::AdaptiveQkf<double>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Qkf<float>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Qkf<double>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::PaperQkf<float>)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::PaperQkf<double>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Ekf<float>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Complementary<float>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Madgwick<float>)->Unit(benchmark::kMillisecond);

@@ -22,7 +22,7 @@ arm-none-eabi-g++ "${flags[@]}" "${link[@]}" "$out/empty.cpp" -o "$out/empty.elf
 flash() { arm-none-eabi-size "$1" | awk 'NR == 2 { print $1 + $2 }'; }
 empty=$(flash "$out/empty.elf")
 budget=${AZIMUTH_M4F_BUDGET:-16384}
-for filter in Qkf AdaptiveQkf; do
+for filter in PaperQkf Qkf; do
   unit="${filter}_float_update"
   arm-none-eabi-g++ "${flags[@]}" -DAZIMUTH_EMBEDDED_FILTER="$filter" -c "$here/filter_update.cpp" -o "$out/$unit.o"
   # Link a freestanding image so that nothing undefined (malloc, exceptions) hides.
@@ -38,7 +38,7 @@ for filter in Qkf AdaptiveQkf; do
   echo "$unit: ${size} bytes of flash (image minus an empty main() of ${empty} bytes)"
   echo "largest symbols:"
   arm-none-eabi-nm -S -C --size-sort "$out/$unit.elf" | grep -E ' [TtWw] ' | tail -5 | cut -c1-120
-  if [ "$filter" = AdaptiveQkf ] && [ "$size" -gt "$budget" ]; then
+  if [ "$filter" = Qkf ] && [ "$size" -gt "$budget" ]; then
     echo "$unit: ${size} bytes exceed the budget of ${budget}" >&2
     exit 1
   fi

@@ -1,10 +1,10 @@
 // A float filter update as firmware would call it: one function, every callee inlined or in this
 // object, so its code size is the size of one update on the target. The filter is chosen at
-// compile time: -DAZIMUTH_EMBEDDED_FILTER=Qkf (the paper's q-KF, default) or AdaptiveQkf.
+// compile time: -DAZIMUTH_EMBEDDED_FILTER=PaperQkf (the paper's q-KF, default) or Qkf.
 #include "azimuth/core/filters.hpp"
 
 #ifndef AZIMUTH_EMBEDDED_FILTER
-#define AZIMUTH_EMBEDDED_FILTER Qkf
+#define AZIMUTH_EMBEDDED_FILTER PaperQkf
 #endif
 
 namespace {

@@ -129,8 +129,8 @@ int compare(const char* path, double tolerance) {
   // This build's own rows, through a temporary file.
   std::FILE* own = std::tmpfile();
   g_out = own;
-  replay<azimuth::AdaptiveQkf<float>>("qkf");
-  replay<azimuth::Qkf<float>>("qkf-paper");
+  replay<azimuth::Qkf<float>>("qkf");
+  replay<azimuth::PaperQkf<float>>("qkf-paper");
   std::rewind(own);
   double worst = 0;
   std::size_t matched = 0, expected = 0;
@@ -163,8 +163,8 @@ int main(int argc, char** argv) {
   (void)argc;
   (void)argv;
 #endif
-  if (AZIMUTH_REPLAY_FILTER != 2) replay<azimuth::AdaptiveQkf<float>>("qkf");
-  if (AZIMUTH_REPLAY_FILTER != 1) replay<azimuth::Qkf<float>>("qkf-paper");
+  if (AZIMUTH_REPLAY_FILTER != 2) replay<azimuth::Qkf<float>>("qkf");
+  if (AZIMUTH_REPLAY_FILTER != 1) replay<azimuth::PaperQkf<float>>("qkf-paper");
 #if defined(__arm__)
   // Stack high-water mark: the lowest word no longer holding the paint of the reset handler.
   const std::uint32_t* w = &__stack_bottom;

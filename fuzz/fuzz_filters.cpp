@@ -32,10 +32,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t k = n < 64 ? n : 64;
   std::memcpy(rec, data, k * 10 * sizeof(double));
   using namespace azimuth;
-  run<AdaptiveQkf<float>, float>(rec, k);
-  run<AdaptiveQkf<double>, double>(rec, k);
   run<Qkf<float>, float>(rec, k);
   run<Qkf<double>, double>(rec, k);
+  run<PaperQkf<float>, float>(rec, k);
+  run<PaperQkf<double>, double>(rec, k);
   run<Ekf<double>, double>(rec, k);
   run<Complementary<double>, double>(rec, k);
   run<Madgwick<float>, float>(rec, k);

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generates include/azimuth/core/wmm2025_coefficients.hpp from data/wmm/WMM2025.COF."""
+"""Generates include/azimuth/core/models/wmm2025_coefficients.hpp from data/wmm/WMM2025.COF."""
 import pathlib
 
 root = pathlib.Path(__file__).resolve().parent.parent
@@ -33,4 +33,4 @@ constexpr Coefficient kCoefficients[kCoefficientCount] = {{
 
 }}  // namespace azimuth::wmm::detail
 """
-(root / "include/azimuth/core/wmm2025_coefficients.hpp").write_text(out)
+(root / "include/azimuth/core/models/wmm2025_coefficients.hpp").write_text(out)

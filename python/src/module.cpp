@@ -14,9 +14,10 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/calib/fits.hpp"
+#include "azimuth/core/models/wmm.hpp"
 #include "azimuth/core/status.hpp"
-#include "azimuth/core/wmm.hpp"
 #include "azimuth/eval/metrics.hpp"
+#include "azimuth/paper/values.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
 #include "azimuth/sim/simulator.hpp"
@@ -473,7 +474,7 @@ PYBIND11_MODULE(_core, m) {
   });
   // ---- simulation ----
   m.def("simulate", [](const std::string& scenario, unsigned seed, double duration) {
-    sim::SensorConfig s = sim::SensorConfig::paper();
+    sim::SensorConfig s = paper::sensors();
     s.seed = seed;
     sim::Scenario sc;
     try {

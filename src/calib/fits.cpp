@@ -7,7 +7,7 @@
 #include <map>
 #include <set>
 
-#include "azimuth/core/euler.hpp"
+#include "azimuth/core/math/euler.hpp"
 
 namespace azimuth::calib {
 

@@ -1,9 +1,9 @@
 // Explicit instantiations of the comparison filters (EKF, CF, Madgwick, Mahony) for float and
 // double.
-#include "azimuth/core/complementary.hpp"
-#include "azimuth/core/ekf.hpp"
-#include "azimuth/core/madgwick.hpp"
-#include "azimuth/core/mahony.hpp"
+#include "azimuth/core/filters/complementary.hpp"
+#include "azimuth/core/filters/ekf.hpp"
+#include "azimuth/core/filters/madgwick.hpp"
+#include "azimuth/core/filters/mahony.hpp"
 
 namespace azimuth {
 template class Ekf<float>;

@@ -1,7 +1,7 @@
 // Explicit instantiations of the paper's q-KF (eqs. 18-30) for float and double.
-#include "azimuth/core/qkf.hpp"
+#include "azimuth/core/filters/paper_qkf.hpp"
 
 namespace azimuth {
-template class Qkf<float>;
-template class Qkf<double>;
+template class PaperQkf<float>;
+template class PaperQkf<double>;
 }  // namespace azimuth

@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 #include "azimuth/eval/html.hpp"
 #include "azimuth/eval/plot.hpp"
 

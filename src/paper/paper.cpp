@@ -12,11 +12,12 @@
 #include <sstream>
 
 #include "azimuth/calib/fits.hpp"
-#include "azimuth/core/attitude.hpp"
+#include "azimuth/core/models/attitude.hpp"
 #include "azimuth/eval/html.hpp"
 #include "azimuth/eval/plot.hpp"
+#include "azimuth/paper/sessions.hpp"
+#include "azimuth/paper/values.hpp"
 #include "azimuth/run/any_filter.hpp"
-#include "azimuth/sim/sessions.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 namespace azimuth::paper_report {
@@ -126,7 +127,7 @@ int run(const Options& o, std::ostream& os) {
   r.page.title = "Chu et al. 2017, reproduced on the simulator";
   os << r.page.title << "\n";
   const sim::EarthField field;
-  sim::SensorConfig sensors = sim::SensorConfig::paper(field);
+  sim::SensorConfig sensors = paper::sensors(field);
   sensors.seed = o.seed;
   r.paragraph(
       "Chu et al., \"Magnetic Orientation System Based on Magnetometer, Accelerometer and "
@@ -145,11 +146,11 @@ int run(const Options& o, std::ostream& os) {
 
   // ---- Section 3: calibration ----
   const auto mag_sc = sim::runScenario("mag-turntable", sensors, field);
-  const auto session = sim::magSession(mag_sc.samples);
+  const auto session = paper::magSession(mag_sc.samples);
   const auto sep = calib::calibrateMag(session, calib::MagMethod::kErrorSeparation);
   // The platform-free methods get their own session: free rotation through all directions.
   const auto free_session =
-      sim::magSession(sim::runScenario("mag-free-rotation", sensors, field).samples);
+      paper::magSession(sim::runScenario("mag-free-rotation", sensors, field).samples);
   const auto ell = calib::calibrateMag(free_session, calib::MagMethod::kEllipsoid);
   const auto tra = calib::calibrateMag(free_session, calib::MagMethod::kTraditional);
   const MagErrorModel<double> truth = paper::magnetometer();
@@ -247,7 +248,7 @@ int run(const Options& o, std::ostream& os) {
   }
 
   const auto acc_sc = sim::runScenario("accel-six-position", sensors, field);
-  const auto acc = calib::calibrateAccel(sim::accelSession(acc_sc.samples));
+  const auto acc = calib::calibrateAccel(paper::accelSession(acc_sc.samples));
   // Back to the paper's units: A^b = diag(1, -1, -1) f_b / g.
   const Mat3<double> S =
       Mat3<double>(Vec3<double>(1.0, -1.0, -1.0).asDiagonal()) / kStandardGravity<double>;
@@ -283,7 +284,7 @@ int run(const Options& o, std::ostream& os) {
   }
 
   const auto gyr_sc = sim::runScenario("gyro-rates", sensors, field);
-  const auto gyr = calib::calibrateGyro(sim::gyroSession(gyr_sc.samples));
+  const auto gyr = calib::calibrateGyro(paper::gyroSession(gyr_sc.samples));
   const auto e17 = paper::gyroscopeEq17();
   r.section("Gyroscope calibration, three positions at six rates (eqs. 12-17)");
   {

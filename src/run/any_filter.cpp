@@ -53,7 +53,7 @@ class Adapter final : public AnyFilter {
   }
   Quaternion<double> quaternion() const override { return f_.quaternion(); }
   Vec3<double> gyroBias() const override {
-    if constexpr (std::is_same_v<F, AdaptiveQkf<double>>) return f_.bias();
+    if constexpr (std::is_same_v<F, Qkf<double>>) return f_.bias();
     if constexpr (std::is_same_v<F, Mahony<double>>) return -f_.state().integral;
     return AnyFilter::gyroBias();
   }
@@ -102,11 +102,12 @@ Entry entry(const std::string& name, const std::string& description) {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> r = {
-      entry<AdaptiveQkf<double>>(
+      entry<Qkf<double>>(
           "qkf",
           "Azimuth's default: error-state quaternion Kalman filter of attitude and gyro bias, with "
           "rest, acceleration, magnetic-disturbance and hard-iron handling"),
-      entry<Qkf<double>>("qkf-paper", "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
+      entry<PaperQkf<double>>("qkf-paper",
+                              "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
       entry<Ekf<double>>("ekf",
                          "quaternion EKF with acc + mag vector measurements (Sabatini 2006)"),
       entry<Complementary<double>>("cf",

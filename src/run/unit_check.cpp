@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "azimuth/core/so3.hpp"
+#include "azimuth/core/math/so3.hpp"
 
 namespace azimuth::run {
 

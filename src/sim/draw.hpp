@@ -6,7 +6,7 @@
 // figures in docs/ were measured, so the GCC realizations are unchanged.
 #include <random>
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth::sim::detail {
 

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "azimuth/core/euler.hpp"
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/euler.hpp"
+#include "azimuth/core/math/frames.hpp"
 #include "azimuth/io/csv.hpp"
 #include "draw.hpp"
 
@@ -15,15 +15,6 @@ Vec3<double> EarthField::ned() const {
   const double dip = deg2rad(dip_deg), dec = deg2rad(declination_deg);
   return magnitude_uT *
          Vec3<double>(std::cos(dip) * std::cos(dec), std::cos(dip) * std::sin(dec), std::sin(dip));
-}
-
-SensorConfig SensorConfig::paper(const EarthField& field) {
-  SensorConfig s;
-  s.mag = azimuth::paper::magnetometer();
-  s.mag.k /= field.magnitude_uT;  // LSB per H_e -> LSB per uT
-  s.acc = azimuth::paper::accelerometerSi();
-  s.gyr = azimuth::paper::gyroscopeSi();
-  return s;
 }
 
 SensorConfig SensorConfig::ideal() {

@@ -10,8 +10,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "azimuth/core/euler.hpp"
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/euler.hpp"
+#include "azimuth/core/math/frames.hpp"
 #include "azimuth/io/csv.hpp"
 #include "draw.hpp"
 

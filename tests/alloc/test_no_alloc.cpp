@@ -94,8 +94,8 @@ TEST(NoAlloc, GuardsWork) {
 template <typename F>
 class NoAllocFilter : public ::testing::Test {};
 using AllFilters =
-    ::testing::Types<azimuth::AdaptiveQkf<float>, azimuth::AdaptiveQkf<double>, azimuth::Qkf<float>,
-                     azimuth::Qkf<double>, azimuth::Ekf<float>, azimuth::Ekf<double>,
+    ::testing::Types<azimuth::Qkf<float>, azimuth::Qkf<double>, azimuth::PaperQkf<float>,
+                     azimuth::PaperQkf<double>, azimuth::Ekf<float>, azimuth::Ekf<double>,
                      azimuth::Complementary<float>, azimuth::Complementary<double>,
                      azimuth::Madgwick<float>, azimuth::Madgwick<double>, azimuth::Mahony<float>,
                      azimuth::Mahony<double>>;

@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "azimuth/core/attitude.hpp"
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/frames.hpp"
+#include "azimuth/core/models/attitude.hpp"
 #include "azimuth/eval/metrics.hpp"
 
 using namespace azimuth;

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "azimuth/core/so3.hpp"
+#include "azimuth/core/math/so3.hpp"
 #include "azimuth/eval/report.hpp"
 #include "azimuth/run/fuse.hpp"
 

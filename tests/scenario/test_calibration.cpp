@@ -5,8 +5,9 @@
 #include <random>
 
 #include "azimuth/calib/calibration_file.hpp"
-#include "azimuth/core/attitude.hpp"
-#include "azimuth/sim/sessions.hpp"
+#include "azimuth/core/models/attitude.hpp"
+#include "azimuth/paper/sessions.hpp"
+#include "azimuth/paper/values.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 using namespace azimuth;
@@ -18,7 +19,7 @@ sim::EarthField field() {
 }  // 50 uT, dip 60 deg
 
 calib::MagSession magSession(const sim::SensorConfig& s) {
-  return sim::magSession(sim::runScenario("mag-turntable", s, field()).samples);
+  return paper::magSession(sim::runScenario("mag-turntable", s, field()).samples);
 }
 
 // Heading by eqs. 1-2 with the true tilt, from the calibrated field, against the truth [rad].
@@ -42,7 +43,7 @@ double maxHeadingError(const LinearSensorModel<double>& model, const sim::Sensor
 sim::SensorConfig randomSensor(unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
-  sim::SensorConfig s = sim::SensorConfig::paper(field());
+  sim::SensorConfig s = paper::sensors(field());
   for (int i = 0; i < 3; ++i) {
     s.mag.k(i) *= 1 + 0.1 * u(rng);
     s.mag.b(i) = 300 * u(rng);
@@ -60,7 +61,7 @@ sim::SensorConfig randomSensor(unsigned seed) {
 
 TEST(Calibration, ErrorSeparationRecoversThePapersMagnetometer) {
   for (unsigned seed : {1u, 2u, 3u}) {
-    const sim::SensorConfig s = seed == 1 ? sim::SensorConfig::paper(field()) : randomSensor(seed);
+    const sim::SensorConfig s = seed == 1 ? paper::sensors(field()) : randomSensor(seed);
     const auto c = calib::calibrateMag(magSession(s), calib::MagMethod::kErrorSeparation);
     const MagErrorModel<double> truth = s.mag;
     // Bounds from the noise: 5 standard errors of the fit (its residuals come from the
@@ -85,7 +86,7 @@ TEST(Calibration, ErrorSeparationRecoversThePapersMagnetometer) {
 }
 
 TEST(Calibration, ErrorSeparationWithKnownDipAndFieldInMicrotesla) {
-  const sim::SensorConfig s = sim::SensorConfig::paper(field());
+  const sim::SensorConfig s = paper::sensors(field());
   calib::MagOptions o;
   o.dip_deg = 60.0;
   o.field_uT = 50.0;
@@ -99,7 +100,7 @@ TEST(Calibration, ErrorSeparationWithKnownDipAndFieldInMicrotesla) {
 }
 
 TEST(Calibration, FreeRotationMethodsProduceTheSameModelForm) {
-  const sim::SensorConfig s = sim::SensorConfig::paper(field());
+  const sim::SensorConfig s = paper::sensors(field());
   const auto session = magSession(s);
   const auto sep = calib::calibrateMag(session, calib::MagMethod::kErrorSeparation);
   const auto ell = calib::calibrateMag(session, calib::MagMethod::kEllipsoid);
@@ -117,9 +118,9 @@ TEST(Calibration, FreeRotationMethodsProduceTheSameModelForm) {
 
 TEST(Calibration, AccelerometerSixPositionRecoversTable3) {
   for (unsigned seed : {1u, 5u}) {
-    const sim::SensorConfig s = seed == 1 ? sim::SensorConfig::paper(field()) : randomSensor(seed);
+    const sim::SensorConfig s = seed == 1 ? paper::sensors(field()) : randomSensor(seed);
     const auto sc = sim::runScenario("accel-six-position", s, field());
-    calib::AccelSession a = sim::accelSession(sc.samples);
+    calib::AccelSession a = paper::accelSession(sc.samples);
     const auto c = calib::calibrateAccel(a);
     // Six averaged positions determine the 12 coefficients exactly up to the averaged noise
     // (0.01 m/s^2 / sqrt(200) per axis) and quantisation: model outputs agree within 0.005 m/s^2
@@ -138,9 +139,9 @@ TEST(Calibration, AccelerometerSixPositionRecoversTable3) {
 
 TEST(Calibration, GyroscopeThreePositionsSixRatesRecoversEq17) {
   for (unsigned seed : {1u, 7u}) {
-    const sim::SensorConfig s = seed == 1 ? sim::SensorConfig::paper(field()) : randomSensor(seed);
+    const sim::SensorConfig s = seed == 1 ? paper::sensors(field()) : randomSensor(seed);
     const auto sc = sim::runScenario("gyro-rates", s, field());
-    calib::GyroSession g = sim::gyroSession(sc.samples);
+    calib::GyroSession g = paper::gyroSession(sc.samples);
     const auto c = calib::calibrateGyro(g);
     EXPECT_EQ(c.runs, 18u);
     const auto truth = s.seed == 1 ? paper::gyroscopeEq17() : LinearSensorModel<double>{};
@@ -168,7 +169,7 @@ TEST(Calibration, GyroscopeThreePositionsSixRatesRecoversEq17) {
 }
 
 TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
-  const sim::SensorConfig s = sim::SensorConfig::paper(field());
+  const sim::SensorConfig s = paper::sensors(field());
   // Accelerometer: a position missing.
   const auto sc = sim::runScenario("accel-six-position", s, field());
   calib::AccelSession a;
@@ -245,11 +246,11 @@ TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
 }
 
 TEST(Calibration, FileRoundTripAndInvalidFilesNameTheField) {
-  const sim::SensorConfig s = sim::SensorConfig::paper(field());
+  const sim::SensorConfig s = paper::sensors(field());
   const auto mag = calib::calibrateMag(magSession(s), calib::MagMethod::kErrorSeparation);
   std::string doc = calib::withMagnetometer("", mag);
   const auto sc = sim::runScenario("accel-six-position", s, field());
-  doc = calib::withAccelerometer(doc, calib::calibrateAccel(sim::accelSession(sc.samples)));
+  doc = calib::withAccelerometer(doc, calib::calibrateAccel(paper::accelSession(sc.samples)));
   const auto c = calib::parseCalibration(doc, "cal.json");
   EXPECT_TRUE(c.has_mag && c.has_acc && !c.has_gyr);
   EXPECT_TRUE(c.mag.M.isApprox(mag.linear.M, 1e-12));

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <functional>
 
-#include "azimuth/core/adaptive_qkf.hpp"
+#include "azimuth/core/filters/qkf.hpp"
 #include "azimuth/eval/metrics.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "support/synthetic.hpp"
@@ -40,8 +40,8 @@ struct Trace {
 using Edit = std::function<bool(size_t, double, V&, V&, V&, double&)>;
 
 Trace fuse(const std::vector<synth::SyntheticSample>& xs, double rate,
-        const std::map<std::string, double>& params = {}, const Edit& edit = {},
-        const std::string& filter = "qkf") {
+           const std::map<std::string, double>& params = {}, const Edit& edit = {},
+           const std::string& filter = "qkf") {
   auto f = run::makeFilter(filter, params);
   Trace r;
   double t_prev = 0;
@@ -118,7 +118,8 @@ TEST(DefaultFilter, SlowSteadyRotationIsNotLearntAsBias) {
         ++samples;
       }
       if (xs[k].t > 15)
-        worst.heading = std::max(worst.heading, eval::orientationError(f->quaternion(), xs[k].q_nb).heading);
+        worst.heading =
+            std::max(worst.heading, eval::orientationError(f->quaternion(), xs[k].q_nb).heading);
     }
     EXPECT_LT(rest, samples / 10) << rate_dps;
     // Not the rotation (learnt, it would be off by rate_dps): at most a quarter of it.
@@ -183,12 +184,12 @@ TEST(DefaultFilter, AbsurdTimeStepsAreRefusedAndHarmless) {
 // A parameter outside its range is refused by name, in the core (validate) and by the registry
 // (previously rest_min_time = 0 made every sample rest: 130 deg).
 TEST(DefaultFilter, ParametersOutsideTheirRangeAreRefused) {
-  AdaptiveQkfParams<double> p;
+  QkfParams<double> p;
   EXPECT_TRUE(validateParams(p).ok());
   p.rest_min_time = 0;
   const ParamCheck c = validateParams(p);
   ASSERT_FALSE(c.ok());
-  EXPECT_STREQ(AdaptiveQkfParams<double>::table()[static_cast<size_t>(c.index)].name, "rest_min_time");
+  EXPECT_STREQ(QkfParams<double>::table()[static_cast<size_t>(c.index)].name, "rest_min_time");
   EXPECT_THROW(run::makeFilter("qkf", {{"rest_min_time", 0.0}}), std::invalid_argument);
   for (const auto& f : run::availableFilters())
     for (const auto& info : f.params)
@@ -276,10 +277,11 @@ TEST(DefaultFilter, GyroSaturationIsDetectedAndBridged) {
   EXPECT_LT(r.maxAfter(10.0, &eval::OrientationError::inclination), 3.0);
   // With the range stated, the same.
   const Trace stated = fuse(xs, c.rate_hz, {{"gyr_range_deg", 150.0}},
-                         [range](size_t, double, V& g, V&, V&, double&) {
-                           for (int i = 0; i < 3; ++i) g(i) = std::max(-range, std::min(range, g(i)));
-                           return true;
-                         });
+                            [range](size_t, double, V& g, V&, V&, double&) {
+                              for (int i = 0; i < 3; ++i)
+                                g(i) = std::max(-range, std::min(range, g(i)));
+                              return true;
+                            });
   EXPECT_TRUE(stated.anyFlag(kStatusGyrSaturated, 5.0));
   EXPECT_LT(stated.maxAfter(10.0, &eval::OrientationError::inclination), 3.0);
 }
@@ -287,8 +289,8 @@ TEST(DefaultFilter, GyroSaturationIsDetectedAndBridged) {
 // Continuous motion for a long time (3 million updates, 8.3 h at 100 Hz): the bias's variance
 // stays bounded by its prior (Gauss-Markov), and float follows double.
 TEST(DefaultFilter, LongContinuousMotionStaysBoundedInFloatAndDouble) {
-  AdaptiveQkf<double> d;
-  AdaptiveQkf<float> f;
+  Qkf<double> d;
+  Qkf<float> f;
   const double dt = 0.01;
   const V h_n(20, 0, 40), g_n(0, 0, -9.80665);
   // A rotation at 30 deg/s about an axis that wanders slowly: no rest. The truth is integrated
@@ -304,7 +306,8 @@ TEST(DefaultFilter, LongContinuousMotionStaysBoundedInFloatAndDouble) {
     f.update(w.cast<float>(), a.cast<float>(), m.cast<float>(), k ? float(dt) : 0.0f);
     if (k % 100000 == 99999) {
       EXPECT_LE(d.biasSigma().maxCoeff(), d.params().bias_sigma * 1.0001);
-      worst = std::max(worst, eval::orientationError(d.quaternion(), f.quaternion().cast<double>()).total);
+      worst = std::max(worst,
+                       eval::orientationError(d.quaternion(), f.quaternion().cast<double>()).total);
       worst_truth = std::max(worst_truth, eval::orientationError(d.quaternion(), q).total);
     }
   }
@@ -321,8 +324,8 @@ TEST(DefaultFilter, LongContinuousMotionStaysBoundedInFloatAndDouble) {
 // that model non-white errors off), the normalised estimation error squared averaged over
 // Monte-Carlo runs lies within the two-sided 95 % chi-square band of its 6 degrees of freedom once
 // the start-up has passed, and the heading's normalised innovation averages 1 (1 dof). (The tilt's
-// innovation is of a low-passed signal: its spread is below its white-equivalent variance by design,
-// docs/adaptive.md.) With the default parameters the covariance is only more conservative.
+// innovation is of a low-passed signal: its spread is below its white-equivalent variance by
+// design, docs/qkf.md.) With the default parameters the covariance is only more conservative.
 TEST(DefaultFilter, CovarianceIsConsistentNeesAndNis) {
   const int runs = 24;
   const std::vector<double> times = {180, 210, 240, 270, 300, 330};
@@ -335,9 +338,9 @@ TEST(DefaultFilter, CovarianceIsConsistentNeesAndNis) {
       auto c = config(times.back() + 1);
       c.seed = static_cast<unsigned>(seed);
       const auto xs = synth::simulate(synth::smoothRotation(40, 40, 30), c);
-      AdaptiveQkfParams<double> p;
+      QkfParams<double> p;
       for (const auto& [k, v] : extra) EXPECT_TRUE(setParam(p, k.c_str(), v).ok()) << k;
-      AdaptiveQkf<double> f(p);
+      Qkf<double> f(p);
       size_t slot = 0;
       for (size_t k = 0; k < xs.size(); ++k) {
         const double before = f.state().kf.heading_nis;
@@ -361,11 +364,14 @@ TEST(DefaultFilter, CovarianceIsConsistentNeesAndNis) {
   };
   std::vector<double> model, defaults;
   double nis_model = 0, nis_defaults = 0;
-  nees({{"heading_error_deg", 0.0}, {"acc_rejection", 0.0}, {"gyr_scale_noise", 0.0},
+  nees({{"heading_error_deg", 0.0},
+        {"acc_rejection", 0.0},
+        {"gyr_scale_noise", 0.0},
         {"bias_drift_deg", 0.0}},
        model, nis_model);
   nees({}, defaults, nis_defaults);
-  // Mean of `runs` chi-square(6) / runs: the 95 % band for runs = 24 is [4.34, 7.91] (chi2(144)/24).
+  // Mean of `runs` chi-square(6) / runs: the 95 % band for runs = 24 is [4.34, 7.91]
+  // (chi2(144)/24).
   double mean = 0;
   for (size_t i = 0; i < times.size(); ++i) {
     std::printf("NEES at %.0f s: %.2f (model), %.2f (defaults)\n", times[i], model[i], defaults[i]);

@@ -36,8 +36,8 @@ struct Pair {
 
 TEST(FloatDouble, EveryFilterInFloatFollowsDouble) {
   const std::pair<const char*, double> results[] = {
-      {"qkf (AdaptiveQkf)", Pair<AdaptiveQkf>::worstDifferenceDeg()},
-      {"qkf-paper (Qkf)", Pair<Qkf>::worstDifferenceDeg()},
+      {"qkf (Qkf)", Pair<Qkf>::worstDifferenceDeg()},
+      {"qkf-paper (PaperQkf)", Pair<PaperQkf>::worstDifferenceDeg()},
       {"ekf", Pair<Ekf>::worstDifferenceDeg()},
       {"cf", Pair<Complementary>::worstDifferenceDeg()},
       {"madgwick", Pair<Madgwick>::worstDifferenceDeg()},

@@ -2,14 +2,15 @@
 // seeds reproduce, every named scenario runs.
 #include <gtest/gtest.h>
 
-#include "azimuth/core/euler.hpp"
+#include "azimuth/core/math/euler.hpp"
+#include "azimuth/paper/values.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 using namespace azimuth;
 using V = Vec3<double>;
 
 TEST(Simulator, AtRestTheSensorsReadGravityAndTheFieldThroughTheErrorModels) {
-  sim::SensorConfig s = sim::SensorConfig::paper();
+  sim::SensorConfig s = paper::sensors();
   s.noise = false;
   s.quantise = false;
   const sim::EarthField field;
@@ -38,7 +39,7 @@ TEST(Simulator, IntegratingTheGyroReproducesTheTrajectory) {
 }
 
 TEST(Simulator, TheSameSeedGivesTheSameSamples) {
-  const auto s = sim::SensorConfig::paper();
+  const auto s = paper::sensors();
   const auto a = sim::runScenario("random-motion", s, {}, 5),
              b = sim::runScenario("random-motion", s, {}, 5);
   ASSERT_EQ(a.samples.size(), b.samples.size());
@@ -56,14 +57,13 @@ TEST(Simulator, EveryScenarioRuns) {
                          name == "accel-six-position" || name == "gyro-rates";
     // A calibration session's length is its procedure's: a duration is refused for it.
     if (session) {
-      EXPECT_THROW(sim::runScenario(name, sim::SensorConfig::paper(), {}, 5),
-                   std::invalid_argument);
+      EXPECT_THROW(sim::runScenario(name, paper::sensors(), {}, 5), std::invalid_argument);
     }
-    const auto sc = sim::runScenario(name, sim::SensorConfig::paper(), {}, session ? 0.0 : 5.0);
+    const auto sc = sim::runScenario(name, paper::sensors(), {}, session ? 0.0 : 5.0);
     EXPECT_GT(sc.samples.size(), 100u) << name;
     EXPECT_FALSE(desc.empty());
   }
-  EXPECT_THROW(sim::runScenario("nope", sim::SensorConfig::paper(), {}), std::invalid_argument);
+  EXPECT_THROW(sim::runScenario("nope", paper::sensors(), {}), std::invalid_argument);
 }
 
 TEST(Simulator, HandMotionFeelsItsLeverArm) {

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/frames.hpp"
 #include "support/synthetic.hpp"
 
 int main(int argc, char** argv) {

@@ -5,7 +5,7 @@
 #include <functional>
 #include <vector>
 
-#include "azimuth/core/euler.hpp"
+#include "azimuth/core/math/euler.hpp"
 
 namespace azimuth::synth {
 

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "azimuth/core/attitude.hpp"
+#include "azimuth/core/models/attitude.hpp"
 
 using namespace azimuth;
 using Q = Quaternion<double>;

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "azimuth/core/attitude.hpp"
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/frames.hpp"
+#include "azimuth/core/models/attitude.hpp"
 #include "azimuth/eval/html.hpp"
 #include "azimuth/eval/plot.hpp"
 #include "azimuth/eval/report.hpp"

@@ -4,7 +4,7 @@
 #include <random>
 
 #include "azimuth/core/filters.hpp"
-#include "azimuth/core/lowpass.hpp"
+#include "azimuth/core/math/lowpass.hpp"
 #include "azimuth/run/any_filter.hpp"
 
 using namespace azimuth;

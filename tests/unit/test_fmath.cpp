@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "azimuth/core/fmath.hpp"
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/fmath.hpp"
+#include "azimuth/core/math/types.hpp"
 
 using namespace azimuth;
 
@@ -15,7 +15,8 @@ TEST(Fmath, SinCosMatchTheLibrary) {
     const float x = static_cast<float>(i) * 0.05f;  // +-1e4 rad
     float s, c;
     fmath::sincos(x, s, c);
-    worst = std::max({worst, std::fabs(s - std::sin(double(x))), std::fabs(c - std::cos(double(x)))});
+    worst =
+        std::max({worst, std::fabs(s - std::sin(double(x))), std::fabs(c - std::cos(double(x)))});
   }
   EXPECT_LT(worst, 1e-6);  // the argument's own rounding grows with |x|
   float s, c;
@@ -28,7 +29,8 @@ TEST(Fmath, SinCosMatchTheLibrary) {
     const float x = static_cast<float>(i) * 3.2e-4f;  // +-pi
     float ss, cc;
     fmath::sincos(x, ss, cc);
-    small = std::max({small, std::fabs(ss - std::sin(double(x))), std::fabs(cc - std::cos(double(x)))});
+    small =
+        std::max({small, std::fabs(ss - std::sin(double(x))), std::fabs(cc - std::cos(double(x)))});
   }
   EXPECT_LT(small, 1.2e-7);
 }

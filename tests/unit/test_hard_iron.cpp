@@ -4,8 +4,8 @@
 
 #include <random>
 
+#include "azimuth/core/math/quaternion.hpp"
 #include "azimuth/core/parts/hard_iron.hpp"
-#include "azimuth/core/quaternion.hpp"
 
 using namespace azimuth;
 using parts::HardIronEstimator;

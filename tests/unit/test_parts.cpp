@@ -9,13 +9,13 @@
 #include <random>
 #include <tuple>
 
+#include "azimuth/core/math/so3.hpp"
 #include "azimuth/core/parts/gyro_saturation.hpp"
 #include "azimuth/core/parts/heading_measurement.hpp"
 #include "azimuth/core/parts/mag_reference.hpp"
 #include "azimuth/core/parts/rest_detector.hpp"
 #include "azimuth/core/parts/sample_clock.hpp"
 #include "azimuth/core/parts/tilt_measurement.hpp"
-#include "azimuth/core/so3.hpp"
 
 using namespace azimuth;
 using namespace azimuth::parts;

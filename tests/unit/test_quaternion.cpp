@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "azimuth/core/frames.hpp"
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/frames.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 
 using azimuth::Quaternion;
 using Q = Quaternion<double>;

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "azimuth/core/so3.hpp"
+#include "azimuth/core/math/so3.hpp"
 
 using namespace azimuth;
 
@@ -49,7 +49,8 @@ TEST(So3, ExpIsTheRotationAboutTheAxisByTheAngle) {
 }
 
 TEST(So3, LogInvertsExp) {
-  for (const V& d : tangents()) EXPECT_LT((so3::log(so3::exp(d)) - d).norm(), 1e-9) << d.transpose();
+  for (const V& d : tangents())
+    EXPECT_LT((so3::log(so3::exp(d)) - d).norm(), 1e-9) << d.transpose();
   // q and -q: the same rotation vector.
   const Q q = so3::exp(V(0.3, -0.2, 0.1));
   EXPECT_LT((so3::log(-q) - so3::log(q)).norm(), 1e-15);
@@ -86,15 +87,21 @@ TEST(So3, JacobiansMatchNumericalDerivatives) {
       e(k) = h;
       // Exp(d + e) = Exp(d) Exp(Jr e) = Exp(Jl e) Exp(d)
       const V r = (so3::rminus(so3::exp(V(d + e)), so3::exp(d)) -
-                   so3::rminus(so3::exp(V(d - e)), so3::exp(d))) / (2 * h);
+                   so3::rminus(so3::exp(V(d - e)), so3::exp(d))) /
+                  (2 * h);
       const V l = (so3::lminus(so3::exp(V(d + e)), so3::exp(d)) -
-                   so3::lminus(so3::exp(V(d - e)), so3::exp(d))) / (2 * h);
+                   so3::lminus(so3::exp(V(d - e)), so3::exp(d))) /
+                  (2 * h);
       jr.col(k) = r;
       jl.col(k) = l;
     }
     EXPECT_LT((jr - so3::rightJacobian(d)).norm(), 1e-6) << d.transpose();
     EXPECT_LT((jl - so3::leftJacobian(d)).norm(), 1e-6) << d.transpose();
-    EXPECT_LT((so3::rightJacobian(d) * so3::rightJacobianInverse(d) - Mat3<double>::Identity()).norm(), 1e-9);
-    EXPECT_LT((so3::leftJacobian(d) * so3::leftJacobianInverse(d) - Mat3<double>::Identity()).norm(), 1e-9);
+    EXPECT_LT(
+        (so3::rightJacobian(d) * so3::rightJacobianInverse(d) - Mat3<double>::Identity()).norm(),
+        1e-9);
+    EXPECT_LT(
+        (so3::leftJacobian(d) * so3::leftJacobianInverse(d) - Mat3<double>::Identity()).norm(),
+        1e-9);
   }
 }

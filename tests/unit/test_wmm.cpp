@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/wmm.hpp"
+#include "azimuth/core/models/wmm.hpp"
 
 namespace {
 using azimuth::wmm::field;

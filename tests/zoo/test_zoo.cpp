@@ -41,7 +41,7 @@ ZooRun zooRun() {
 // The default filter first of every filter on the zoo's mean total RMSE; and no member's tilt
 // error above 5 deg for more than 5 s after its first 3 s, except the vehicles: their sustained
 // accelerations, with idle vibration at every stop, cannot be told from gravity by an IMU alone
-// (docs/adaptive.md, "Known limits"); for them the excursion is only bounded. (One test: the zoo
+// (docs/qkf.md, "Known limits"); for them the excursion is only bounded. (One test: the zoo
 // is run once.)
 TEST(Zoo, TheDefaultFilterIsFirstAndItsTiltExcursionsAreShort) {
   const ZooRun run = zooRun();

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/sensor_models.hpp"
+#include "azimuth/core/models/sensor_models.hpp"
 
 namespace azimuth::calib {
 

@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <limits>
 
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 
 namespace azimuth::eval {
 

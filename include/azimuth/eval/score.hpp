@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/frames.hpp"
 #include "azimuth/eval/metrics.hpp"
 
 namespace azimuth::eval {

@@ -12,7 +12,7 @@
 #include <optional>
 #include <string>
 
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/units.hpp"
 

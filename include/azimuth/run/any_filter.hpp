@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/euler.hpp"
+#include "azimuth/core/math/euler.hpp"
 
 namespace azimuth::run {
 

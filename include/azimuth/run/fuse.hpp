@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/frames.hpp"
+#include "azimuth/core/math/frames.hpp"
+#include "azimuth/core/models/sensor_models.hpp"
 #include "azimuth/core/parts/sample_clock.hpp"
-#include "azimuth/core/sensor_models.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/any_filter.hpp"

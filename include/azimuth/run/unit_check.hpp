@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/sensor_models.hpp"
+#include "azimuth/core/models/sensor_models.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/fuse.hpp"
 

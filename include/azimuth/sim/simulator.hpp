@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "azimuth/core/paper_values.hpp"
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/quaternion.hpp"
+#include "azimuth/core/models/sensor_models.hpp"
 
 namespace azimuth::sim {
 
@@ -23,9 +23,10 @@ struct EarthField {
   Vec3<double> ned() const;
 };
 
-/// Sensor errors and noise. Defaults: the paper's calibration results as the truth to recover
-/// (Table 1 angles, k_m, b_m; Table 3; eq. 17), noise chosen so that the acc + mag heading
-/// scatters by about 0.4 deg at rest (docs/simulator.md).
+/// Sensor errors and noise. The error models default to identity; the paper's sensors (its
+/// calibration results as the truth to recover: Table 1 angles, k_m, b_m; Table 3; eq. 17) are
+/// paper::sensors() (azimuth/paper/values.hpp). The noise defaults make the acc + mag heading
+/// scatter by about 0.4 deg at rest (docs/simulator.md).
 struct SensorConfig {
   double rate_hz = 100.0;
   MagErrorModel<double> mag;          ///< raw = diag(k) C h_b + b, h_b in uT (k in LSB/uT)
@@ -41,8 +42,6 @@ struct SensorConfig {
   unsigned seed = 1;
   bool noise = true;  ///< false: exact model outputs (tests)
 
-  /// The paper's sensors with k_m rescaled from LSB per H_e to LSB per uT of `field`.
-  static SensorConfig paper(const EarthField& field = {});
   /// Ideal sensors: identity models, no noise, no quantisation (raw = SI values).
   static SensorConfig ideal();
 };

@@ -19,10 +19,10 @@ int check(const char* name) {
 
 int main() {
   int bad = 0;
-  bad += check<azimuth::AdaptiveQkf<float>>("AdaptiveQkf<float>");
-  bad += check<azimuth::AdaptiveQkf<double>>("AdaptiveQkf<double>");
   bad += check<azimuth::Qkf<float>>("Qkf<float>");
   bad += check<azimuth::Qkf<double>>("Qkf<double>");
+  bad += check<azimuth::PaperQkf<float>>("PaperQkf<float>");
+  bad += check<azimuth::PaperQkf<double>>("PaperQkf<double>");
   bad += check<azimuth::Ekf<float>>("Ekf<float>");
   bad += check<azimuth::Ekf<double>>("Ekf<double>");
   bad += check<azimuth::Complementary<float>>("Complementary<float>");

@@ -20,7 +20,7 @@
 // With a gain confined to a set of states the Joseph form (I - K H) P (I - K H)^T + K R K^T,
 // exact for any gain, reduces to P' = P - U with U = P H^T S^-1 H P (the optimal reduction)
 // everywhere except the entries whose row and column are both confined, which keep their value
-// (docs/adaptive.md derives it). P is kept in blocks [[A, B], [B^T, C]]: A attitude (symmetric),
+// (docs/qkf.md derives it). P is kept in blocks [[A, B], [B^T, C]]: A attitude (symmetric),
 // B attitude-bias, C bias (symmetric). The bias is a bounded quantity (Gauss-Markov); its estimate
 // is projected into |b_i| <= bound (a constrained Kalman filter's projection).
 //
@@ -32,7 +32,7 @@
 
 #include <utility>
 
-#include "azimuth/core/so3.hpp"
+#include "azimuth/core/math/so3.hpp"
 
 namespace azimuth::parts {
 

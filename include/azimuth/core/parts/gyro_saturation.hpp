@@ -10,7 +10,7 @@
 
 #include <cmath>
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth::parts {
 

@@ -6,12 +6,12 @@
 // mean squared a-priori residual (over a fifth of the fit's memory), which tells whether the body
 // has turned enough for the offset to be determined. At rest the samples are a noise cloud and
 // the best sphere is a small one around it (radius ~ the noise): a user must compare the radius
-// with the field's known norm (AdaptiveQkf does). reset() when the field changes abruptly, so
+// with the field's known norm (Qkf does). reset() when the field changes abruptly, so
 // that the fit does not mix old and new samples. Values are scaled by the field's norm (setScale)
 // so that float keeps the precision and the fit works in any unit.
 #pragma once
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth::parts {
 
@@ -103,8 +103,8 @@ class HardIronEstimator {
   Vec4 theta_;
   Mat4 P_;
   T res2_ = kRes2Init;
-  T samples_ = T(0);  ///< time fitted, up to tau [s]
-  T scale_ = T(1);    ///< [input unit]
+  T samples_ = T(0);                   ///< time fitted, up to tau [s]
+  T scale_ = T(1);                     ///< [input unit]
   CachedExp<T> exp_lambda_, exp_res_;  // the exponents repeat at a fixed rate
 };
 

@@ -4,7 +4,8 @@
 //
 // h_n = R(q) m_b; the azimuth a = atan2(h_y, h_x) should be the declination D: y = D - a. A tilt
 // error d_x, d_y moves the azimuth too (eq. 5 in small-angle form), so
-//   y = d_z + hx d_x + hy d_y + v,  hx = -h_z h_x / H^2,  hy = -h_z h_y / H^2,  H^2 = h_x^2 + h_y^2,
+//   y = d_z + hx d_x + hy d_y + v,  hx = -h_z h_x / H^2,  hy = -h_z h_y / H^2,  H^2 = h_x^2 +
+//   h_y^2,
 // and the noise v of the field's horizontal direction has variance
 //   r = N_m^2 |h|^2 / (dt H^2)   (N_m relative to |h|, per sqrt(Hz)).
 // Robust weight (robust): the magnetometer's orientation-dependent errors (residual soft iron,
@@ -18,7 +19,7 @@
 // it (and follows the field again).
 #pragma once
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth::parts {
 
@@ -27,18 +28,18 @@ struct HeadingMeasurement {
   static constexpr T kRobustScale = T(1);
   /// Factor on r beyond which the sample counts as rejected (flag only).
   static constexpr T kRejectFactor = T(10);
-  static constexpr T kInnovationTau = T(1);             ///< [s]
+  static constexpr T kInnovationTau = T(1);  ///< [s]
   static constexpr T kLostSigmas = T(5);
-  static constexpr T kLostMinAngle = deg2rad(T(5));     ///< [rad]
-  static constexpr T kLostTime = T(10);                 ///< [s]
-  static constexpr T kLostCleanTime = T(30);            ///< [s]
-  static constexpr T kForgiveRate = T(0.5);             ///< [s per s]
+  static constexpr T kLostMinAngle = deg2rad(T(5));  ///< [rad]
+  static constexpr T kLostTime = T(10);              ///< [s]
+  static constexpr T kLostCleanTime = T(30);         ///< [s]
+  static constexpr T kForgiveRate = T(0.5);          ///< [s per s]
   /// Below this horizontal fraction of |h| the field has no usable azimuth.
   static constexpr T kMinHorizontalFraction = T(0.02);
 
   struct Params {
-    T noise_density = T(0.001);  ///< N_m relative to |h| [1/sqrt(Hz)]
-    T declination = T(0);        ///< [rad], east positive
+    T noise_density = T(0.001);     ///< N_m relative to |h| [1/sqrt(Hz)]
+    T declination = T(0);           ///< [rad], east positive
     T error_scale = deg2rad(T(3));  ///< [rad] non-white heading errors; 0 = no robust weight
   };
   struct Coefficients {
@@ -80,7 +81,8 @@ struct HeadingMeasurement {
     d.r = c.noise_var * n2 / h2;
     const T spread = predicted(d.hx, d.hy) + d.r;
     if (!(p.error_scale > T(0))) return d;
-    const T w = T(1) + d.y * d.y / (kRobustScale * kRobustScale * (spread + p.error_scale * p.error_scale));
+    const T w =
+        T(1) + d.y * d.y / (kRobustScale * kRobustScale * (spread + p.error_scale * p.error_scale));
     d.r *= w;
     d.rejected = w > kRejectFactor;
     if (!s.primed) {

@@ -14,7 +14,7 @@
 // by x moves s by about x cos(dip).
 #pragma once
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth::parts {
 

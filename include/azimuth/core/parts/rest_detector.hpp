@@ -18,13 +18,13 @@
 // rate is, for all the tests know, uniform: sigma b / (sqrt(3) T). The segments of one rest are
 // fused as independent measurements, although a rotation the tests missed would be common to
 // them: on real rests the rotation is zero, and the consistent alternative (each segment adding
-// only the information the longer T brings) costs more than it saves (docs/adaptive.md).
+// only the information the longer T brings) costs more than it saves (docs/qkf.md).
 // The detector runs on the means of the filter's measurement intervals; the shaking test takes
 // the largest deviation of single samples from the low-passed accelerometer (acc_lp) over the
 // interval.
 #pragma once
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth::parts {
 

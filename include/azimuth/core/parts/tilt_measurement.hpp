@@ -7,7 +7,7 @@
 // up; the rotation that makes it do so is the tilt innovation y. Its noise has the sensor noise's
 // density at low frequencies (the low-pass has unit gain there) and less above its cut-off, so the
 // white-noise variance r = N_a^2 / (dt |f|^2) per sample (f the low-passed vector, about g) is a
-// bound the filter can rely on (docs/adaptive.md).
+// bound the filter can rely on (docs/qkf.md).
 //
 // What the low-pass cannot average out (a vehicle speeding up, a long turn) shows as innovations
 // beyond their expected spread s^2 = P_tilt + r + error_scale^2 per axis (error_scale: the residual
@@ -29,7 +29,7 @@
 // of this instant, so an error of the gyro bias e, which has turned into attitude error at the
 // rate R e since, shows up as y = (d + J e)_xy with J = sum_j h_j sum_(i>j) R_i dt_i = S - LP(S)
 // (h the low-pass's weights, S the running sum of R dt). J is computed without S (which grows
-// without bound) by a recursion on the interval's increment G = sum R dt (docs/adaptive.md):
+// without bound) by a recursion on the interval's increment G = sum R dt (docs/qkf.md):
 // Butterworth J = (1 - b0) G - s1, s1 <- a1 J - (b2 - a2) G + s2, s2 <- a2 J; warm-up
 // J <- (1 - k) (J + G) for a first-order low-pass of gain k.
 //
@@ -42,7 +42,7 @@
 // from the warm-up's output. restart() begins a new warm-up (after a gap).
 #pragma once
 
-#include "azimuth/core/lowpass.hpp"
+#include "azimuth/core/math/lowpass.hpp"
 
 namespace azimuth::parts {
 

@@ -88,7 +88,8 @@ AZIMUTH_INLINE T wrapPiNear(T a) {
   if (a > kPi<T> || a <= -kPi<T>) {
     if (!(std::fabs(a) < T(1e6))) return std::numeric_limits<T>::quiet_NaN();
     const T turns = a / (T(2) * kPi<T>);
-    a -= T(2) * kPi<T> * static_cast<T>(static_cast<long>(turns >= T(0) ? turns + T(0.5) : turns - T(0.5)));
+    a -= T(2) * kPi<T> *
+         static_cast<T>(static_cast<long>(turns >= T(0) ? turns + T(0.5) : turns - T(0.5)));
     if (a > kPi<T>) a -= T(2) * kPi<T>;
     if (a <= -kPi<T>) a += T(2) * kPi<T>;
   }
@@ -107,7 +108,9 @@ AZIMUTH_INLINE T fastAtan2(T y, T x) {
   const T s = a * a;
   // atan(a) on [0, 1]: an odd degree-11 minimax polynomial, max error 1.7e-6 rad.
   T r = ((((T(-0.0117212) * s + T(0.05265332)) * s - T(0.11643287)) * s + T(0.19354346)) * s -
-         T(0.33262347)) * s + T(0.99997726);
+         T(0.33262347)) *
+            s +
+        T(0.99997726);
   r *= a;
   if (ay > ax) r = kPi<T> / T(2) - r;
   if (x < T(0)) r = kPi<T> - r;
@@ -137,7 +140,7 @@ class CachedExp {
 
 }  // namespace azimuth
 
-#include "azimuth/core/fmath.hpp"
+#include "azimuth/core/math/fmath.hpp"
 
 namespace azimuth {
 template <typename T>

@@ -21,7 +21,8 @@ inline std::int32_t roundToInt(float x) {
 // sin and cos of r on [-pi/4, pi/4]: Taylor polynomials to r^9 and r^8 (error below 4e-9).
 inline void sincosKernel(float r, float& s, float& c) {
   const float r2 = r * r;
-  s = r * (1.0f + r2 * (-1.6666667e-1f + r2 * (8.3333333e-3f + r2 * (-1.9841270e-4f + r2 * 2.7557319e-6f))));
+  s = r * (1.0f + r2 * (-1.6666667e-1f +
+                        r2 * (8.3333333e-3f + r2 * (-1.9841270e-4f + r2 * 2.7557319e-6f))));
   c = 1.0f + r2 * (-0.5f + r2 * (4.1666667e-2f + r2 * (-1.3888889e-3f + r2 * 2.4801587e-5f)));
 }
 }  // namespace detail
@@ -41,7 +42,8 @@ inline void sincos(float x, float& s, float& c) {
   // x = k pi/2 + r, pi/2 in three parts (Cody and Waite) whose products with k are exact.
   const std::int32_t k = detail::roundToInt(x * 0.63661977f);
   const float kf = static_cast<float>(k);
-  const float r = ((x - kf * 1.5703125f) - kf * 4.837512969970703125e-4f) - kf * 7.54978995489188216e-8f;
+  const float r =
+      ((x - kf * 1.5703125f) - kf * 4.837512969970703125e-4f) - kf * 7.54978995489188216e-8f;
   float sr, cr;
   detail::sincosKernel(r, sr, cr);
   switch (k & 3) {
@@ -82,7 +84,9 @@ T tan(T x) {
   return s / c;
 }
 
-inline double exp(double x) { return std::exp(x); }
+inline double exp(double x) {
+  return std::exp(x);
+}
 inline float exp(float x) {
   if (x != x) return x;  // NaN
   if (x > 88.7f) return std::numeric_limits<float>::infinity();
@@ -92,8 +96,11 @@ inline float exp(float x) {
   const float kf = static_cast<float>(k);
   const float r = (x - kf * 0.693145752f) - kf * 1.42860677e-6f;
   const float p =
-      1.0f + r * (1.0f + r * (0.5f + r * (1.6666667e-1f + r * (4.1666667e-2f +
-                                                               r * (8.3333333e-3f + r * (1.3888889e-3f + r * 1.9841270e-4f))))));
+      1.0f +
+      r * (1.0f +
+           r * (0.5f + r * (1.6666667e-1f +
+                            r * (4.1666667e-2f +
+                                 r * (8.3333333e-3f + r * (1.3888889e-3f + r * 1.9841270e-4f))))));
   const std::uint32_t bits = static_cast<std::uint32_t>(k + 127) << 23;
   float scale;
   std::memcpy(&scale, &bits, sizeof scale);

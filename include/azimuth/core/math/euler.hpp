@@ -5,7 +5,7 @@
 
 #include <limits>
 
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 
 namespace azimuth {
 

@@ -1,10 +1,12 @@
-// The paper's calibration results (section 3), for the simulator's defaults and the tests.
+// The paper's calibration results (section 3): the truth the simulated sensors carry and the
+// reproduction recovers (header only; the paper layer's data, below the report in paper.hpp).
 // Units as printed: magnetometer k in LSB per H_e (the Earth field's magnitude), b in LSB;
 // accelerometer Table 3 maps raw LSB to the normalised A^b of Table 2's signs (g units);
 // gyroscope eq. 17 maps raw LSB to deg/s.
 #pragma once
 
-#include "azimuth/core/sensor_models.hpp"
+#include "azimuth/core/models/sensor_models.hpp"
+#include "azimuth/sim/simulator.hpp"
 
 namespace azimuth::paper {
 
@@ -64,6 +66,17 @@ inline LinearSensorModel<double> accelerometerSi(double g = kStandardGravity<dou
 inline LinearSensorModel<double> gyroscopeSi() {
   const LinearSensorModel<double> g = gyroscopeEq17();
   return {deg2rad(1.0) * g.M, deg2rad(1.0) * g.o};
+}
+
+/// The paper's sensors for the simulator, with k_m rescaled from LSB per H_e to LSB per uT of
+/// `field`.
+inline sim::SensorConfig sensors(const sim::EarthField& field = {}) {
+  sim::SensorConfig s;
+  s.mag = magnetometer();
+  s.mag.k /= field.magnitude_uT;  // LSB per H_e -> LSB per uT
+  s.acc = accelerometerSi();
+  s.gyr = gyroscopeSi();
+  return s;
 }
 
 }  // namespace azimuth::paper

@@ -4,7 +4,7 @@
 // w = w_gyr + Kp e + Ki integral(e). The integral term is a gyro-bias estimate.
 #pragma once
 
-#include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/filters/filter_base.hpp"
 #include "azimuth/core/params.hpp"
 
 namespace azimuth {

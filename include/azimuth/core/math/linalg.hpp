@@ -2,7 +2,7 @@
 // their work buffers even when they never call it): safe to link on a microcontroller.
 #pragma once
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth {
 

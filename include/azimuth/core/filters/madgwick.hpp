@@ -8,7 +8,7 @@
 // field, which this implementation does not repeat.
 #pragma once
 
-#include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/filters/filter_base.hpp"
 #include "azimuth/core/params.hpp"
 
 namespace azimuth {

@@ -1,7 +1,7 @@
 // The default filter (`qkf`): a multiplicative error-state quaternion Kalman filter of attitude
 // and gyro bias (parts/attitude_kf.hpp), extending the paper's q-KF (section 4) with the bias, a
 // physically derived noise model and the detectors that keep it right on any sensor. The
-// derivation, the consistency test and the measured figures are in docs/adaptive.md.
+// derivation, the consistency test and the measured figures are in docs/qkf.md.
 //
 // One update is a short composition of named parts, each {Params, Coefficients, State, update ->
 // decision} and tested on its own:
@@ -22,7 +22,7 @@
 // true north with a declination).
 #pragma once
 
-#include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/filters/filter_base.hpp"
 #include "azimuth/core/params.hpp"
 #include "azimuth/core/parts/attitude_kf.hpp"
 #include "azimuth/core/parts/gyro_saturation.hpp"
@@ -36,7 +36,7 @@
 namespace azimuth {
 
 template <typename T>
-struct AdaptiveQkfParams {
+struct QkfParams {
   using Scalar = T;
   /// Gyro white-noise density N_g [rad/s/sqrt(Hz)]: the per-sample noise is N_g sqrt(rate).
   T gyr_noise = deg2rad(T(0.007));
@@ -70,7 +70,7 @@ struct AdaptiveQkfParams {
   T heading_error = deg2rad(T(3));
 
   static const auto& table() {
-    using P = AdaptiveQkfParams;
+    using P = QkfParams;
     static constexpr ParamTable<P, 15> t{{
         AZ_PARAM_DEG(P, gyr_noise, "gyr_noise_deg", "deg/s/sqrt(Hz)", 1e-5, 10, false, false,
                      "gyro white-noise density"),
@@ -103,7 +103,7 @@ struct AdaptiveQkfParams {
 };
 
 template <typename T>
-struct AdaptiveQkfCoefficients {
+struct QkfCoefficients {
   bool ready = false;
   T dt = T(0);           ///< the nominal sample period they were computed for [s]
   int interval = 1;      ///< samples per measurement interval
@@ -123,7 +123,7 @@ struct AdaptiveQkfCoefficients {
 
 /// What the samples of one measurement interval gathered (time-weighted sums).
 template <typename T>
-struct AdaptiveQkfInterval {
+struct QkfInterval {
   int samples = 0;
   T dt = T(0);                      ///< [s]
   Mat3<T> G = Mat3<T>::Zero();      ///< sum R dt [s]
@@ -145,9 +145,9 @@ struct AdaptiveQkfInterval {
 };
 
 template <typename T>
-struct AdaptiveQkfState {
+struct QkfState {
   parts::AttitudeKf<T> kf;
-  AdaptiveQkfInterval<T> interval;
+  QkfInterval<T> interval;
   typename parts::SampleClock<T>::State clock;
   typename parts::GyroSaturation<T>::State saturation;
   typename parts::RestDetector<T>::State rest;
@@ -172,7 +172,7 @@ struct AdaptiveQkfState {
 };
 
 template <typename T>
-struct AdaptiveQkfDiagnostics {
+struct QkfDiagnostics {
   std::uint32_t flags = 0;
   bool rest = false;
   bool acc_rejected = false;
@@ -183,10 +183,8 @@ struct AdaptiveQkfDiagnostics {
 };
 
 template <typename T>
-class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, AdaptiveQkfState<T>,
-                                      AdaptiveQkfDiagnostics<T>> {
-  using Base = FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, AdaptiveQkfState<T>,
-                          AdaptiveQkfDiagnostics<T>>;
+class Qkf : public FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>> {
+  using Base = FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>>;
   using Base::diag_;
   using Base::params_;
   using Base::state_;
@@ -194,7 +192,7 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
  public:
   using typename Base::Params;
   using typename Base::State;
-  using Coefficients = AdaptiveQkfCoefficients<T>;
+  using Coefficients = QkfCoefficients<T>;
 
   // Named constants of the composition (the parts hold their own).
   /// The Kalman filter and the measurements run on intervals of samples, at most this often
@@ -242,7 +240,7 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
   /// Direction tolerances of the rest test: this many sigmas of the low-passed direction noise.
   static constexpr T kRestDirSigmas = T(6);
 
-  explicit AdaptiveQkf(const Params& p = Params()) : Base(p) {}
+  explicit Qkf(const Params& p = Params()) : Base(p) {}
 
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt);
 
@@ -278,7 +276,7 @@ class AdaptiveQkf : public FilterBase<AdaptiveQkf<T>, T, AdaptiveQkfParams<T>, A
 // ---------------------------------------------------------------------------------------------
 
 template <typename T>
-void AdaptiveQkf<T>::setup(T dt) {
+void Qkf<T>::setup(T dt) {
   using namespace parts;
   const Params& p = params_;
   Coefficients& c = coeffs_;
@@ -325,7 +323,7 @@ void AdaptiveQkf<T>::setup(T dt) {
 }
 
 template <typename T>
-void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag) {
+void Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag) {
   // Tilt from the accelerometer: the rotation taking the measured up onto n's up (0, 0, -1).
   Quaternion<T> q = shortestArc(Vec3<T>(acc_b.normalized()), Vec3<T>(T(0), T(0), T(-1)));
   bool heading = false;
@@ -347,8 +345,8 @@ void AdaptiveQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool
 }
 
 template <typename T>
-std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
-                                     const Vec3<T>& mag_b, T dt) {
+std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                             T dt) {
   using namespace parts;
   State& s = state_;
   SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
@@ -373,7 +371,7 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
     return this->finish(flags | kStatusInitialised |
                         (s.heading_known ? 0u : std::uint32_t{kStatusHeadingUnknown}));
   }
-  AdaptiveQkfInterval<T>& iv = s.interval;
+  QkfInterval<T>& iv = s.interval;
   if (!clock.valid) {
     if (dt > SampleClock<T>::kMaxDt) {
       // Too long to integrate over: the attitude is re-acquired from the sensors.
@@ -483,10 +481,10 @@ std::uint32_t AdaptiveQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
 }
 
 template <typename T>
-std::uint32_t AdaptiveQkf<T>::measure() {
+std::uint32_t Qkf<T>::measure() {
   using namespace parts;
   State& s = state_;
-  AdaptiveQkfInterval<T>& iv = s.interval;
+  QkfInterval<T>& iv = s.interval;
   std::uint32_t flags = 0;
   diag_.rest = diag_.acc_rejected = diag_.mag_rejected = false;
   diag_.tilt_weight = T(1);
@@ -630,7 +628,7 @@ std::uint32_t AdaptiveQkf<T>::measure() {
 }
 
 template <typename T>
-void AdaptiveQkf<T>::hardIron(const Vec3<T>& h_raw, bool corrected_disturbed, T dt) {
+void Qkf<T>::hardIron(const Vec3<T>& h_raw, bool corrected_disturbed, T dt) {
   using namespace parts;
   State& s = state_;
   if (!s.mag.known) return;
@@ -674,7 +672,7 @@ void AdaptiveQkf<T>::hardIron(const Vec3<T>& h_raw, bool corrected_disturbed, T 
   }
 }
 
-extern template class AdaptiveQkf<float>;
-extern template class AdaptiveQkf<double>;
+extern template class Qkf<float>;
+extern template class Qkf<double>;
 
 }  // namespace azimuth

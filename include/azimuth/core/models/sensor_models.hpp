@@ -20,7 +20,7 @@
 
 #include <Eigen/LU>
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth {
 

@@ -2,7 +2,7 @@
 // accelerometer + magnetometer attitude alone (the paper's "Measured").
 #include <gtest/gtest.h>
 
-#include "azimuth/core/qkf.hpp"
+#include "azimuth/core/filters/paper_qkf.hpp"
 #include "azimuth/eval/metrics.hpp"
 #include "support/synthetic.hpp"
 
@@ -15,9 +15,9 @@ struct Scores {
 };
 
 Scores run(const synth::EulerTrajectory& traj, const SyntheticConfig& c, double skip_s,
-           const QkfParams<double>& p) {
+           const PaperQkfParams<double>& p) {
   const auto samples = synth::simulate(traj, c);
-  Qkf<double> f(p);
+  PaperQkf<double> f(p);
   Scores s;
   for (size_t k = 0; k < samples.size(); ++k) {
     const auto& x = samples[k];
@@ -31,8 +31,8 @@ Scores run(const synth::EulerTrajectory& traj, const SyntheticConfig& c, double 
   return s;
 }
 
-QkfParams<double> paramsFor(const SyntheticConfig& c) {
-  QkfParams<double> p;
+PaperQkfParams<double> paramsFor(const SyntheticConfig& c) {
+  PaperQkfParams<double> p;
   p.gyr_noise = c.gyr_noise;
   p.acc_noise = c.acc_noise;
   p.mag_noise = c.mag_noise;
@@ -40,7 +40,7 @@ QkfParams<double> paramsFor(const SyntheticConfig& c) {
 }
 }  // namespace
 
-TEST(QkfScenario, StaticNoisyConverges) {
+TEST(PaperQkfScenario, StaticNoisyConverges) {
   SyntheticConfig c;
   c.duration_s = 60;
   for (auto att : {std::array<double, 3>{0, 0, 0}, {120, -30, -30}, {250, -60, 60}}) {
@@ -54,7 +54,7 @@ TEST(QkfScenario, StaticNoisyConverges) {
   }
 }
 
-TEST(QkfScenario, RotatingNoisyBeatsAccMagAlone) {
+TEST(PaperQkfScenario, RotatingNoisyBeatsAccMagAlone) {
   SyntheticConfig c;
   c.duration_s = 90;
   c.seed = 4;
@@ -64,11 +64,11 @@ TEST(QkfScenario, RotatingNoisyBeatsAccMagAlone) {
   EXPECT_LT(rad2deg(f.total), 0.5);
 }
 
-TEST(QkfScenario, ConvergesFromAWrongInitialAttitude) {
+TEST(PaperQkfScenario, ConvergesFromAWrongInitialAttitude) {
   SyntheticConfig c;
   c.duration_s = 30;
   const auto samples = synth::simulate(synth::smoothRotation(), c);
-  Qkf<double> f(paramsFor(c));
+  PaperQkf<double> f(paramsFor(c));
   f.update(samples[0].gyr_b, samples[0].acc_b, samples[0].mag_b, 0.0);
   auto st = f.state();
   st.q_nb = Quaternion<double>::exp(Vec3<double>(0.5, -0.4, 1.5)) * st.q_nb;  // ~95 deg off

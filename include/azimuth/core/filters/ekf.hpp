@@ -10,8 +10,8 @@
 // magnetometer here corrects all three axes, tilt included (the paper's criticism of the EKF).
 #pragma once
 
-#include "azimuth/core/filter_common.hpp"
-#include "azimuth/core/linalg.hpp"
+#include "azimuth/core/filters/filter_base.hpp"
+#include "azimuth/core/math/linalg.hpp"
 #include "azimuth/core/params.hpp"
 
 namespace azimuth {

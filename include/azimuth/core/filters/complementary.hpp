@@ -6,7 +6,7 @@
 // rotation so it holds at any attitude.
 #pragma once
 
-#include "azimuth/core/filter_common.hpp"
+#include "azimuth/core/filters/filter_base.hpp"
 #include "azimuth/core/params.hpp"
 
 namespace azimuth {

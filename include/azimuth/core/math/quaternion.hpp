@@ -4,7 +4,7 @@
 // (w, x, y, z) = (q4, q1, q2, q3) of the paper.
 #pragma once
 
-#include "azimuth/core/types.hpp"
+#include "azimuth/core/math/types.hpp"
 
 namespace azimuth {
 

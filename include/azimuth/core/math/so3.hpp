@@ -12,8 +12,8 @@
 
 #include <type_traits>
 
-#include "azimuth/core/fmath.hpp"
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/fmath.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 
 namespace azimuth::so3 {
 

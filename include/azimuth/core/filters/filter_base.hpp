@@ -14,7 +14,7 @@
 
 #include <type_traits>
 
-#include "azimuth/core/attitude.hpp"
+#include "azimuth/core/models/attitude.hpp"
 #include "azimuth/core/status.hpp"
 
 namespace azimuth {
@@ -63,13 +63,15 @@ template <typename T>
 SampleUse<T> checkSample(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
   SampleUse<T> u;
   u.gyr = gyr_b.allFinite();
-  if (u.gyr && !(gyr_b.squaredNorm() <= PlausibleLimits<T>::kMaxGyr * PlausibleLimits<T>::kMaxGyr)) {
+  if (u.gyr &&
+      !(gyr_b.squaredNorm() <= PlausibleLimits<T>::kMaxGyr * PlausibleLimits<T>::kMaxGyr)) {
     u.gyr = false;
     u.flags |= kStatusImplausible;
   }
   if (!u.gyr) u.flags |= kStatusGyrMissing;
   u.acc = acc_b.allFinite();
-  if (u.acc && !(acc_b.squaredNorm() <= PlausibleLimits<T>::kMaxAcc * PlausibleLimits<T>::kMaxAcc)) {
+  if (u.acc &&
+      !(acc_b.squaredNorm() <= PlausibleLimits<T>::kMaxAcc * PlausibleLimits<T>::kMaxAcc)) {
     u.acc = false;
     u.flags |= kStatusImplausible;
   }
@@ -83,7 +85,8 @@ SampleUse<T> checkSample(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<
   u.mag = mag_b.allFinite() && m2 > T(0) && std::isfinite(m2);
   if (!mag_b.allFinite()) u.flags |= kStatusMagMissing;
   if (mag_b.allFinite() && !std::isfinite(m2)) u.flags |= kStatusMagMissing | kStatusImplausible;
-  if (!std::isfinite(dt) || dt < T(0) || dt > DtLimits<T>::kMax || (dt > T(0) && dt < DtLimits<T>::kMin))
+  if (!std::isfinite(dt) || dt < T(0) || dt > DtLimits<T>::kMax ||
+      (dt > T(0) && dt < DtLimits<T>::kMin))
     u.flags |= kStatusBadDt;
   return u;
 }

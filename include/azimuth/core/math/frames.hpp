@@ -3,7 +3,7 @@
 // q_enu_b = q(ENU <- NED) * q_ned_b; the body frame is unchanged.
 #pragma once
 
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 
 namespace azimuth {
 

@@ -11,8 +11,8 @@
 
 #include <cmath>
 
-#include "azimuth/core/types.hpp"
-#include "azimuth/core/wmm2025_coefficients.hpp"
+#include "azimuth/core/math/types.hpp"
+#include "azimuth/core/models/wmm2025_coefficients.hpp"
 
 namespace azimuth::wmm {
 

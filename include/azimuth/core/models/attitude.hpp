@@ -7,7 +7,7 @@
 // accelerometer reading of Table 2 is A^b = diag(1, -1, -1) f_b / g.
 #pragma once
 
-#include "azimuth/core/euler.hpp"
+#include "azimuth/core/math/euler.hpp"
 
 namespace azimuth {
 

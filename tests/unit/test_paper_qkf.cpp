@@ -3,7 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
-#include "azimuth/core/qkf.hpp"
+#include "azimuth/core/filters/paper_qkf.hpp"
 
 using namespace azimuth;
 using Q = Quaternion<double>;
@@ -26,16 +26,16 @@ bool isSymmetricPsd(const Mat4<double>& m, double tol) {
   return es.eigenvalues().minCoeff() > -tol;
 }
 
-Qkf<double> initialisedAt(const Q& q, QkfParams<double> p = {}) {
-  Qkf<double> f(p);
+PaperQkf<double> initialisedAt(const Q& q, PaperQkfParams<double> p = {}) {
+  PaperQkf<double> f(p);
   f.update(V::Zero(), accAt(q), magAt(q), 0.0);
   return f;
 }
 }  // namespace
 
-TEST(Qkf, InitialisesFromFirstAccMagSample) {
+TEST(PaperQkf, InitialisesFromFirstAccMagSample) {
   const Q truth = quatFromEuler(1.2, 0.3, -0.5);
-  Qkf<double> f;
+  PaperQkf<double> f;
   const auto flags = f.update(V::Zero(), accAt(truth), magAt(truth), 0.01);
   EXPECT_TRUE(flags & kStatusInitialised);
   EXPECT_FALSE(flags & kStatusNotInitialised);
@@ -43,8 +43,8 @@ TEST(Qkf, InitialisesFromFirstAccMagSample) {
   EXPECT_NEAR(f.heading(), 1.2, 1e-10);
 }
 
-TEST(Qkf, WaitsForAValidAccelerometerBeforeInitialising) {
-  Qkf<double> f;
+TEST(PaperQkf, WaitsForAValidAccelerometerBeforeInitialising) {
+  PaperQkf<double> f;
   const double nan = std::nan("");
   const auto flags = f.update(V::Zero(), V(nan, 0, 0), kField, 0.01);
   EXPECT_TRUE(flags & kStatusNotInitialised);
@@ -52,11 +52,11 @@ TEST(Qkf, WaitsForAValidAccelerometerBeforeInitialising) {
   EXPECT_FALSE(f.state().initialised);
 }
 
-TEST(Qkf, ProcessNoiseIsEq26AndSymmetricPsd) {
-  QkfParams<double> p;
+TEST(PaperQkf, ProcessNoiseIsEq26AndSymmetricPsd) {
+  PaperQkfParams<double> p;
   p.gyr_noise = 0.01;
   const Q q0 = quatFromEuler(0.3, -0.2, 0.9);
-  Qkf<double> f = initialisedAt(q0, p);
+  PaperQkf<double> f = initialisedAt(q0, p);
   auto s = f.state();
   s.P.setZero();
   f.setState(s);
@@ -70,7 +70,7 @@ TEST(Qkf, ProcessNoiseIsEq26AndSymmetricPsd) {
   EXPECT_TRUE(isSymmetricPsd(f.state().P, 1e-20));
 }
 
-TEST(Qkf, MeasurementCovarianceIsSymmetricPsdAndMatchesNumericalPropagation) {
+TEST(PaperQkf, MeasurementCovarianceIsSymmetricPsdAndMatchesNumericalPropagation) {
   // R propagated analytically vs the covariance of the measured quaternion obtained by
   // numerically differentiating the whole measurement map (eqs. 9, 10, 1, 2, 27) with respect
   // to the accelerometer and magnetometer samples.
@@ -103,20 +103,20 @@ TEST(Qkf, MeasurementCovarianceIsSymmetricPsdAndMatchesNumericalPropagation) {
     const Tilt<double> t = tiltFromAccel(f_b);
     const V h_l = levelField(h_b, t.pitch, t.roll);
     const double hh = std::hypot(h_l.x(), h_l.y());
-    const Mat4<double> r0 =
-        Qkf<double>::measurementCovariance(z, sa, f_b.norm(), sm, hh, h_l.z() / hh, declination, 0);
+    const Mat4<double> r0 = PaperQkf<double>::measurementCovariance(z, sa, f_b.norm(), sm, hh,
+                                                                    h_l.z() / hh, declination, 0);
     EXPECT_LT((r0 - r_num).norm(), 1e-6 * r_num.norm()) << i;
-    const Mat4<double> r =
-        Qkf<double>::measurementCovariance(z, sa, f_b.norm(), sm, hh, h_l.z() / hh, declination, 1);
+    const Mat4<double> r = PaperQkf<double>::measurementCovariance(z, sa, f_b.norm(), sm, hh,
+                                                                   h_l.z() / hh, declination, 1);
     EXPECT_TRUE(isSymmetricPsd(r, 1e-15));
     Eigen::SelfAdjointEigenSolver<Mat4<double>> es(r);
     EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);  // full rank with the radial variance
   }
 }
 
-TEST(Qkf, ExponentialPredictionIsExactForConstantRate) {
+TEST(PaperQkf, ExponentialPredictionIsExactForConstantRate) {
   const Q q0 = quatFromEuler(0.3, 0.4, -1.0);
-  Qkf<double> f = initialisedAt(q0);
+  PaperQkf<double> f = initialisedAt(q0);
   const V w(0.7, -1.1, 2.3);
   const double dt = 0.01;
   for (int k = 0; k < 500; ++k) f.predict(w, dt);
@@ -132,9 +132,9 @@ double predictionError(Propagation prop, double dt) {
   auto rate = [&](double t) {
     return V(Q::exp(V(b * t, 0, 0)).conjugate().rotate(V(0, 0, a)) + V(b, 0, 0));
   };
-  QkfParams<double> p;
+  PaperQkfParams<double> p;
   p.propagation = prop;
-  Qkf<double> f(p);
+  PaperQkf<double> f(p);
   auto s = f.state();
   s.q_nb = truth(0);
   s.initialised = s.heading_initialised = true;
@@ -145,7 +145,7 @@ double predictionError(Propagation prop, double dt) {
 }
 }  // namespace
 
-TEST(Qkf, PredictionConvergesToExactIntegrationOfAKnownRotation) {
+TEST(PaperQkf, PredictionConvergesToExactIntegrationOfAKnownRotation) {
   for (Propagation prop : {Propagation::kExponential, Propagation::kFirstOrder}) {
     const double e1 = predictionError(prop, 0.01), e2 = predictionError(prop, 0.005);
     EXPECT_LT(e1, 1e-3);
@@ -156,9 +156,9 @@ TEST(Qkf, PredictionConvergesToExactIntegrationOfAKnownRotation) {
   }
 }
 
-TEST(Qkf, AlignsTheSignOfTheMeasuredQuaternion) {
+TEST(PaperQkf, AlignsTheSignOfTheMeasuredQuaternion) {
   const Q truth = quatFromEuler(3.1, 0.1, 0.2);  // yaw near 180 deg: eq. 27 gives w ~ 0
-  Qkf<double> f = initialisedAt(truth);
+  PaperQkf<double> f = initialisedAt(truth);
   auto s = f.state();
   s.q_nb = -s.q_nb;  // the same attitude
   f.setState(s);
@@ -167,9 +167,9 @@ TEST(Qkf, AlignsTheSignOfTheMeasuredQuaternion) {
   EXPECT_LT(f.diagnostics().innovation.norm(), 1e-9);
 }
 
-TEST(Qkf, TiltOnlyUpdateWithoutMagnetometerLeavesHeadingAlone) {
+TEST(PaperQkf, TiltOnlyUpdateWithoutMagnetometerLeavesHeadingAlone) {
   const Q truth = quatFromEuler(0.8, 0.2, -0.1);
-  Qkf<double> f = initialisedAt(truth);
+  PaperQkf<double> f = initialisedAt(truth);
   // Start with a tilt error of 5 deg and a heading error of 10 deg, then feed acc only.
   auto s = f.state();
   s.q_nb = Q::exp(V(0, 0, deg2rad(10.0))) * Q::exp(V(deg2rad(5.0), 0, 0)) * truth;
@@ -190,10 +190,10 @@ TEST(Qkf, TiltOnlyUpdateWithoutMagnetometerLeavesHeadingAlone) {
   EXPECT_LT(rad2deg(std::fabs(correction.z())), 0.01);
 }
 
-TEST(Qkf, AccOnlyStartAdoptsTheHeadingOfTheFirstMagnetometerSample) {
+TEST(PaperQkf, AccOnlyStartAdoptsTheHeadingOfTheFirstMagnetometerSample) {
   const Q truth = quatFromEuler(-2.0, 0.3, 0.4);
   const double nan = std::nan("");
-  Qkf<double> f;
+  PaperQkf<double> f;
   auto flags = f.update(V::Zero(), accAt(truth), V(nan, nan, nan), 0.01);
   EXPECT_TRUE(flags & kStatusHeadingUnknown);
   flags = f.update(V::Zero(), accAt(truth), V(nan, nan, nan), 0.01);
@@ -203,9 +203,9 @@ TEST(Qkf, AccOnlyStartAdoptsTheHeadingOfTheFirstMagnetometerSample) {
   EXPECT_LT((f.quaternion() * truth.conjugate()).angle(), 1e-9);
 }
 
-TEST(Qkf, MissingGyroPredictsZeroRateAndBadDtSkipsPrediction) {
+TEST(PaperQkf, MissingGyroPredictsZeroRateAndBadDtSkipsPrediction) {
   const Q truth = quatFromEuler(0.5, 0.1, 0.1);
-  Qkf<double> f = initialisedAt(truth);
+  PaperQkf<double> f = initialisedAt(truth);
   const double nan = std::nan("");
   auto flags = f.update(V(nan, 0, 0), accAt(truth), magAt(truth), 0.01);
   EXPECT_TRUE(flags & kStatusGyrMissing);
@@ -222,11 +222,11 @@ TEST(Qkf, MissingGyroPredictsZeroRateAndBadDtSkipsPrediction) {
   EXPECT_TRUE(flags & kStatusAccUnusable);
 }
 
-TEST(Qkf, ThroughThePitchSingularityTheQuaternionStaysContinuous) {
+TEST(PaperQkf, ThroughThePitchSingularityTheQuaternionStaysContinuous) {
   // Pitch sweeps from 80 deg through 90 deg to 80 deg on the other side (roll flips by 180 deg):
   // the Euler angles jump as they must, the filter's quaternion follows the truth without NaN.
-  QkfParams<double> p;
-  Qkf<double> f(p);
+  PaperQkfParams<double> p;
+  PaperQkf<double> f(p);
   const double dt = 0.005, rate = deg2rad(20.0);  // about body y
   Q truth = quatFromEuler(0.7, deg2rad(80.0), 0.1);
   f.update(V::Zero(), accAt(truth), magAt(truth), 0.0);
@@ -248,10 +248,10 @@ TEST(Qkf, ThroughThePitchSingularityTheQuaternionStaysContinuous) {
   EXPECT_LT(rad2deg(eulerFromQuat(truth).pitch), 81.0);  // it did pass the pole
 }
 
-TEST(Qkf, FloatAndDoubleAgree) {
+TEST(PaperQkf, FloatAndDoubleAgree) {
   const Q truth = quatFromEuler(0.9, -0.3, 0.6);
-  Qkf<double> fd;
-  Qkf<float> ff;
+  PaperQkf<double> fd;
+  PaperQkf<float> ff;
   std::mt19937 rng(2);
   std::normal_distribution<double> n(0, 1);
   for (int k = 0; k < 1000; ++k) {

@@ -8,7 +8,7 @@
 // Measurement (eqs. 27-28): z = the quaternion from the Euler angles of the accelerometer
 // (eqs. 9-10) and the tilt-compensated magnetometer heading (eqs. 1-2), H = I, aligned in sign
 // with the prediction (q and -q are the same attitude). R_k is propagated from the sensor
-// noise (see measurementCovariance() and docs/qkf.md) and given a large variance along z
+// noise (see measurementCovariance() and docs/paper-qkf.md) and given a large variance along z
 // itself, the direction a unit quaternion's error cannot take.
 // Update (eq. 29) in Joseph form, then q is normalised and P projected onto the tangent space
 // of the unit sphere at q.
@@ -18,14 +18,14 @@
 
 #include <limits>
 
-#include "azimuth/core/filter_common.hpp"
-#include "azimuth/core/linalg.hpp"
+#include "azimuth/core/filters/filter_base.hpp"
+#include "azimuth/core/math/linalg.hpp"
 #include "azimuth/core/params.hpp"
 
 namespace azimuth {
 
 template <typename T>
-struct QkfParams {
+struct PaperQkfParams {
   /// sigma_g of eq. 26 [rad/s]: standard deviation of the gyro's white noise per sample.
   T gyr_noise = T(0.0019);
   /// Standard deviation of the accelerometer noise per sample and axis [m/s^2].
@@ -47,7 +47,7 @@ struct QkfParams {
   T missing_gyr_noise = T(0.5);
 
   static const auto& table() {
-    using P = QkfParams;
+    using P = PaperQkfParams;
     static constexpr ParamTable<P, 9> t{{
         AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false,
                  "gyro white noise per sample, sigma_g of eq. 26"),
@@ -71,7 +71,7 @@ struct QkfParams {
 };
 
 template <typename T>
-struct QkfState {
+struct PaperQkfState {
   Quaternion<T> q_nb = Quaternion<T>::identity();
   Mat4<T> P = Mat4<T>::Zero();
   bool initialised = false;
@@ -79,7 +79,7 @@ struct QkfState {
 };
 
 template <typename T>
-struct QkfDiagnostics {
+struct PaperQkfDiagnostics {
   Quaternion<T> z = Quaternion<T>::identity();  ///< measured quaternion (sign-aligned)
   Vec4<T> innovation = Vec4<T>::Zero();         ///< z - q^- (w, x, y, z)
   T innovation_angle = T(0);                    ///< angle between z and q^- [rad]
@@ -87,8 +87,10 @@ struct QkfDiagnostics {
 };
 
 template <typename T>
-class Qkf : public FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>> {
-  using Base = FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>>;
+class PaperQkf : public FilterBase<PaperQkf<T>, T, PaperQkfParams<T>, PaperQkfState<T>,
+                                   PaperQkfDiagnostics<T>> {
+  using Base =
+      FilterBase<PaperQkf<T>, T, PaperQkfParams<T>, PaperQkfState<T>, PaperQkfDiagnostics<T>>;
   using Base::diag_;
   using Base::params_;
   using Base::state_;
@@ -97,7 +99,7 @@ class Qkf : public FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnosti
   using typename Base::Params;
   using typename Base::State;
 
-  explicit Qkf(const Params& params = Params()) : Base(params) {}
+  explicit PaperQkf(const Params& params = Params()) : Base(params) {}
 
   /// One step: prediction with gyr_b [rad/s] over dt [s], then the measurement update with
   /// acc_b [m/s^2] and mag_b [uT] (body frame). NaN components mark a missing sample.
@@ -143,9 +145,9 @@ Mat4<T> navRotationCovarianceToQuat(const Quaternion<T>& z, const Mat3<T>& sigma
 }  // namespace detail
 
 template <typename T>
-Mat4<T> Qkf<T>::measurementCovariance(const Quaternion<T>& z, T acc_noise, T acc_norm, T mag_noise,
-                                      T horizontal_field, T tan_dip, T declination,
-                                      T radial_variance) {
+Mat4<T> PaperQkf<T>::measurementCovariance(const Quaternion<T>& z, T acc_noise, T acc_norm,
+                                           T mag_noise, T horizontal_field, T tan_dip,
+                                           T declination, T radial_variance) {
   const T st2 = (acc_noise / acc_norm) * (acc_noise / acc_norm);
   const T sm = mag_noise / horizontal_field;
   // Basis (m, e, d): m = horizontal magnetic north in the navigation frame, e = d x m, d = down.
@@ -161,7 +163,7 @@ Mat4<T> Qkf<T>::measurementCovariance(const Quaternion<T>& z, T acc_noise, T acc
 }
 
 template <typename T>
-std::uint32_t Qkf<T>::predict(const Vec3<T>& gyr_b, T dt) {
+std::uint32_t PaperQkf<T>::predict(const Vec3<T>& gyr_b, T dt) {
   std::uint32_t flags = 0;
   if (!std::isfinite(dt) || dt < T(0)) return kStatusBadDt;
   Vec3<T> w = gyr_b;
@@ -178,7 +180,7 @@ std::uint32_t Qkf<T>::predict(const Vec3<T>& gyr_b, T dt) {
 }
 
 template <typename T>
-bool Qkf<T>::kalmanUpdate(Quaternion<T> z, const Mat4<T>& R) {
+bool PaperQkf<T>::kalmanUpdate(Quaternion<T> z, const Mat4<T>& R) {
   const Vec4<T> x = state_.q_nb.wxyz();
   if (z.wxyz().dot(x) < T(0)) z = -z;  // the q / -q ambiguity: align with the prediction
   const Vec4<T> innovation = z.wxyz() - x;
@@ -198,12 +200,12 @@ bool Qkf<T>::kalmanUpdate(Quaternion<T> z, const Mat4<T>& R) {
 }
 
 template <typename T>
-void Qkf<T>::normaliseAndProject() {
+void PaperQkf<T>::normaliseAndProject() {
   azimuth::normaliseAndProject(state_.q_nb, state_.P);
 }
 
 template <typename T>
-bool Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, std::uint32_t& flags) {
+bool PaperQkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, std::uint32_t& flags) {
   if (!acc_b.allFinite() || !(acc_b.squaredNorm() > T(0))) return false;
   const T acc_norm = acc_b.norm();
   Quaternion<T> q;
@@ -237,7 +239,7 @@ bool Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, std::uint32_
 }
 
 template <typename T>
-std::uint32_t Qkf<T>::correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b) {
+std::uint32_t PaperQkf<T>::correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b) {
   std::uint32_t flags = 0;
   if (!acc_b.allFinite())
     return kStatusAccMissing | (mag_b.allFinite() ? 0u : std::uint32_t{kStatusMagMissing});
@@ -283,8 +285,8 @@ std::uint32_t Qkf<T>::correct(const Vec3<T>& acc_b, const Vec3<T>& mag_b) {
 }
 
 template <typename T>
-std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
-                             T dt_in) {
+std::uint32_t PaperQkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                                  T dt_in) {
   // Samples beyond the physically possible are treated as missing (NaN), a refused dt as no
   // prediction: nothing impossible reaches the state.
   const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt_in);
@@ -311,7 +313,7 @@ std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
   return this->finish(flags);
 }
 
-extern template class Qkf<float>;
-extern template class Qkf<double>;
+extern template class PaperQkf<float>;
+extern template class PaperQkf<double>;
 
 }  // namespace azimuth

@@ -4,8 +4,8 @@
 // filter: -20), which is what suppresses back-and-forth linear accelerations.
 #pragma once
 
-#include "azimuth/core/fmath.hpp"
-#include "azimuth/core/quaternion.hpp"
+#include "azimuth/core/math/fmath.hpp"
+#include "azimuth/core/math/quaternion.hpp"
 
 namespace azimuth {
 

@@ -29,8 +29,8 @@ Command addEval(CLI::App& app);
 Command addAblate(CLI::App& app);
 Command addFilters(CLI::App& app);
 
-/// The bits of fuse's status column, in words (azimuth filters --status).
-extern const char* const kStatusHelp;
+/// The status bits, from the core's table: aligned text, or a Markdown table (docs/status.md).
+std::string statusHelp(bool markdown);
 /// A finite number in [lo, hi] (CLI11's own range checks let NaN through).
 CLI::Validator finiteIn(double lo, double hi);
 /// Every filter with its parameters, or one (`azimuth filters NAME`).

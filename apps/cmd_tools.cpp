@@ -78,9 +78,10 @@ Command addFilters(CLI::App& app) {
   filters->add_option("NAME", a->name, "one filter's parameters");
   filters->add_flag("--markdown", a->markdown,
                     "the parameter tables as Markdown (docs/parameters.md)");
-  filters->add_flag("--status", a->status, "the bits of fuse's status column");
+  filters->add_flag("--status", a->status,
+                    "the bits of fuse's status column (with --markdown: docs/status.md)");
   return {filters, [a] {
-            std::cout << (a->status     ? std::string(kStatusHelp) + "\n"
+            std::cout << (a->status     ? statusHelp(a->markdown)
                           : a->markdown ? filterMarkdown()
                                         : filterHelp(a->name));
             return 0;

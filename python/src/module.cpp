@@ -294,30 +294,13 @@ py::dict magFit(const calib::MagCalibration& c) {
 PYBIND11_MODULE(_core, m) {
   m.doc() = "Azimuth's C++ core and host libraries (use the azimuth package, not this module)";
 
-  // Status bits, named as in include/azimuth/core/status.hpp.
-  py::dict flags;
-  flags["INITIALISED"] = static_cast<std::uint32_t>(kStatusInitialised);
-  flags["NOT_INITIALISED"] = static_cast<std::uint32_t>(kStatusNotInitialised);
-  flags["GYR_MISSING"] = static_cast<std::uint32_t>(kStatusGyrMissing);
-  flags["ACC_MISSING"] = static_cast<std::uint32_t>(kStatusAccMissing);
-  flags["MAG_MISSING"] = static_cast<std::uint32_t>(kStatusMagMissing);
-  flags["ACC_UNUSABLE"] = static_cast<std::uint32_t>(kStatusAccUnusable);
-  flags["MAG_UNUSABLE"] = static_cast<std::uint32_t>(kStatusMagUnusable);
-  flags["TILT_UPDATE"] = static_cast<std::uint32_t>(kStatusTiltUpdate);
-  flags["HEADING_UPDATE"] = static_cast<std::uint32_t>(kStatusHeadingUpdate);
-  flags["BAD_DT"] = static_cast<std::uint32_t>(kStatusBadDt);
-  flags["HEADING_UNKNOWN"] = static_cast<std::uint32_t>(kStatusHeadingUnknown);
-  flags["NUMERICAL_ERROR"] = static_cast<std::uint32_t>(kStatusNumericalError);
-  flags["REST"] = static_cast<std::uint32_t>(kStatusRest);
-  flags["ACC_REJECTED"] = static_cast<std::uint32_t>(kStatusAccRejected);
-  flags["MAG_REJECTED"] = static_cast<std::uint32_t>(kStatusMagRejected);
-  flags["MAG_NEW_FIELD"] = static_cast<std::uint32_t>(kStatusMagNewField);
-  flags["HARD_IRON"] = static_cast<std::uint32_t>(kStatusHardIron);
-  flags["GAP"] = static_cast<std::uint32_t>(kStatusGap);
-  flags["GYR_SATURATED"] = static_cast<std::uint32_t>(kStatusGyrSaturated);
-  flags["IMPLAUSIBLE"] = static_cast<std::uint32_t>(kStatusImplausible);
-  flags["TILT_REACQUIRED"] = static_cast<std::uint32_t>(kStatusTiltReacquired);
-  flags["HEADING_REACQUIRED"] = static_cast<std::uint32_t>(kStatusHeadingReacquired);
+  // Status bits: the core's table (include/azimuth/core/status.hpp).
+  py::dict flags, texts;
+  for (const auto& b : kStatusBits) {
+    flags[b.name] = b.bit;
+    texts[b.name] = std::string(b.text) + (b.default_filter_only ? " (qkf only)" : "");
+  }
+  m.attr("STATUS_TEXTS") = texts;
   m.attr("STATUS_FLAGS") = flags;
 
   m.def(

@@ -34,32 +34,9 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 std::string statusWords(std::uint32_t s) {
-  static const std::pair<std::uint32_t, const char*> kWords[] = {
-      {kStatusInitialised, "initialised"},
-      {kStatusNotInitialised, "not initialised"},
-      {kStatusGyrMissing, "gyro missing"},
-      {kStatusAccMissing, "accelerometer missing"},
-      {kStatusMagMissing, "magnetometer missing"},
-      {kStatusAccUnusable, "accelerometer unusable"},
-      {kStatusMagUnusable, "magnetometer unusable"},
-      {kStatusTiltUpdate, "tilt fused"},
-      {kStatusHeadingUpdate, "heading fused"},
-      {kStatusBadDt, "bad time step"},
-      {kStatusHeadingUnknown, "heading unknown"},
-      {kStatusNumericalError, "numerical error"},
-      {kStatusRest, "at rest (bias measured)"},
-      {kStatusAccRejected, "acceleration: accelerometer down-weighted"},
-      {kStatusMagRejected, "magnetic disturbance: magnetometer rejected"},
-      {kStatusMagNewField, "new magnetic field accepted"},
-      {kStatusHardIron, "hard iron subtracted"},
-      {kStatusGap, "gap in the samples"},
-      {kStatusGyrSaturated, "gyro saturated"},
-      {kStatusImplausible, "implausible reading refused"},
-      {kStatusTiltReacquired, "tilt re-acquired"},
-      {kStatusHeadingReacquired, "heading re-acquired"}};
   std::string out;
-  for (const auto& [bit, word] : kWords)
-    if (s & bit) out += (out.empty() ? "" : ", ") + std::string(word);
+  for (const auto& b : kStatusBits)
+    if (s & b.bit) out += (out.empty() ? "" : ", ") + std::string(b.label);
   return out;
 }
 

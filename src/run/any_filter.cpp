@@ -57,6 +57,10 @@ class Adapter final : public AnyFilter {
     if constexpr (std::is_same_v<F, Mahony<double>>) return -f_.state().integral;
     return AnyFilter::gyroBias();
   }
+  const parts::SampleClock<double>::State* sampleClock() const override {
+    if constexpr (std::is_same_v<F, Qkf<double>>) return &f_.state().clock;
+    return nullptr;
+  }
   void reset() override { f_.reset(); }
   std::string name() const override { return name_; }
   std::map<std::string, double> parameters() const override {

@@ -52,24 +52,27 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
 
 FusedRow Fuser::next(const io::ImuSample& s) {
   const double dt = first_ ? 0.0 : (options_.rate_hz > 0 ? 1.0 / options_.rate_hz : s.t - t_prev_);
-  // Gaps in the time stamps (dt well above the running period), for every filter.
+  // Gaps in the time stamps (dt well above the running period), for every filter: a filter with
+  // its own sample clock flags them itself; for the others one clock runs here.
+  const parts::SampleClock<double>::State* own = filter_.sampleClock();
   bool gap = false;
-  double nominal = clock_.nominal;
-  if (!first_ && options_.rate_hz <= 0) {
-    using Clock = parts::SampleClock<double>;
-    const auto d = Clock::update(clock_, dt);
-    gap = d.gap || (dt > Clock::kMaxDt && nominal > 0);
+  double nominal = own ? own->nominal : clock_.nominal;
+  if (!own && !first_ && options_.rate_hz <= 0) {
+    const auto d = parts::SampleClock<double>::update(clock_, dt);
+    gap = d.gap || (dt > DtLimits<double>::kMax && nominal > 0);
   }
   first_ = false;
   t_prev_ = s.t;
   FusedRow row = update(s.gyr_b, s.acc_b, s.mag_b, dt);
+  if (own) gap = (row.status & kStatusGap) != 0;
   if (gap) {
     row.status |= kStatusGap;
     ++sum_.gaps;
     sum_.gap_s += dt - nominal;
     if (nominal > 0) sum_.lost_rows += std::max(0L, std::lround(dt / nominal) - 1);
   }
-  sum_.period_s = options_.rate_hz > 0 ? 1.0 / options_.rate_hz : clock_.nominal;
+  sum_.period_s =
+      options_.rate_hz > 0 ? 1.0 / options_.rate_hz : (own ? own->nominal : clock_.nominal);
   row.in = &s;
   return row;
 }

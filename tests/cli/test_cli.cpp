@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "azimuth/core/status.hpp"
 #include "cli_support.hpp"
 
 namespace fs = std::filesystem;
@@ -290,6 +291,30 @@ TEST(Cli, ParameterDocsAreGeneratedFromTheCoreTables) {
     const std::string name = l.substr(4, l.find(' ', 4) - 4);
     EXPECT_NE(md.out.find("| `" + name + "`"), std::string::npos) << name;
   }
+}
+
+// docs/status.md is `azimuth filters --status --markdown`, and the plain help lists every bit of
+// the core's table with its name and text: the bits are described in one place.
+TEST(Cli, StatusDocsAndHelpAreTheCoreTable) {
+  const Result md = runCli("filters --status --markdown");
+  ASSERT_EQ(md.code, 0) << md.out;
+  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / "docs" / "status.md");
+  ASSERT_TRUE(f.good());
+  std::stringstream doc;
+  doc << f.rdbuf();
+  EXPECT_EQ(doc.str(), md.out)
+      << "docs/status.md is stale: regenerate it with azimuth filters --status --markdown";
+  const Result plain = runCli("filters --status");
+  ASSERT_EQ(plain.code, 0);
+  std::uint32_t all = 0;
+  for (const auto& b : azimuth::kStatusBits) {
+    EXPECT_EQ(all & b.bit, 0u) << b.name << " shares a bit";
+    all |= b.bit;
+    EXPECT_NE(plain.out.find(std::to_string(b.bit) + " " + b.name), std::string::npos) << b.name;
+    EXPECT_NE(plain.out.find(b.text), std::string::npos) << b.name;
+  }
+  EXPECT_EQ(all, (1u << (sizeof(azimuth::kStatusBits) / sizeof(azimuth::kStatusBits[0]))) - 1)
+      << "the table skips a bit";
 }
 
 // An output that is the input is refused before anything is opened: the recording survives.

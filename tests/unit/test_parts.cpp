@@ -185,19 +185,19 @@ namespace {
 const V3 kUp(0, 0, -9.81);  // specific force at rest in NED [m/s^2]
 }
 
-using Tilt = TiltMeasurement<double>;
+using TiltM = TiltMeasurement<double>;
 
 // One tilt measurement at 40 Hz measurement intervals, for the tests below.
 struct TiltRig {
   static constexpr double kDi = 0.025;  // [s]
-  Tilt::Params p;
-  Tilt::Coefficients c;
-  Tilt::State s;
+  TiltM::Params p;
+  TiltM::Coefficients c;
+  TiltM::State s;
   explicit TiltRig(bool robust = true) {
     p.robust = robust;
-    c = Tilt::setup(p, kDi);
+    c = TiltM::setup(p, kDi);
   }
-  std::tuple<Tilt::Params&, Tilt::Coefficients&, Tilt::State&> parts() { return {p, c, s}; }
+  std::tuple<TiltM::Params&, TiltM::Coefficients&, TiltM::State&> parts() { return {p, c, s}; }
 };
 
 // The lag Jacobian J says how a gyro bias error e shows in the low-passed tilt: an estimate that
@@ -222,7 +222,7 @@ TEST(TiltMeasurement, LagJacobianIsTheLowPassResponseToABiasError) {
     const Mat3<double> G = di * R;
     d -= G * e;
     const V3 acc_n = so3::exp<double>(-d).rotate(kUp);  // R_est f_b = Exp(-d) f_n
-    const auto out = Tilt::update(p, c, s, acc_n, G, 0.0, di);
+    const auto out = TiltM::update(p, c, s, acc_n, G, 0.0, di);
     ASSERT_TRUE(out.usable);
     const Eigen::Vector2d expected = d.head<2>() + out.J * e;
     worst = std::max(worst, (out.y - expected).norm());
@@ -241,7 +241,7 @@ TEST(TiltMeasurement, CorruptFirstSamplesFadeWithinThreeSeconds) {
   double t = 0, last_bad = 0;
   for (int k = 0; k < 400; ++k, t += di) {
     const V3 acc_n = k < 2 ? V3(30, -20, 5) : kUp;
-    const auto out = Tilt::update(p, c, s, acc_n, di * Mat3<double>::Identity(), 1e-4, di);
+    const auto out = TiltM::update(p, c, s, acc_n, di * Mat3<double>::Identity(), 1e-4, di);
     if (!out.usable || out.y.norm() > deg2rad(1.0)) last_bad = t;
   }
   EXPECT_LT(last_bad, 3.0);
@@ -257,14 +257,14 @@ TEST(TiltMeasurement, SustainedAccelerationIsRejectedForABoundedTime) {
   double t = 0, first_reject = -1, lost_at = -1;
   for (; t < 60 && lost_at < 0; t += di) {
     const V3 acc_n = t < 10 ? kUp : V3(3.0, 0, -9.81);  // 3 m/s^2 from 10 s on
-    const auto out = Tilt::update(p, c, s, acc_n, di * Mat3<double>::Identity(), 1e-6, di);
+    const auto out = TiltM::update(p, c, s, acc_n, di * Mat3<double>::Identity(), 1e-6, di);
     if (out.rejected && first_reject < 0) first_reject = t;
     if (out.lost) lost_at = t;
   }
   ASSERT_GT(first_reject, 10.0);
   EXPECT_LT(first_reject, 13.0);
   ASSERT_GT(lost_at, 0);
-  EXPECT_LE(lost_at - first_reject, Tilt::kMaxRejectTime + 1.0);
+  EXPECT_LE(lost_at - first_reject, TiltM::kMaxRejectTime + 1.0);
 }
 
 // A large innovation with the norm of gravity is the filter's own tilt being wrong (a gyro
@@ -277,7 +277,7 @@ TEST(TiltMeasurement, AWrongTiltWithANormalNormIsLostQuickly) {
   for (; t < 20 && lost_at < 0; t += di) {
     // From 10 s on the estimate is 20 deg off about x: the specific force arrives turned.
     const V3 acc_n = t < 10 ? kUp : so3::exp<double>(V3(deg2rad(20.0), 0, 0)).rotate(kUp);
-    const auto out = Tilt::update(p, c, s, acc_n, di * Mat3<double>::Identity(), 1e-6, di);
+    const auto out = TiltM::update(p, c, s, acc_n, di * Mat3<double>::Identity(), 1e-6, di);
     if (out.lost) lost_at = t;
   }
   // (While the low-pass moves between the two directions its output is shorter than g, which
@@ -404,14 +404,16 @@ TEST(HeadingMeasurement, APersistentlyWrongHeadingIsLostOnlyInACleanField) {
   for (double clean : {100.0, 10.0}) {
     H::State s;
     double lost_at = -1;
-    bool rejected = false;
+    // The noise of the field's direction without the robust weight: r = N^2 / dt |h|^2 / H^2.
+    const double r_white = c.noise_var * h.squaredNorm() / (h.x() * h.x() + h.y() * h.y());
+    double weight_factor = 0;
     for (double t = 0; t < 60 && lost_at < 0; t += di) {
       const auto out = H::update(
           p, c, s, h, [](double, double) { return 1e-6; }, clean, di);
-      rejected = rejected || out.rejected;
+      weight_factor = std::max(weight_factor, out.r / r_white);
       if (out.lost) lost_at = t;
     }
-    EXPECT_TRUE(rejected);
+    EXPECT_GT(weight_factor, 10.0) << "a 20 deg innovation keeps too much weight";
     if (clean >= H::kLostCleanTime) {
       EXPECT_GT(lost_at, H::kLostTime - 2 * di);
       EXPECT_LT(lost_at, H::kLostTime + 3 * H::kInnovationTau);

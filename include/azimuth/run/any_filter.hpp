@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "azimuth/core/math/euler.hpp"
+#include "azimuth/core/parts/sample_clock.hpp"
 
 namespace azimuth::run {
 
@@ -25,6 +26,9 @@ class AnyFilter {
   virtual Quaternion<double> quaternion() const = 0;
   /// Estimated gyro bias b_b [rad/s]; NaN for filters that do not estimate one.
   virtual Vec3<double> gyroBias() const { return Vec3<double>::Constant(std::nan("")); }
+  /// The filter's own sample clock (parts/sample_clock.hpp), for a filter that keeps one and
+  /// flags its gaps itself (qkf); nullptr for the others, whose gaps the caller detects.
+  virtual const parts::SampleClock<double>::State* sampleClock() const { return nullptr; }
   virtual void reset() = 0;
   virtual std::string name() const = 0;
   /// The parameters in effect, as name -> value (SI units).

@@ -63,7 +63,7 @@ class Complementary : public FilterBase<Complementary<T>, T, ComplementaryParams
     std::uint32_t flags = use.flags;
     const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
     if (!state_.initialised) {
-      if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, T(0.02), state_.q_nb,
+      if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, kMinHorizontalFieldRatio<T>, state_.q_nb,
                            state_.heading_known)) {
         return this->finish(flags | kStatusNotInitialised);
       }
@@ -82,7 +82,7 @@ class Complementary : public FilterBase<Complementary<T>, T, ComplementaryParams
     }
     if (use_mag) {
       const Vec3<T> h_n = q.rotate(mag_b);
-      if (std::hypot(h_n.x(), h_n.y()) > T(0.02) * h_n.norm()) {
+      if (std::hypot(h_n.x(), h_n.y()) > kMinHorizontalFieldRatio<T> * h_n.norm()) {
         // The field's azimuth in n should be the declination; the excess is heading error.
         const T err = wrapPi(std::atan2(h_n.y(), h_n.x()) - params_.declination);
         diag_.heading_error = -err;

@@ -134,7 +134,7 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
   const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
   if (!state_.initialised) {
     bool heading_known = false;
-    if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, T(0.02), state_.q_nb,
+    if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, kMinHorizontalFieldRatio<T>, state_.q_nb,
                          heading_known)) {
       return this->finish(flags | kStatusNotInitialised);
     }

@@ -15,6 +15,7 @@
 #include <type_traits>
 
 #include "azimuth/core/models/attitude.hpp"
+#include "azimuth/core/limits.hpp"
 #include "azimuth/core/status.hpp"
 
 namespace azimuth {
@@ -46,14 +47,6 @@ template <typename T>
 struct SampleUse {
   bool gyr = false, acc = false, mag = false;
   std::uint32_t flags = 0;  ///< kStatus{Gyr,Acc,Mag}Missing, AccUnusable, Implausible, BadDt
-};
-
-/// Shortest and longest dt [s] a filter predicts over: below, zero and subnormal periods (which
-/// would make covariances 0 / 0); above, a gap too long to integrate a gyro reading over.
-template <typename T>
-struct DtLimits {
-  static constexpr T kMin = T(1e-6);
-  static constexpr T kMax = T(5);
 };
 
 /// Validity of one sample: NaN components mark a missing sensor; readings beyond the physically
@@ -202,7 +195,7 @@ bool magneticStartUp(State& state, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
                      const SampleUse<T>& use, T declination, std::uint32_t& flags) {
   if (!state.initialised) {
     bool heading_known = false;
-    if (!initialAttitude(acc_b, mag_b, use.mag, declination, T(0.02), state.q_nb, heading_known)) {
+    if (!initialAttitude(acc_b, mag_b, use.mag, declination, kMinHorizontalFieldRatio<T>, state.q_nb, heading_known)) {
       flags |= kStatusNotInitialised;
       return true;
     }

@@ -42,7 +42,7 @@ struct PaperQkfParams {
   /// initialisation): large, i.e. the heading is left free.
   T free_heading_variance = T(100);
   /// Magnetometer samples whose horizontal field is below this fraction of |m| are not fused.
-  T min_horizontal_field_ratio = T(0.02);
+  T min_horizontal_field_ratio = kMinHorizontalFieldRatio<T>;
   /// Rate noise [rad/s per sample] assumed when a gyro sample is missing (zero rate is used).
   T missing_gyr_noise = T(0.5);
 

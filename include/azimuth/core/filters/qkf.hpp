@@ -329,8 +329,7 @@ void Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag
   bool heading = false;
   if (use_mag) {
     const Vec3<T> h = q.rotate(mag_b);
-    if (h.x() * h.x() + h.y() * h.y() > parts::HeadingMeasurement<T>::kMinHorizontalFraction *
-                                            parts::HeadingMeasurement<T>::kMinHorizontalFraction *
+    if (h.x() * h.x() + h.y() * h.y() > kMinHorizontalFieldRatio<T> * kMinHorizontalFieldRatio<T> *
                                             h.squaredNorm()) {
       const T az = fastAtan2(h.y(), h.x());
       q = so3::lplus(q, Vec3<T>(T(0), T(0), params_.declination - az));
@@ -373,7 +372,7 @@ std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
   }
   QkfInterval<T>& iv = s.interval;
   if (!clock.valid) {
-    if (dt > SampleClock<T>::kMaxDt) {
+    if (dt > DtLimits<T>::kMax) {
       // Too long to integrate over: the attitude is re-acquired from the sensors.
       s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
       s.kf.resetHeading(kUnknownSigma * kUnknownSigma);

@@ -86,13 +86,18 @@ T headingErrorFromTiltLevel(T yaw, T dip, T d_pitch, T d_roll) {
   return std::tan(dip) * (d_roll * std::cos(yaw) - d_pitch * std::sin(yaw));
 }
 
+/// A field whose horizontal part (in the level frame) is below this fraction of its norm has no
+/// usable azimuth (within 1.1 deg of the vertical): every filter leaves its heading alone then.
+template <typename T>
+constexpr T kMinHorizontalFieldRatio = T(0.02);
+
 /// Attitude q_nb (NED) from one accelerometer and one magnetometer sample, the paper's way:
 /// tilt by eqs. 9-10, heading by eqs. 1-2 plus the declination [rad, east positive], then eq. 27.
 /// Returns false (and leaves q untouched) when f_b is zero or the field has no horizontal
 /// component (|h_l,xy| < min_horizontal_ratio |h|).
 template <typename T>
 bool attitudeFromAccMag(const Vec3<T>& f_b, const Vec3<T>& h_b, T declination, Quaternion<T>& q_nb,
-                        T min_horizontal_ratio = T(0.02)) {
+                        T min_horizontal_ratio = kMinHorizontalFieldRatio<T>) {
   if (!(f_b.squaredNorm() > T(0)) || !(h_b.squaredNorm() > T(0))) return false;
   const Tilt<T> tilt = tiltFromAccel(f_b);
   const Vec3<T> h_l = levelField(h_b, tilt.pitch, tilt.roll);

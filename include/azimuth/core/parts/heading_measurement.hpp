@@ -19,15 +19,13 @@
 // it (and follows the field again).
 #pragma once
 
-#include "azimuth/core/math/types.hpp"
+#include "azimuth/core/models/attitude.hpp"
 
 namespace azimuth::parts {
 
 template <typename T>
 struct HeadingMeasurement {
   static constexpr T kRobustScale = T(1);
-  /// Factor on r beyond which the sample counts as rejected (flag only).
-  static constexpr T kRejectFactor = T(10);
   static constexpr T kInnovationTau = T(1);  ///< [s]
   static constexpr T kLostSigmas = T(5);
   static constexpr T kLostMinAngle = deg2rad(T(5));  ///< [rad]
@@ -35,7 +33,7 @@ struct HeadingMeasurement {
   static constexpr T kLostCleanTime = T(30);         ///< [s]
   static constexpr T kForgiveRate = T(0.5);          ///< [s per s]
   /// Below this horizontal fraction of |h| the field has no usable azimuth.
-  static constexpr T kMinHorizontalFraction = T(0.02);
+  static constexpr T kMinHorizontalFraction = kMinHorizontalFieldRatio<T>;
 
   struct Params {
     T noise_density = T(0.001);     ///< N_m relative to |h| [1/sqrt(Hz)]
@@ -53,7 +51,6 @@ struct HeadingMeasurement {
   };
   struct Decision {
     bool usable = false;
-    bool rejected = false;
     bool lost = false;
     T y = T(0), hx = T(0), hy = T(0), r = T(0);
   };
@@ -84,7 +81,6 @@ struct HeadingMeasurement {
     const T w =
         T(1) + d.y * d.y / (kRobustScale * kRobustScale * (spread + p.error_scale * p.error_scale));
     d.r *= w;
-    d.rejected = w > kRejectFactor;
     if (!s.primed) {
       s.y_lp = d.y;
       s.primed = true;

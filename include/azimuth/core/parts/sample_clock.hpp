@@ -1,6 +1,6 @@
 // The sample clock (heap-free): which dt are usable, the running nominal period, gaps, and when
 // a filter's rate-dependent coefficients must be recomputed.
-//   - dt is refused (not finite, <= kMinDt, or > kMaxDt): no prediction with it;
+//   - dt is refused (not finite, <= DtLimits::kMin, or > DtLimits::kMax): no prediction with it;
 //   - the nominal period follows the accepted dt slowly (jitter averages out); a dt outside the
 //     band kBand either side is not averaged in, and when the period really changes (kRetuneSamples
 //     in a row outside the band) the nominal period restarts from the new dt;
@@ -11,14 +11,12 @@
 
 #include <cmath>
 
+#include "azimuth/core/limits.hpp"
+
 namespace azimuth::parts {
 
 template <typename T>
 struct SampleClock {
-  /// Shortest usable period [s] (1 MHz); zero and subnormal dt are refused with it.
-  static constexpr T kMinDt = T(1e-6);
-  /// Longest period a prediction is made over [s]; beyond it the attitude is re-acquired.
-  static constexpr T kMaxDt = T(5);
   static constexpr T kGapFactor = T(3);
   static constexpr T kBand = T(1.5);
   /// Weight of one accepted dt in the nominal period.
@@ -39,7 +37,7 @@ struct SampleClock {
 
   AZIMUTH_INLINE static Decision update(State& s, T dt) {
     Decision d;
-    if (!std::isfinite(dt) || !(dt > kMinDt) || dt > kMaxDt) return d;
+    if (!std::isfinite(dt) || !(dt > DtLimits<T>::kMin) || dt > DtLimits<T>::kMax) return d;
     d.valid = true;
     if (!(s.nominal > T(0))) {
       s.nominal = dt;

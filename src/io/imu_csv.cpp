@@ -1,5 +1,7 @@
 #include "azimuth/io/imu_csv.hpp"
 
+#include "azimuth/core/math/frames.hpp"
+
 #include <cmath>
 
 namespace azimuth::io {
@@ -127,6 +129,25 @@ bool ImuCsvReader::next(ImuSample& s) {
     s.movement = 1;
   }
   return true;
+}
+
+ReferenceCsvWriter::ReferenceCsvWriter(const std::string& path, Digits digits)
+    : w_(path), digits_(digits) {
+  w_.writeHeader({"t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y",
+                  "mag_z", "qw", "qx", "qy", "qz", "movement", "ref_valid"});
+}
+
+void ReferenceCsvWriter::row(double t_s, const Vec3<double>& gyr_b, const Vec3<double>& acc_b,
+                             const Vec3<double>& mag_b, const Quaternion<double>& q_nb_ned,
+                             int movement) {
+  w_.field(t_s, 10);
+  for (const auto* v : {&gyr_b, &acc_b, &mag_b})
+    for (int i = 0; i < 3; ++i) w_.field((*v)(i), digits_.readings);
+  const Quaternion<double> q = nedToFrame(q_nb_ned, NavFrame::kEnu);
+  for (double c : {q.w, q.x, q.y, q.z}) w_.field(c, digits_.quaternion);
+  w_.field(static_cast<long>(movement));
+  w_.field(1L);
+  w_.endRow();
 }
 
 }  // namespace azimuth::io

@@ -21,8 +21,8 @@ std::string num(double v) {
 
 // The host-side description of one entry of a filter's parameter table.
 template <typename P>
-ParamInfo describe(const azimuth::ParamInfo<P>& e) {
-  ParamInfo i;
+ParamDescription describe(const azimuth::ParamInfo<P>& e) {
+  ParamDescription i;
   i.name = e.name;
   i.unit = e.unit;
   i.default_value = e.get(P{});
@@ -36,9 +36,9 @@ ParamInfo describe(const azimuth::ParamInfo<P>& e) {
 }
 
 template <typename F>
-std::vector<ParamInfo> paramInfos() {
+std::vector<ParamDescription> paramInfos() {
   using P = typename F::Params;
-  std::vector<ParamInfo> out;
+  std::vector<ParamDescription> out;
   for (const auto& e : P::table()) out.push_back(describe(e));
   return out;
 }
@@ -76,7 +76,7 @@ class Adapter final : public AnyFilter {
 
 struct Entry {
   std::string name, description;
-  std::function<std::vector<ParamInfo>()> infos;
+  std::function<std::vector<ParamDescription>()> infos;
   std::function<std::unique_ptr<AnyFilter>(const std::map<std::string, double>&)> make;
 };
 
@@ -125,7 +125,7 @@ const std::vector<Entry>& registry() {
 
 }  // namespace
 
-std::string rangeMessage(const ParamInfo& p, double value) {
+std::string rangeMessage(const ParamDescription& p, double value) {
   std::string allowed;
   if (!std::isfinite(value))
     allowed = "a finite number";

@@ -7,6 +7,7 @@
 #include "azimuth/core/math/euler.hpp"
 #include "azimuth/core/math/frames.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/io/imu_csv.hpp"
 #include "draw.hpp"
 
 namespace azimuth::sim {
@@ -359,22 +360,8 @@ void writeRawCsv(const std::string& path, const std::vector<Sample>& samples) {
 }
 
 void writeTruthCsv(const std::string& path, const std::vector<Sample>& samples) {
-  io::CsvWriter w(path);
-  w.writeHeader({"t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y",
-                 "mag_z", "qw", "qx", "qy", "qz", "movement", "ref_valid"});
-  for (const auto& x : samples) {
-    w.field(x.t, 10);
-    for (const auto* v : {&x.gyr_b, &x.acc_b, &x.mag_b})
-      for (int i = 0; i < 3; ++i) w.field((*v)(i), 10);
-    const Quaternion<double> q = nedToFrame(x.q_nb, NavFrame::kEnu);
-    w.field(q.w, 12);
-    w.field(q.x, 12);
-    w.field(q.y, 12);
-    w.field(q.z, 12);
-    w.field(static_cast<long>(x.movement));
-    w.field(1L);
-    w.endRow();
-  }
+  io::ReferenceCsvWriter w(path, {10, 12});
+  for (const auto& x : samples) w.row(x.t, x.gyr_b, x.acc_b, x.mag_b, x.q_nb, x.movement);
   w.close();
 }
 

@@ -13,6 +13,7 @@
 #include "azimuth/core/math/euler.hpp"
 #include "azimuth/core/math/frames.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/io/imu_csv.hpp"
 #include "draw.hpp"
 
 namespace azimuth::sim {
@@ -450,22 +451,8 @@ int writeZoo(const std::string& dir, unsigned seed, int count) {
   }
   for (const auto& m : members) {
     const auto rows = simulateZooMember(m);
-    io::CsvWriter w((fs::path(dir) / (m.name + ".csv.gz")).string());
-    w.writeHeader({"t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y",
-                   "mag_z", "qw", "qx", "qy", "qz", "movement", "ref_valid"});
-    for (const auto& r : rows) {
-      w.field(r.t, 10);
-      for (const auto* v : {&r.gyr, &r.acc, &r.mag})
-        for (int i = 0; i < 3; ++i) w.field((*v)(i), 9);
-      const Q q = nedToFrame(r.q_nb, NavFrame::kEnu);
-      w.field(q.w, 10);
-      w.field(q.x, 10);
-      w.field(q.y, 10);
-      w.field(q.z, 10);
-      w.field(static_cast<long>(r.movement));
-      w.field(1L);
-      w.endRow();
-    }
+    io::ReferenceCsvWriter w((fs::path(dir) / (m.name + ".csv.gz")).string(), {9, 10});
+    for (const auto& r : rows) w.row(r.t, r.gyr, r.acc, r.mag, r.q_nb, r.movement);
     w.close();
   }
   return static_cast<int>(members.size());

@@ -83,4 +83,24 @@ class ImuCsvReader {
   long rows_ = 0;
 };
 
+/// Writes a recording in the layout ImuCsvReader reads (BROAD's): t_s, gyr [rad/s], acc
+/// [m/s^2], mag, the reference qw..qz (sensor to ENU, converted from the q_nb NED given),
+/// movement, ref_valid (1). The simulator's truth and the sensor zoo write through it.
+class ReferenceCsvWriter {
+ public:
+  /// Significant digits of the readings and of the quaternion.
+  struct Digits {
+    int readings = 10;
+    int quaternion = 12;
+  };
+  ReferenceCsvWriter(const std::string& path, Digits digits);
+  void row(double t_s, const Vec3<double>& gyr_b, const Vec3<double>& acc_b,
+           const Vec3<double>& mag_b, const Quaternion<double>& q_nb_ned, int movement);
+  void close() { w_.close(); }
+
+ private:
+  CsvWriter w_;
+  Digits digits_;
+};
+
 }  // namespace azimuth::io

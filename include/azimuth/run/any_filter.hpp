@@ -36,7 +36,7 @@ class AnyFilter {
 };
 
 /// One parameter, as the core's table describes it (include/azimuth/core/params.hpp).
-struct ParamInfo {
+struct ParamDescription {
   std::string name;
   std::string unit;  ///< of the value as typed
   double default_value = 0;
@@ -50,7 +50,7 @@ struct ParamInfo {
 struct FilterInfo {
   std::string name;
   std::string description;
-  std::vector<ParamInfo> params;
+  std::vector<ParamDescription> params;
 };
 
 /// The filters available by name.
@@ -58,7 +58,7 @@ std::vector<FilterInfo> availableFilters();
 /// One filter's description; throws std::invalid_argument naming the filters for an unknown name.
 FilterInfo filterInfo(const std::string& name);
 /// "parameter 'x' must be in [a, b] unit (got v; help)".
-std::string rangeMessage(const ParamInfo& p, double value);
+std::string rangeMessage(const ParamDescription& p, double value);
 
 /// Creates a filter by name with parameters overridden by `overrides` (name -> value).
 /// Throws std::invalid_argument naming an unknown filter or parameter.

@@ -44,27 +44,17 @@ struct ComplementaryDiagnostics {
 };
 
 template <typename T>
-class Complementary : public FilterBase<Complementary<T>, T, ComplementaryParams<T>,
-                                        ComplementaryState<T>, ComplementaryDiagnostics<T>> {
-  using Base = FilterBase<Complementary<T>, T, ComplementaryParams<T>, ComplementaryState<T>,
-                          ComplementaryDiagnostics<T>>;
-  using Base::diag_;
-  using Base::params_;
-  using Base::state_;
+class Complementary : public AZIMUTH_FILTER_BASE(Complementary) {
+  AZIMUTH_FILTER_PREAMBLE(Complementary)
 
  public:
-  using typename Base::Params;
-  using typename Base::State;
-
-  explicit Complementary(const Params& p = Params()) : Base(p) {}
-
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
     const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
     std::uint32_t flags = use.flags;
     const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
     if (!state_.initialised) {
-      if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, kMinHorizontalFieldRatio<T>, state_.q_nb,
-                           state_.heading_known)) {
+      if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, kMinHorizontalFieldRatio<T>,
+                           state_.q_nb, state_.heading_known)) {
         return this->finish(flags | kStatusNotInitialised);
       }
       state_.initialised = true;

@@ -58,18 +58,10 @@ struct EkfDiagnostics {
 };
 
 template <typename T>
-class Ekf : public FilterBase<Ekf<T>, T, EkfParams<T>, EkfState<T>, EkfDiagnostics<T>> {
-  using Base = FilterBase<Ekf<T>, T, EkfParams<T>, EkfState<T>, EkfDiagnostics<T>>;
-  using Base::diag_;
-  using Base::params_;
-  using Base::state_;
+class Ekf : public AZIMUTH_FILTER_BASE(Ekf) {
+  AZIMUTH_FILTER_PREAMBLE(Ekf)
 
  public:
-  using typename Base::Params;
-  using typename Base::State;
-
-  explicit Ekf(const Params& p = Params()) : Base(p) {}
-
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt);
 
   /// h(q) and H = dh/dq for the accelerometer (rows 0-2) and magnetometer (rows 3-5).
@@ -134,8 +126,8 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
   const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
   if (!state_.initialised) {
     bool heading_known = false;
-    if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, kMinHorizontalFieldRatio<T>, state_.q_nb,
-                         heading_known)) {
+    if (!initialAttitude(acc_b, mag_b, use_mag, params_.declination, kMinHorizontalFieldRatio<T>,
+                         state_.q_nb, heading_known)) {
       return this->finish(flags | kStatusNotInitialised);
     }
     const T st2 = (params_.acc_noise / acc_b.norm()) * (params_.acc_noise / acc_b.norm());

@@ -14,14 +14,14 @@
 
 #include <type_traits>
 
-#include "azimuth/core/models/attitude.hpp"
 #include "azimuth/core/limits.hpp"
+#include "azimuth/core/models/attitude.hpp"
 #include "azimuth/core/status.hpp"
 
 namespace azimuth {
 
 enum class Propagation : std::uint8_t {
-  kExponential,  ///< q_k = q_{k-1} * exp(w dt / 2): exact for a constant rate over dt
+  kExponential,  ///< q_k = q_{k-1} * Exp(w dt) (rotation vector w dt): exact at a constant rate
   kFirstOrder,   ///< eq. 24 as printed: q_k = (I + Omega[w] dt) q_{k-1}
 };
 
@@ -186,6 +186,26 @@ class FilterBase {
   const Derived& self() const { return static_cast<const Derived&>(*this); }
 };
 
+/// The base of a filter class Name<T> whose types are NameParams<T>, NameState<T> and
+/// NameDiagnostics<T>, and the preamble that opens its body: the base's members, the public type
+/// names and the constructor from Params. Every filter of the core is declared with the two:
+///   template <typename T> class Ekf : public AZIMUTH_FILTER_BASE(Ekf) {
+///   AZIMUTH_FILTER_PREAMBLE(Ekf) ...
+#define AZIMUTH_FILTER_BASE(Name) \
+  ::azimuth::FilterBase<Name<T>, T, Name##Params<T>, Name##State<T>, Name##Diagnostics<T>>
+#define AZIMUTH_FILTER_PREAMBLE(Name)                    \
+  using Base = AZIMUTH_FILTER_BASE(Name);                \
+  using Base::diag_;                                     \
+  using Base::params_;                                   \
+  using Base::state_;                                    \
+                                                         \
+ public:                                                 \
+  using typename Base::Params;                           \
+  using typename Base::State;                            \
+  explicit Name(const Params& p = Params()) : Base(p) {} \
+                                                         \
+ private:
+
 /// Start of an update of the filters whose field reference lies in the magnetic north-down plane
 /// (Madgwick, Mahony): the first usable sample initialises the attitude, expressed relative to
 /// magnetic north. Returns true when the update ends here (initialised now, not possible yet, or
@@ -195,7 +215,8 @@ bool magneticStartUp(State& state, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
                      const SampleUse<T>& use, T declination, std::uint32_t& flags) {
   if (!state.initialised) {
     bool heading_known = false;
-    if (!initialAttitude(acc_b, mag_b, use.mag, declination, kMinHorizontalFieldRatio<T>, state.q_nb, heading_known)) {
+    if (!initialAttitude(acc_b, mag_b, use.mag, declination, kMinHorizontalFieldRatio<T>,
+                         state.q_nb, heading_known)) {
       flags |= kStatusNotInitialised;
       return true;
     }

@@ -41,20 +41,10 @@ struct MadgwickDiagnostics {
 };
 
 template <typename T>
-class Madgwick : public FilterBase<Madgwick<T>, T, MadgwickParams<T>, MadgwickState<T>,
-                                   MadgwickDiagnostics<T>> {
-  using Base =
-      FilterBase<Madgwick<T>, T, MadgwickParams<T>, MadgwickState<T>, MadgwickDiagnostics<T>>;
-  using Base::diag_;
-  using Base::params_;
-  using Base::state_;
+class Madgwick : public AZIMUTH_FILTER_BASE(Madgwick) {
+  AZIMUTH_FILTER_PREAMBLE(Madgwick)
 
  public:
-  using typename Base::Params;
-  using typename Base::State;
-
-  explicit Madgwick(const Params& p = Params()) : Base(p) {}
-
   /// The objective f(q) and its Jacobian (rows 0-2 gravity, 3-5 field).
   static void objective(const Quaternion<T>& q, const Vec3<T>& a, const Vec3<T>* m,
                         Eigen::Matrix<T, 6, 1>& f, Eigen::Matrix<T, 6, 4>& J) {

@@ -40,19 +40,10 @@ struct MahonyDiagnostics {
 };
 
 template <typename T>
-class Mahony
-    : public FilterBase<Mahony<T>, T, MahonyParams<T>, MahonyState<T>, MahonyDiagnostics<T>> {
-  using Base = FilterBase<Mahony<T>, T, MahonyParams<T>, MahonyState<T>, MahonyDiagnostics<T>>;
-  using Base::diag_;
-  using Base::params_;
-  using Base::state_;
+class Mahony : public AZIMUTH_FILTER_BASE(Mahony) {
+  AZIMUTH_FILTER_PREAMBLE(Mahony)
 
  public:
-  using typename Base::Params;
-  using typename Base::State;
-
-  explicit Mahony(const Params& p = Params()) : Base(p) {}
-
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
     const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
     std::uint32_t flags = use.flags;

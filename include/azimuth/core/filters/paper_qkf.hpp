@@ -2,7 +2,7 @@
 //
 // State: x = q_nb (Hamilton, scalar first, NED navigation frame), covariance P (4x4).
 // Prediction (eqs. 18-26): q_k^- = A_k q_{k-1}, with the body rate w_b [rad/s] of the gyro:
-//   exponential (default): A = rightMatrix(exp(w dt / 2)), exact for a rate constant over dt;
+//   exponential (default): A = rightMatrix(Exp(w dt)), exact for a rate constant over dt;
 //   first order (eq. 24):  A = I + Omega[w] dt, Omega[w] = rightMatrix((0, w)) / 2 (eq. 19).
 //   Q_k = (dt/2)^2 Xi(q) Sigma_g Xi(q)^T, Sigma_g = sigma_g^2 I (eqs. 25-26).
 // Measurement (eqs. 27-28): z = the quaternion from the Euler angles of the accelerometer
@@ -87,20 +87,10 @@ struct PaperQkfDiagnostics {
 };
 
 template <typename T>
-class PaperQkf : public FilterBase<PaperQkf<T>, T, PaperQkfParams<T>, PaperQkfState<T>,
-                                   PaperQkfDiagnostics<T>> {
-  using Base =
-      FilterBase<PaperQkf<T>, T, PaperQkfParams<T>, PaperQkfState<T>, PaperQkfDiagnostics<T>>;
-  using Base::diag_;
-  using Base::params_;
-  using Base::state_;
+class PaperQkf : public AZIMUTH_FILTER_BASE(PaperQkf) {
+  AZIMUTH_FILTER_PREAMBLE(PaperQkf)
 
  public:
-  using typename Base::Params;
-  using typename Base::State;
-
-  explicit PaperQkf(const Params& params = Params()) : Base(params) {}
-
   /// One step: prediction with gyr_b [rad/s] over dt [s], then the measurement update with
   /// acc_b [m/s^2] and mag_b [uT] (body frame). NaN components mark a missing sample.
   /// The first call with a valid acc (+ mag) initialises the attitude and skips prediction.

@@ -183,15 +183,10 @@ struct QkfDiagnostics {
 };
 
 template <typename T>
-class Qkf : public FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>> {
-  using Base = FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnostics<T>>;
-  using Base::diag_;
-  using Base::params_;
-  using Base::state_;
+class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
+  AZIMUTH_FILTER_PREAMBLE(Qkf)
 
  public:
-  using typename Base::Params;
-  using typename Base::State;
   using Coefficients = QkfCoefficients<T>;
 
   // Named constants of the composition (the parts hold their own).
@@ -239,8 +234,6 @@ class Qkf : public FilterBase<Qkf<T>, T, QkfParams<T>, QkfState<T>, QkfDiagnosti
   static constexpr T kRestGateSigmas = T(4);
   /// Direction tolerances of the rest test: this many sigmas of the low-passed direction noise.
   static constexpr T kRestDirSigmas = T(6);
-
-  explicit Qkf(const Params& p = Params()) : Base(p) {}
 
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt);
 
@@ -329,8 +322,8 @@ void Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag
   bool heading = false;
   if (use_mag) {
     const Vec3<T> h = q.rotate(mag_b);
-    if (h.x() * h.x() + h.y() * h.y() > kMinHorizontalFieldRatio<T> * kMinHorizontalFieldRatio<T> *
-                                            h.squaredNorm()) {
+    if (h.x() * h.x() + h.y() * h.y() >
+        kMinHorizontalFieldRatio<T> * kMinHorizontalFieldRatio<T> * h.squaredNorm()) {
       const T az = fastAtan2(h.y(), h.x());
       q = so3::lplus(q, Vec3<T>(T(0), T(0), params_.declination - az));
       heading = true;

@@ -90,7 +90,8 @@ struct Quaternion {
     return q.normalized();
   }
 
-  /// Rotation by |r| rad about r/|r| (the exponential map of a rotation vector).
+  /// Exp(r): rotation by |r| rad about r/|r| (the exponential map of a rotation vector r; the
+  /// quaternion exponential of the pure quaternion (0, r / 2)).
   static Quaternion exp(const Vec3<T>& r) {
     const T a = r.norm();
     const T half = T(0.5) * a;
@@ -137,7 +138,7 @@ Mat4<T> rightMatrix(const Quaternion<T>& q) {
 }
 
 /// Xi(q) of eq. 25 (corrected): q * (0, u) = Xi(q) u, a 4x3 matrix. Body-frame perturbation:
-/// q * exp(d/2) ~ q + Xi(q) d / 2.
+/// q * Exp(d) ~ q + Xi(q) d / 2 (Exp(d) = exp of the pure quaternion (0, d / 2), see exp()).
 template <typename T>
 Eigen::Matrix<T, 4, 3> xiMatrix(const Quaternion<T>& q) {
   Eigen::Matrix<T, 4, 3> m;
@@ -148,7 +149,7 @@ Eigen::Matrix<T, 4, 3> xiMatrix(const Quaternion<T>& q) {
   return m;
 }
 
-/// (0, u) * q = psiMatrix(q) u: navigation-frame perturbation, exp(d/2) * q ~ q + Psi(q) d / 2.
+/// (0, u) * q = psiMatrix(q) u: navigation-frame perturbation, Exp(d) * q ~ q + Psi(q) d / 2.
 template <typename T>
 Eigen::Matrix<T, 4, 3> psiMatrix(const Quaternion<T>& q) {
   Eigen::Matrix<T, 4, 3> m;

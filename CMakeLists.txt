@@ -67,6 +67,18 @@ function(azimuth_host_library name)
   target_compile_options(azimuth_${name} PRIVATE ${AZIMUTH_WARNINGS})
 endfunction()
 
+# Files of the tree (HTML, CSS, JS) compiled into a library as azimuth::assets::SYMBOL (a
+# NUL-terminated char array), regenerated when the file changes.
+function(azimuth_embed target symbol file)
+  set(out ${PROJECT_BINARY_DIR}/embedded/${symbol}.cpp)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/${file} -DOUT=${out} -DSYMBOL=${symbol}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${PROJECT_SOURCE_DIR}/${file} ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+    COMMENT "Embedding ${file}" VERBATIM)
+  target_sources(${target} PRIVATE ${out})
+endfunction()
+
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # azimuth::io — streaming CSV (gzip, stdin) and IMU recordings.
@@ -86,6 +98,7 @@ find_package(Threads REQUIRED)
 azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp src/eval/ablation.cpp
   src/eval/plot.cpp src/eval/html.cpp PUBLIC azimuth_core azimuth_run
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+azimuth_embed(azimuth_eval kReportCss src/eval/report.css)
 
 # azimuth::live — streaming from a device, a socket or stdin; replay; the live page; live
 # magnetometer calibration. The page is served with Debian's cpp-httplib.
@@ -94,6 +107,9 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 azimuth_host_library(live SOURCES src/live/source.cpp src/live/stream.cpp src/live/server.cpp
   src/live/page.cpp src/live/live_calibration.cpp
   PUBLIC azimuth_run azimuth_calib azimuth_io azimuth_core PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+azimuth_embed(azimuth_live kLiveHtml src/live/page/live.html)
+azimuth_embed(azimuth_live kLiveCss src/live/page/live.css)
+azimuth_embed(azimuth_live kLiveJs src/live/page/live.js)
 
 # azimuth::paper — the reproduction of the paper's experiments (`azimuth paper`).
 azimuth_host_library(paper SOURCES src/paper/paper.cpp

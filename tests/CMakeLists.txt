@@ -60,3 +60,11 @@ set_tests_properties(install_consumer PROPERTIES LABELS install)
 # Regenerates the bundled example recording (examples/synthetic_rotation.csv.gz).
 add_executable(make_example support/make_example.cpp)
 target_link_libraries(make_example PRIVATE azimuth_test_support ZLIB::ZLIB)
+
+# Lint of the files that are not C++: the live page's script parses (node --check), when Node.js
+# is installed; without it the test reports that it skipped.
+find_program(AZIMUTH_NODE node)
+add_test(NAME lint_live_page_script
+  COMMAND sh -c "if [ ! -x \"$0\" ]; then echo 'node not found: skipped'; exit 77; fi; \"$0\" --check \"$1\""
+          "${AZIMUTH_NODE}" ${PROJECT_SOURCE_DIR}/src/live/page/live.js)
+set_tests_properties(lint_live_page_script PROPERTIES LABELS lint SKIP_RETURN_CODE 77)

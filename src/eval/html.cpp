@@ -1,5 +1,9 @@
 #include "azimuth/eval/html.hpp"
 
+namespace azimuth::assets {
+extern const char kReportCss[];  // src/eval/report.css, embedded at build time
+}  // namespace azimuth::assets
+
 namespace azimuth::eval {
 
 std::string escapeXml(const std::string& text) {
@@ -71,24 +75,8 @@ std::string HtmlPage::str() const {
          "<title>" +
          escapeXml(title) +
          "</title>\n"
-         "<style>\n"
-         "body{font-family:system-ui,sans-serif;max-width:1250px;margin:1em auto;padding:0 1em;"
-         "color:#222;line-height:1.4}\n"
-         "table{border-collapse:collapse;margin:.8em 0}\n"
-         "caption{font-weight:600;text-align:left;padding:.3em 0}\n"
-         "th,td{border:1px solid #ccc;padding:.2em .5em}\n"
-         "th{background:#f3f3f3}\n"
-         "td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\n"
-         "td.ref{color:#555;font-style:italic}\n"
-         "td.best{background:#e4f4e4;font-weight:600}\n"
-         ".mark{color:#2a7a2a}\n"
-         "figure{margin:1em 0}\n"
-         ".panels{display:flex;flex-wrap:wrap;gap:8px}\n"
-         ".panels img{max-width:100%;height:auto;border:1px solid #eee}\n"
-         "figcaption{font-weight:600}\n"
-         "p.reading{max-width:60em}\n"
-         "@media print{body{max-width:none;font-size:10pt}figure,table{break-inside:avoid}"
-         ".panels img{max-width:48%}}\n"
+         "<style>\n" +
+         std::string(assets::kReportCss) +
          "</style></head>\n<body>\n<h1>" +
          escapeXml(title) + "</h1>\n" + body + "</body></html>\n";
 }

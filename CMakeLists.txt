@@ -164,12 +164,18 @@ if(AZIMUTH_PYTHON)
   target_link_libraries(azimuth_python PRIVATE azimuth_calib azimuth_sim azimuth_eval azimuth_run
     azimuth_io azimuth_core)
   target_compile_options(azimuth_python PRIVATE ${AZIMUTH_WARNINGS})
+  target_compile_definitions(azimuth_python PRIVATE AZIMUTH_VERSION="${PROJECT_VERSION}")
   set_target_properties(azimuth_python PROPERTIES OUTPUT_NAME _core
     LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/azimuth)
+  # The pure-Python layer beside it, copied whenever a file changes.
   file(GLOB azimuth_py CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/azimuth/*)
+  set(azimuth_py_copies)
   foreach(f ${azimuth_py})
     get_filename_component(n ${f} NAME)
-    add_custom_command(TARGET azimuth_python POST_BUILD
-      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${PROJECT_BINARY_DIR}/python/azimuth/${n})
+    set(dst ${PROJECT_BINARY_DIR}/python/azimuth/${n})
+    add_custom_command(OUTPUT ${dst} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${dst} DEPENDS ${f})
+    list(APPEND azimuth_py_copies ${dst})
   endforeach()
+  add_custom_target(azimuth_python_files DEPENDS ${azimuth_py_copies})
+  add_dependencies(azimuth_python azimuth_python_files)
 endif()

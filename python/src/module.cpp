@@ -302,6 +302,7 @@ PYBIND11_MODULE(_core, m) {
   }
   m.attr("STATUS_TEXTS") = texts;
   m.attr("STATUS_FLAGS") = flags;
+  m.attr("__version__") = AZIMUTH_VERSION;
 
   m.def(
       "filters",

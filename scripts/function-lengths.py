@@ -19,6 +19,8 @@ import sys
 KINDS = ('.cpp', '.hpp', '.h', '.cc', '.c')
 DEFAULT_DIRS = ['src', 'include', 'apps', 'python', 'tests', 'bench', 'embedded', 'fuzz']
 SCOPE = re.compile(r'\b(namespace|class|struct|union|enum)\b|extern\s*"C"')
+# A declaration that opens a class or namespace, whatever follows its name (bases, macros).
+SCOPE_HEAD = re.compile(r'^\s*(template\s*<[^{;]*>\s*)?(namespace|class|struct|union|enum)\b')
 
 
 def strip(text):
@@ -87,7 +89,8 @@ def functions(text):
         if c == '{':
             if all(k == 'scope' for k in stack):
                 header = s[header_start:i]
-                if SCOPE.search(header) and '(' not in header.split('{')[-1].split('=')[0]:
+                if SCOPE_HEAD.match(header) or (
+                        SCOPE.search(header) and '(' not in header.split('{')[-1].split('=')[0]):
                     kind = 'scope'
                 elif '(' in header and not re.search(r'=\s*$', header):
                     kind = 'function'

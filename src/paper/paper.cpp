@@ -118,47 +118,139 @@ struct ModeResult {
   double yaw = 0, pitch = 0, roll = 0;  // max abs errors [deg]
 };
 
+// The paper's modes in the order of its Table 5 (static, pitch-dynamic, roll-dynamic). Its Fig. 3
+// is the static mode, Fig. 4 the roll-dynamic, Fig. 5 the pitch-dynamic: the figures follow the
+// table's order here, so Fig. 5 comes before Fig. 4.
+struct Mode {
+  std::string scenario, title, fig, paper_fig;
+};
+const std::vector<Mode> kModes = {{"mode1-static", "Mode 1 (static)", "fig3", "Fig. 3"},
+                                  {"mode2b-pitch", "Mode 2(b) (pitch dynamic)", "fig5", "Fig. 5"},
+                                  {"mode2a-roll", "Mode 2(a) (roll dynamic)", "fig4", "Fig. 4"}};
+/// Table 5 as printed: maximum yaw error [deg] of the q-KF, EKF and CF in each mode.
+constexpr double kPaperTable5[3][3] = {{0.1, 0.2, 0.8}, {2.5, 3.2, 3.8}, {2.8, 3.6, 3.9}};
+
+/// Each angle of one mode over time, of the reference and of each estimate, and its error [deg].
+struct ModeTraces {
+  std::vector<double> t;
+  std::map<std::string, std::array<std::vector<double>, 3>> angle, error;  // yaw, pitch, roll
+  void push(const std::string& who, const EulerZYX<double>& e, const EulerZYX<double>& et) {
+    angle[who][0].push_back(rad2deg(wrapTwoPi(e.yaw)));
+    angle[who][1].push_back(rad2deg(e.pitch));
+    angle[who][2].push_back(rad2deg(e.roll));
+    error[who][0].push_back(rad2deg(wrapPi(e.yaw - et.yaw)));
+    error[who][1].push_back(rad2deg(e.pitch - et.pitch));
+    error[who][2].push_back(rad2deg(wrapPi(e.roll - et.roll)));
+  }
+};
+
+// The reproduction, one method per step of the page, in the page's order.
+class PaperReport {
+ public:
+  PaperReport(const Options& o, std::ostream& os) : o_(o), os_(os), r_{os, {}} {}
+  int run();
+
+ private:
+  void introduction();
+  void magnetometerFits();
+  void table1();
+  void table1Sensitivities();
+  void figure1();
+  void accelerometer();
+  void gyroscope();
+  void table4();
+  void figure2();
+  void fusionSetup();
+  ModeTraces runMode(std::size_t mi);
+  void modeFigure(std::size_t mi, ModeTraces& tr);
+  void table5();
+  void attitudeTable();
+  void summary();
+
+  const Options& o_;
+  std::ostream& os_;
+  Report r_;
+  nlohmann::json shown_;  // one figure of each table as the page shows it (summary.json)
+  const sim::EarthField field_;
+  sim::SensorConfig sensors_;
+  calib::MagCalibration sep_, ell_, tra_;
+  calib::AccelCalibration acc_;
+  calib::GyroCalibration gyr_;
+  SensorCalibration<double> cal_;
+  std::vector<std::pair<std::string, std::map<std::string, double>>> filters_;
+  std::map<std::string, std::string> pretty_;
+  std::map<std::string, const char*> colors_;
+  std::vector<Mode> modes_ = kModes;
+  std::map<std::string, std::vector<ModeResult>> results_;
+  std::vector<ModeResult> measured_;
+};
+
 }  // namespace
 
-int run(const Options& o, std::ostream& os) {
-  fs::create_directories(fs::path(o.out_dir) / "plots");
-  Report r{os, {}};
-  nlohmann::json shown;  // one figure of each table as the page shows it (summary.json)
-  r.page.title = "Chu et al. 2017, reproduced on the simulator";
-  os << r.page.title << "\n";
-  const sim::EarthField field;
-  sim::SensorConfig sensors = paper::sensors(field);
-  sensors.seed = o.seed;
-  r.paragraph(
+int PaperReport::run() {
+  fs::create_directories(fs::path(o_.out_dir) / "plots");
+  r_.page.title = "Chu et al. 2017, reproduced on the simulator";
+  os_ << r_.page.title << "\n";
+  sensors_ = paper::sensors(field_);
+  sensors_.seed = o_.seed;
+  introduction();
+  // ---- Section 3: calibration ----
+  magnetometerFits();
+  table1();
+  table1Sensitivities();
+  figure1();
+  accelerometer();
+  gyroscope();
+  // ---- Table 4 / Fig. 2 ----
+  table4();
+  figure2();
+  // ---- Section 5: the fusion modes ----
+  fusionSetup();
+  for (std::size_t mi = 0; mi < modes_.size(); ++mi) {
+    ModeTraces tr = runMode(mi);
+    modeFigure(mi, tr);
+  }
+  table5();
+  attitudeTable();
+  summary();
+  return 0;
+}
+
+void PaperReport::introduction() {
+  r_.paragraph(
       "Chu et al., \"Magnetic Orientation System Based on Magnetometer, Accelerometer and "
       "Gyroscope\", CAAI Trans. Intell. Technol. 2017: its calibrations (section 3), heading "
       "accuracy (Table 4) and fusion modes (section 5) rerun on Azimuth's simulator of the sensors "
       "and the 3-D rotation platform (seed " +
-      std::to_string(o.seed) +
+      std::to_string(o_.seed) +
       "). The simulated sensors "
       "carry the paper's calibration results as their true errors; noise per sample: gyro " +
-      f("%.3f", rad2deg(sensors.gyr_noise)) + " deg/s, accelerometer " +
-      f("%.3f", sensors.acc_noise) + " m/s^2, magnetometer " + f("%.3f", sensors.mag_noise) +
-      " uT; " + f("%.0f", sensors.rate_hz) + " Hz, quantised to LSB; field " +
-      f("%.0f", field.magnitude_uT) + " uT, dip " + f("%.0f", field.dip_deg) +
+      f("%.3f", rad2deg(sensors_.gyr_noise)) + " deg/s, accelerometer " +
+      f("%.3f", sensors_.acc_noise) + " m/s^2, magnetometer " + f("%.3f", sensors_.mag_noise) +
+      " uT; " + f("%.0f", sensors_.rate_hz) + " Hz, quantised to LSB; field " +
+      f("%.0f", field_.magnitude_uT) + " uT, dip " + f("%.0f", field_.dip_deg) +
       " deg. Columns marked 'paper' hold the paper's printed values; every other figure is "
       "computed now.");
+}
 
-  // ---- Section 3: calibration ----
-  const auto mag_sc = sim::runScenario("mag-turntable", sensors, field);
+void PaperReport::magnetometerFits() {
+  const auto mag_sc = sim::runScenario("mag-turntable", sensors_, field_);
   const auto session = paper::magSession(mag_sc.samples);
-  const auto sep = calib::calibrateMag(session, calib::MagMethod::kErrorSeparation);
+  sep_ = calib::calibrateMag(session, calib::MagMethod::kErrorSeparation);
   // The platform-free methods get their own session: free rotation through all directions.
   const auto free_session =
-      paper::magSession(sim::runScenario("mag-free-rotation", sensors, field).samples);
-  const auto ell = calib::calibrateMag(free_session, calib::MagMethod::kEllipsoid);
-  const auto tra = calib::calibrateMag(free_session, calib::MagMethod::kTraditional);
+      paper::magSession(sim::runScenario("mag-free-rotation", sensors_, field_).samples);
+  ell_ = calib::calibrateMag(free_session, calib::MagMethod::kEllipsoid);
+  tra_ = calib::calibrateMag(free_session, calib::MagMethod::kTraditional);
+}
+
+void PaperReport::table1() {
   const MagErrorModel<double> truth = paper::magnetometer();
-  r.section("Magnetometer calibration by error separation (eqs. 6-7)");
-  const Mat3<double> ang = sep.model.axisAngles() * (180.0 / kPi<double>);
+  const char* ax = "xyz";
+  r_.section("Magnetometer calibration by error separation (eqs. 6-7)");
+  const Mat3<double> ang = sep_.model.axisAngles() * (180.0 / kPi<double>);
   const Mat3<double> ang_t = truth.axisAngles() * (180.0 / kPi<double>);
   const Mat3<double> ang_p = paper::table1AnglesDeg();
-  const char* ax = "xyz";
   {
     eval::HtmlTable t;
     t.caption = "Table 1: angles between the sensing axes and the body axes [deg]";
@@ -168,18 +260,18 @@ int run(const Options& o, std::ostream& os) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
         t.rows.push_back({text(std::string("angle(") + ax[i] + "_m, " + ax[j] + "_b)"),
-                          num("%.4f", ang(i, j)), num("%.4f", sep.angle_std_deg(i, j)),
+                          num("%.4f", ang(i, j)), num("%.4f", sep_.angle_std_deg(i, j)),
                           num("%.4f", ang_t(i, j)), num("%.4f", ang_p(i, j), true)});
         const double d = std::fabs(ang(i, j) - ang_t(i, j));
         worst = std::max(worst, d);
-        worst_sigmas = std::max(worst_sigmas, d / sep.angle_std_deg(i, j));
+        worst_sigmas = std::max(worst_sigmas, d / sep_.angle_std_deg(i, j));
         const double dp = std::fabs(ang_t(i, j) - ang_p(i, j));
         if (dp > worst_printed) {
           worst_printed = dp;
           printed_at = std::string(1, ax[i]) + "_m, " + ax[j] + "_b";
         }
       }
-    shown["table1_angle_xx"] = f("%.4f", ang(0, 0));
+    shown_["table1_angle_xx"] = f("%.4f", ang(0, 0));
     t.note = "The fit recovers the simulated axis angles to " + f("%.4f", worst) +
              " deg at most (" + f("%.1f", worst_sigmas) +
              " of its own standard deviations). The simulated truth is the paper's printed angles "
@@ -188,29 +280,38 @@ int run(const Options& o, std::ostream& os) {
              f("%.2f", worst_printed) + " deg at (" + printed_at +
              "): a printed angle that cannot belong to a unit sensing axis together "
              "with the other two of its row (a typo of the extracted text, or of the paper).";
-    r.table(t);
+    r_.table(t);
   }
+}
+
+void PaperReport::table1Sensitivities() {
+  const MagErrorModel<double> truth = paper::magnetometer();
+  const char* ax = "xyz";
   {
     eval::HtmlTable t;
     t.caption = "Table 1 (continued): sensitivity k_m [LSB per H_e] and bias b_m [LSB]";
     t.header = {"axis", "k fitted", "k paper", "b fitted", "b paper"};
     double dk = 0, db = 0;
     for (int i = 0; i < 3; ++i) {
-      t.rows.push_back({text(std::string(1, ax[i]) + "_m"), num("%.2f", sep.model.k(i)),
-                        num("%.2f", truth.k(i), true), num("%.2f", sep.model.b(i)),
+      t.rows.push_back({text(std::string(1, ax[i]) + "_m"), num("%.2f", sep_.model.k(i)),
+                        num("%.2f", truth.k(i), true), num("%.2f", sep_.model.b(i)),
                         num("%.2f", truth.b(i), true)});
-      dk = std::max(dk, std::fabs(sep.model.k(i) - truth.k(i)));
-      db = std::max(db, std::fabs(sep.model.b(i) - truth.b(i)));
+      dk = std::max(dk, std::fabs(sep_.model.k(i) - truth.k(i)));
+      db = std::max(db, std::fabs(sep_.model.b(i) - truth.b(i)));
     }
-    shown["table1_k_x"] = f("%.2f", sep.model.k(0));
+    shown_["table1_k_x"] = f("%.2f", sep_.model.k(0));
     t.note = "Sensitivities agree with the paper's to " + f("%.2f", dk) +
              " LSB per H_e and biases to " + f("%.2f", db) + " LSB; the fit estimates the dip as " +
-             f("%.3f", sep.dip_deg) + " deg (simulated " + f("%.1f", field.dip_deg) +
-             "), with a residual of " + f("%.2f", sep.residual_rms_lsb) +
-             " LSB, direction coverage " + f("%.2f", sep.coverage) +
-             " and a corrected field norm spread of " + f("%.5f", sep.norm_spread) + ".";
-    r.table(t);
+             f("%.3f", sep_.dip_deg) + " deg (simulated " + f("%.1f", field_.dip_deg) +
+             "), with a residual of " + f("%.2f", sep_.residual_rms_lsb) +
+             " LSB, direction coverage " + f("%.2f", sep_.coverage) +
+             " and a corrected field norm spread of " + f("%.5f", sep_.norm_spread) + ".";
+    r_.table(t);
   }
+}
+
+void PaperReport::figure1() {
+  const char* ax = "xyz";
   {  // Fig. 1 data and plot: raw points as markers, the fit as a line.
     std::ostringstream c;
     c << "axis,field_he,raw_lsb,fitted_lsb\n";
@@ -224,7 +325,7 @@ int run(const Options& o, std::ostream& os) {
       eval::Series fit{std::string(1, ax[i]) + "_m fitted", {}, {}, "", false};
       eval::Series raw{std::string(1, ax[i]) + "_m raw", {}, {}, "", false, true};
       std::vector<std::pair<double, std::pair<double, double>>> pts;
-      for (const auto& p : sep.curves)
+      for (const auto& p : sep_.curves)
         if (p.axis == i) {
           c << ax[i] << "," << p.field << "," << p.raw << "," << p.fitted << "\n";
           pts.push_back({p.field, {p.raw, p.fitted}});
@@ -239,23 +340,26 @@ int run(const Options& o, std::ostream& os) {
       ch.series.push_back(fit);
       ch.series.push_back(raw);
     }
-    eval::writeFile((fs::path(o.out_dir) / "fig1_characteristic_curves.csv").string(), c.str());
-    eval::writeFile((fs::path(o.out_dir) / "plots/fig1.svg").string(), eval::toSvg(ch));
-    r.figure("Fig. 1: characteristic curves of the three magnetometer axes", {"plots/fig1.svg"},
-             "Each axis's raw output (markers) against the field along it on the turntable "
-             "session, with the fitted line k_m h + b_m: the straight lines of the paper's Fig. 1. "
-             "Data: fig1_characteristic_curves.csv.");
+    eval::writeFile((fs::path(o_.out_dir) / "fig1_characteristic_curves.csv").string(), c.str());
+    eval::writeFile((fs::path(o_.out_dir) / "plots/fig1.svg").string(), eval::toSvg(ch));
+    r_.figure(
+        "Fig. 1: characteristic curves of the three magnetometer axes", {"plots/fig1.svg"},
+        "Each axis's raw output (markers) against the field along it on the turntable "
+        "session, with the fitted line k_m h + b_m: the straight lines of the paper's Fig. 1. "
+        "Data: fig1_characteristic_curves.csv.");
   }
+}
 
-  const auto acc_sc = sim::runScenario("accel-six-position", sensors, field);
-  const auto acc = calib::calibrateAccel(paper::accelSession(acc_sc.samples));
+void PaperReport::accelerometer() {
+  const auto acc_sc = sim::runScenario("accel-six-position", sensors_, field_);
+  acc_ = calib::calibrateAccel(paper::accelSession(acc_sc.samples));
   // Back to the paper's units: A^b = diag(1, -1, -1) f_b / g.
   const Mat3<double> S =
       Mat3<double>(Vec3<double>(1.0, -1.0, -1.0).asDiagonal()) / kStandardGravity<double>;
-  const Mat3<double> A = S * acc.fit.model.M;
-  const V A0 = S * acc.fit.model.o;
+  const Mat3<double> A = S * acc_.fit.model.M;
+  const V A0 = S * acc_.fit.model.o;
   const auto t3 = paper::accelerometerTable3();
-  r.section("Accelerometer calibration, six positions (eq. 8)");
+  r_.section("Accelerometer calibration, six positions (eq. 8)");
   {
     eval::HtmlTable t;
     t.caption = "Table 3: accelerometer coefficients (A^b = A raw + A0, g units, Table 2 signs)";
@@ -272,21 +376,23 @@ int run(const Options& o, std::ostream& os) {
                         num("%.7f", t3.o(i), true)});
       dz = std::max(dz, std::fabs(A0(i) - t3.o(i)));
     }
-    shown["table3_A10"] = f("%.7f", A0(0));
+    shown_["table3_A10"] = f("%.7f", A0(0));
     t.note =
         "The 12 coefficients of the six-position least squares: the matrix agrees with the "
         "paper's to " +
         f("%.1e", dm) + " and the offsets to " + f("%.1e", dz) + " g (" + f("%.2f", dz * 1000.0) +
         " mg, the quantisation and noise of the simulated sensor). Residual " +
-        f("%.4f", acc.fit.residual_rms) + " m/s^2; the corrected |g| spreads by " +
-        f("%.4f", acc.norm_spread) + " m/s^2 over the six positions.";
-    r.table(t);
+        f("%.4f", acc_.fit.residual_rms) + " m/s^2; the corrected |g| spreads by " +
+        f("%.4f", acc_.norm_spread) + " m/s^2 over the six positions.";
+    r_.table(t);
   }
+}
 
-  const auto gyr_sc = sim::runScenario("gyro-rates", sensors, field);
-  const auto gyr = calib::calibrateGyro(paper::gyroSession(gyr_sc.samples));
+void PaperReport::gyroscope() {
+  const auto gyr_sc = sim::runScenario("gyro-rates", sensors_, field_);
+  gyr_ = calib::calibrateGyro(paper::gyroSession(gyr_sc.samples));
   const auto e17 = paper::gyroscopeEq17();
-  r.section("Gyroscope calibration, three positions at six rates (eqs. 12-17)");
+  r_.section("Gyroscope calibration, three positions at six rates (eqs. 12-17)");
   {
     eval::HtmlTable t;
     t.caption = "Eq. 17: gyroscope coefficients K (eq. 14 layout, deg/s)";
@@ -297,23 +403,24 @@ int run(const Options& o, std::ostream& os) {
       std::vector<eval::HtmlCell> row{text(i < 3 ? "K" + std::to_string(i + 1) : "K0 (bias)")};
       for (int j = 0; j < 3; ++j) {
         const double p = i < 3 ? e17.M(j, i) : e17.o(j);
-        row.push_back(num("%.7f", gyr.fit_dps.K(i, j)));
+        row.push_back(num("%.7f", gyr_.fit_dps.K(i, j)));
         row.push_back(num("%.7f", p, true));
-        (i < 3 ? dk : d0) = std::max(i < 3 ? dk : d0, std::fabs(gyr.fit_dps.K(i, j) - p));
+        (i < 3 ? dk : d0) = std::max(i < 3 ? dk : d0, std::fabs(gyr_.fit_dps.K(i, j) - p));
       }
       t.rows.push_back(row);
     }
-    shown["eq17_K0_x"] = f("%.7f", gyr.fit_dps.K(3, 0));
+    shown_["eq17_K0_x"] = f("%.7f", gyr_.fit_dps.K(3, 0));
     t.note =
         "Three positions at +-20, +-100 and +-300 deg/s: the scale and cross-axis terms agree "
         "with eq. 17 to " +
         f("%.1e", dk) + " and the biases to " + f("%.4f", d0) +
         " deg/s, within what 0.05 deg/s of noise per sample allows.";
-    r.table(t);
+    r_.table(t);
   }
+}
 
-  // ---- Table 4 / Fig. 2 ----
-  r.section("Heading accuracy of three magnetometer calibrations (eqs. 1-2, 9-10)");
+void PaperReport::table4() {
+  r_.section("Heading accuracy of three magnetometer calibrations (eqs. 1-2, 9-10)");
   {
     eval::HtmlTable t;
     t.caption = "Table 4: maximum heading error over 24 headings [deg]";
@@ -326,11 +433,11 @@ int run(const Options& o, std::ostream& os) {
     for (int k = 0; k < 3; ++k) {
       const auto [p, rl] = att4[k];
       const double es =
-          maxAbs(headingErrors(sep.linear, acc.fit.model, sensors, field, p, rl, nullptr));
+          maxAbs(headingErrors(sep_.linear, acc_.fit.model, sensors_, field_, p, rl, nullptr));
       const double el =
-          maxAbs(headingErrors(ell.linear, acc.fit.model, sensors, field, p, rl, nullptr));
+          maxAbs(headingErrors(ell_.linear, acc_.fit.model, sensors_, field_, p, rl, nullptr));
       const double tr =
-          maxAbs(headingErrors(tra.linear, acc.fit.model, sensors, field, p, rl, nullptr));
+          maxAbs(headingErrors(tra_.linear, acc_.fit.model, sensors_, field_, p, rl, nullptr));
       ranked = ranked && es < el && es < tr;
       es_max = std::max(es_max, es);
       std::vector<eval::HtmlCell> row{text("pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl)),
@@ -345,7 +452,7 @@ int run(const Options& o, std::ostream& os) {
       row[static_cast<std::size_t>(best)].best = true;
       t.rows.push_back(row);
     }
-    shown["table4_error_separation_level"] = t.rows[0][1].text;
+    shown_["table4_error_separation_level"] = t.rows[0][1].text;
     t.note = std::string(
                  "Heading by eqs. 1-2 with the calibrated accelerometer's tilt (1 s "
                  "averages); error separation fitted on the turntable session, ellipsoid "
@@ -359,8 +466,11 @@ int run(const Options& o, std::ostream& os) {
              "exact; a real sensor adds unmodelled errors and platform misalignment. The "
              "ellipsoid and traditional fits cannot separate the axis misalignment from a "
              "rotation of the sensor, which leaves degree-sized errors.";
-    r.table(t);
+    r_.table(t);
   }
+}
+
+void PaperReport::figure2() {
   {
     eval::LineChart ch{"Fig. 2: heading errors after error-separation calibration",
                        "platform heading [deg]",
@@ -371,181 +481,171 @@ int run(const Options& o, std::ostream& os) {
     for (auto [p, rl] : std::vector<std::pair<double, double>>{
              {0, 0}, {30, 30}, {30, -30}, {-30, 30}, {-60, 60}, {60, -60}, {-60, -60}}) {
       eval::Series sr{"pitch " + f("%.0f", p) + ", roll " + f("%.0f", rl), {}, {}, "", false};
-      sr.y = headingErrors(sep.linear, acc.fit.model, sensors, field, p, rl, &sr.x);
+      sr.y = headingErrors(sep_.linear, acc_.fit.model, sensors_, field_, p, rl, &sr.x);
       ch.series.push_back(sr);
     }
-    eval::writeFile((fs::path(o.out_dir) / "plots/fig2.svg").string(), eval::toSvg(ch));
-    r.figure("Fig. 2: heading errors after the error-separation calibration", {"plots/fig2.svg"},
-             "Heading error over the 24 platform headings at seven attitudes, as in the paper's "
-             "Fig. 2.");
+    eval::writeFile((fs::path(o_.out_dir) / "plots/fig2.svg").string(), eval::toSvg(ch));
+    r_.figure("Fig. 2: heading errors after the error-separation calibration", {"plots/fig2.svg"},
+              "Heading error over the 24 platform headings at seven attitudes, as in the paper's "
+              "Fig. 2.");
   }
+}
 
-  // ---- Section 5: the fusion modes ----
-  SensorCalibration<double> cal;
-  cal.has_gyr = cal.has_acc = cal.has_mag = true;
-  cal.gyr = gyr.fit.model;
-  cal.acc = acc.fit.model;
-  cal.mag = sep.linear;  // H_e units: the filters' mag noise is rescaled below
-  const double mag_noise_he = sensors.mag_noise / field.magnitude_uT;
-  const std::vector<std::pair<std::string, std::map<std::string, double>>> filters = {
+void PaperReport::fusionSetup() {
+  cal_.has_gyr = cal_.has_acc = cal_.has_mag = true;
+  cal_.gyr = gyr_.fit.model;
+  cal_.acc = acc_.fit.model;
+  cal_.mag = sep_.linear;  // H_e units: the filters' mag noise is rescaled below
+  const double mag_noise_he = sensors_.mag_noise / field_.magnitude_uT;
+  filters_ = {
       {"qkf-paper",
-       {{"gyr_noise", sensors.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
+       {{"gyr_noise", sensors_.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"ekf",
-       {{"gyr_noise", sensors.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
+       {{"gyr_noise", sensors_.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"cf", {}},
-      {"qkf", {{"gyr_noise_deg", rad2deg(sensors.gyr_noise) / std::sqrt(sensors.rate_hz)}}},
+      {"qkf", {{"gyr_noise_deg", rad2deg(sensors_.gyr_noise) / std::sqrt(sensors_.rate_hz)}}},
   };
-  const std::map<std::string, std::string> pretty = {{"qkf-paper", "q-KF (paper)"},
-                                                     {"ekf", "EKF"},
-                                                     {"cf", "CF"},
-                                                     {"qkf", "qkf (Azimuth default)"}};
-  const std::map<std::string, const char*> colors = {
-      {"qkf-paper", "#2ca02c"}, {"ekf", "#d62728"}, {"cf", "#ff7f0e"}, {"qkf", "#9467bd"}};
-  r.section("Fusion: the three modes (section 5)");
-  r.paragraph(
+  pretty_ = {{"qkf-paper", "q-KF (paper)"},
+             {"ekf", "EKF"},
+             {"cf", "CF"},
+             {"qkf", "qkf (Azimuth default)"}};
+  colors_ = {{"qkf-paper", "#2ca02c"}, {"ekf", "#d62728"}, {"cf", "#ff7f0e"}, {"qkf", "#9467bd"}};
+  r_.section("Fusion: the three modes (section 5)");
+  r_.paragraph(
       "Each mode runs 60 s at 100 Hz through the calibrations fitted above; errors are against "
       "the simulated truth. Filter parameters: q-KF (paper) and EKF with gyr_noise the simulated " +
-      f("%.4f", sensors.gyr_noise) +
+      f("%.4f", sensors_.gyr_noise) +
       " rad/s, acc_noise 0.2 m/s^2 (noise plus the hand's accelerations) and mag_noise 10x the "
       "simulated; qkf (Azimuth's default filter) with the gyro density of the simulated noise and "
       "its other defaults; CF at its defaults. 'Measured' is the attitude from the accelerometer "
       "and magnetometer alone (eqs. 9, 10, 1, 2).");
-  struct Mode {
-    std::string scenario, title, fig, paper_fig;
-  };
-  // The paper's Fig. 3 is the static mode, Fig. 4 the roll-dynamic, Fig. 5 the pitch-dynamic.
-  const std::vector<Mode> modes = {{"mode1-static", "Mode 1 (static)", "fig3", "Fig. 3"},
-                                   {"mode2b-pitch", "Mode 2(b) (pitch dynamic)", "fig5", "Fig. 5"},
-                                   {"mode2a-roll", "Mode 2(a) (roll dynamic)", "fig4", "Fig. 4"}};
-  const double paper5[3][3] = {{0.1, 0.2, 0.8}, {2.5, 3.2, 3.8}, {2.8, 3.6, 3.9}};
-  std::map<std::string, std::vector<ModeResult>> results;
-  std::vector<ModeResult> measured;
-  for (size_t mi = 0; mi < modes.size(); ++mi) {
-    const auto sc = sim::runScenario(modes[mi].scenario, sensors, field);
-    // Measured: acc + mag alone (eqs. 9, 10, 1, 2).
-    ModeResult mres;
-    std::vector<double> t;
-    std::map<std::string, std::array<std::vector<double>, 3>> angle, error;  // yaw, pitch, roll
-    const auto push = [&](const std::string& who, const EulerZYX<double>& e,
-                          const EulerZYX<double>& et) {
-      angle[who][0].push_back(rad2deg(wrapTwoPi(e.yaw)));
-      angle[who][1].push_back(rad2deg(e.pitch));
-      angle[who][2].push_back(rad2deg(e.roll));
-      error[who][0].push_back(rad2deg(wrapPi(e.yaw - et.yaw)));
-      error[who][1].push_back(rad2deg(e.pitch - et.pitch));
-      error[who][2].push_back(rad2deg(wrapPi(e.roll - et.roll)));
-    };
-    for (const auto& x : sc.samples) {
-      V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
-      cal.apply(g, a, m);
-      Quaternion<double> z;
-      attitudeFromAccMag(a, m, 0.0, z);
-      const auto ez = eulerFromQuat(z), et = eulerFromQuat(x.q_nb);
-      mres.yaw = std::max(mres.yaw, std::fabs(rad2deg(wrapPi(ez.yaw - et.yaw))));
-      mres.pitch = std::max(mres.pitch, std::fabs(rad2deg(ez.pitch - et.pitch)));
-      mres.roll = std::max(mres.roll, std::fabs(rad2deg(wrapPi(ez.roll - et.roll))));
-      t.push_back(x.t);
-      push("reference", et, et);
-      push("measured", ez, et);
-    }
-    measured.push_back(mres);
-    for (const auto& [name, params] : filters) {
-      auto flt = run::makeFilter(name, params);
-      ModeResult res;
-      for (size_t k = 0; k < sc.samples.size(); ++k) {
-        const auto& x = sc.samples[k];
-        V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
-        cal.apply(g, a, m);
-        flt->update(g, a, m, k == 0 ? 0.0 : 1.0 / sensors.rate_hz);
-        const auto e = eulerFromQuat(flt->quaternion()), et = eulerFromQuat(x.q_nb);
-        res.yaw = std::max(res.yaw, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));
-        res.pitch = std::max(res.pitch, std::fabs(rad2deg(e.pitch - et.pitch)));
-        res.roll = std::max(res.roll, std::fabs(rad2deg(wrapPi(e.roll - et.roll))));
-        push(name, e, et);
-      }
-      results[name].push_back(res);
-    }
-    // Figs. 3-5: each angle of every filter beside the reference, and its error (estimate minus
-    // reference) beside it, so that a fraction of a degree shows on a swing of tens of degrees.
-    std::vector<std::string> images;
-    const char* labels[3] = {"yaw", "pitch", "roll"};
-    for (int k = 0; k < 3; ++k) {
-      const std::string label = labels[k];
-      eval::LineChart ch{modes[mi].paper_fig + ": " + modes[mi].title + ", " + label,
-                         "time [s]",
-                         label + " [deg]",
-                         {},
-                         600,
-                         300};
-      eval::LineChart ce{modes[mi].paper_fig + ": " + label + " error (estimate - reference)",
-                         "time [s]",
-                         label + " error [deg]",
-                         {},
-                         600,
-                         300};
-      ch.series.push_back({"measured (acc + mag)", t, angle["measured"][k], "#1f77b4", false});
-      for (const auto& fl : filters) {
-        const std::string& name = fl.first;
-        ch.series.push_back({pretty.at(name), t, angle[name][k], colors.at(name), false});
-        ce.series.push_back({pretty.at(name), t, error[name][k], colors.at(name), false});
-      }
-      ch.series.push_back({"reference", t, angle["reference"][k], "#000000", true});
-      const std::string base = "plots/" + modes[mi].fig + "_" + label;
-      eval::writeFile((fs::path(o.out_dir) / (base + ".svg")).string(), eval::toSvg(ch));
-      eval::writeFile((fs::path(o.out_dir) / (base + "_error.svg")).string(), eval::toSvg(ce));
-      images.push_back(base + ".svg");
-      images.push_back(base + "_error.svg");
-    }
-    r.figure(
-        modes[mi].paper_fig + ": " + modes[mi].title +
-            ": yaw, pitch and roll of every filter against the reference, each with its error",
-        images,
-        "Left: the angle of the measured attitude (acc + mag alone), of each filter and of the "
-        "reference (dashed). Right: each filter's error, estimate minus reference, on a scale "
-        "that shows tenths of a degree (the measured attitude's error, up to " +
-            f("%.1f", std::max({mres.yaw, mres.pitch, mres.roll})) +
-            " deg, is left out of it; Table 5 gives its maxima).");
+}
+
+ModeTraces PaperReport::runMode(std::size_t mi) {
+  const auto sc = sim::runScenario(modes_[mi].scenario, sensors_, field_);
+  // Measured: acc + mag alone (eqs. 9, 10, 1, 2).
+  ModeResult mres;
+  ModeTraces tr;
+  auto& t = tr.t;
+  const auto push = [&tr](const std::string& who, const EulerZYX<double>& e,
+                          const EulerZYX<double>& et) { tr.push(who, e, et); };
+  for (const auto& x : sc.samples) {
+    V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
+    cal_.apply(g, a, m);
+    Quaternion<double> z;
+    attitudeFromAccMag(a, m, 0.0, z);
+    const auto ez = eulerFromQuat(z), et = eulerFromQuat(x.q_nb);
+    mres.yaw = std::max(mres.yaw, std::fabs(rad2deg(wrapPi(ez.yaw - et.yaw))));
+    mres.pitch = std::max(mres.pitch, std::fabs(rad2deg(ez.pitch - et.pitch)));
+    mres.roll = std::max(mres.roll, std::fabs(rad2deg(wrapPi(ez.roll - et.roll))));
+    t.push_back(x.t);
+    push("reference", et, et);
+    push("measured", ez, et);
   }
+  measured_.push_back(mres);
+  for (const auto& [name, params] : filters_) {
+    auto flt = run::makeFilter(name, params);
+    ModeResult res;
+    for (size_t k = 0; k < sc.samples.size(); ++k) {
+      const auto& x = sc.samples[k];
+      V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
+      cal_.apply(g, a, m);
+      flt->update(g, a, m, k == 0 ? 0.0 : 1.0 / sensors_.rate_hz);
+      const auto e = eulerFromQuat(flt->quaternion()), et = eulerFromQuat(x.q_nb);
+      res.yaw = std::max(res.yaw, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));
+      res.pitch = std::max(res.pitch, std::fabs(rad2deg(e.pitch - et.pitch)));
+      res.roll = std::max(res.roll, std::fabs(rad2deg(wrapPi(e.roll - et.roll))));
+      push(name, e, et);
+    }
+    results_[name].push_back(res);
+  }
+  return tr;
+}
+
+void PaperReport::modeFigure(std::size_t mi, ModeTraces& tr) {
+  // Figs. 3-5: each angle of every filter beside the reference, and its error (estimate minus
+  // reference) beside it, so that a fraction of a degree shows on a swing of tens of degrees.
+  std::vector<std::string> images;
+  const char* labels[3] = {"yaw", "pitch", "roll"};
+  for (int k = 0; k < 3; ++k) {
+    const std::string label = labels[k];
+    eval::LineChart ch{modes_[mi].paper_fig + ": " + modes_[mi].title + ", " + label,
+                       "time [s]",
+                       label + " [deg]",
+                       {},
+                       600,
+                       300};
+    eval::LineChart ce{modes_[mi].paper_fig + ": " + label + " error (estimate - reference)",
+                       "time [s]",
+                       label + " error [deg]",
+                       {},
+                       600,
+                       300};
+    ch.series.push_back({"measured (acc + mag)", tr.t, tr.angle["measured"][k], "#1f77b4", false});
+    for (const auto& fl : filters_) {
+      const std::string& name = fl.first;
+      ch.series.push_back({pretty_.at(name), tr.t, tr.angle[name][k], colors_.at(name), false});
+      ce.series.push_back({pretty_.at(name), tr.t, tr.error[name][k], colors_.at(name), false});
+    }
+    ch.series.push_back({"reference", tr.t, tr.angle["reference"][k], "#000000", true});
+    const std::string base = "plots/" + modes_[mi].fig + "_" + label;
+    eval::writeFile((fs::path(o_.out_dir) / (base + ".svg")).string(), eval::toSvg(ch));
+    eval::writeFile((fs::path(o_.out_dir) / (base + "_error.svg")).string(), eval::toSvg(ce));
+    images.push_back(base + ".svg");
+    images.push_back(base + "_error.svg");
+  }
+  r_.figure(modes_[mi].paper_fig + ": " + modes_[mi].title +
+                ": yaw, pitch and roll of every filter against the reference, each with its error",
+            images,
+            "Left: the angle of the measured attitude (acc + mag alone), of each filter and of the "
+            "reference (dashed). Right: each filter's error, estimate minus reference, on a scale "
+            "that shows tenths of a degree (the measured attitude's error, up to " +
+                f("%.1f", std::max({measured_[mi].yaw, measured_[mi].pitch, measured_[mi].roll})) +
+                " deg, is left out of it; Table 5 gives its maxima).");
+}
+
+void PaperReport::table5() {
+  const auto& paper5 = kPaperTable5;
   {
     eval::HtmlTable t;
     t.caption = "Table 5: maximum heading (yaw) error [deg]";
     t.header = {"mode", "measured", "q-KF (paper)",         "paper", "EKF", "paper",
                 "CF",   "paper",    "qkf (Azimuth default)"};
     int paper_order = 0;
-    for (size_t mi = 0; mi < modes.size(); ++mi) {
-      std::vector<eval::HtmlCell> row{text(modes[mi].title),
-                                      num("%.2f", measured[mi].yaw),
-                                      num("%.2f", results["qkf-paper"][mi].yaw),
+    for (size_t mi = 0; mi < modes_.size(); ++mi) {
+      std::vector<eval::HtmlCell> row{text(modes_[mi].title),
+                                      num("%.2f", measured_[mi].yaw),
+                                      num("%.2f", results_["qkf-paper"][mi].yaw),
                                       num("%.1f", paper5[mi][0], true),
-                                      num("%.2f", results["ekf"][mi].yaw),
+                                      num("%.2f", results_["ekf"][mi].yaw),
                                       num("%.1f", paper5[mi][1], true),
-                                      num("%.2f", results["cf"][mi].yaw),
+                                      num("%.2f", results_["cf"][mi].yaw),
                                       num("%.1f", paper5[mi][2], true),
-                                      num("%.2f", results["qkf"][mi].yaw)};
+                                      num("%.2f", results_["qkf"][mi].yaw)};
       std::size_t best = 1;
       for (std::size_t c : {2u, 4u, 6u, 8u})
         if (std::stod(row[c].text) < std::stod(row[best].text)) best = c;
       row[best].best = true;
       t.rows.push_back(row);
-      if (results["qkf-paper"][mi].yaw < results["ekf"][mi].yaw &&
-          results["ekf"][mi].yaw < results["cf"][mi].yaw)
+      if (results_["qkf-paper"][mi].yaw < results_["ekf"][mi].yaw &&
+          results_["ekf"][mi].yaw < results_["cf"][mi].yaw)
         ++paper_order;
     }
     double worst_ratio = 1e300;  // measured / q-KF heading maximum, the least improvement
     bool below_paper = true;
-    for (size_t mi = 0; mi < modes.size(); ++mi) {
-      worst_ratio = std::min(worst_ratio, measured[mi].yaw / results["qkf-paper"][mi].yaw);
-      below_paper = below_paper && results["qkf-paper"][mi].yaw <= paper5[mi][0] &&
-                    results["ekf"][mi].yaw <= paper5[mi][1] &&
-                    results["cf"][mi].yaw <= paper5[mi][2];
+    for (size_t mi = 0; mi < modes_.size(); ++mi) {
+      worst_ratio = std::min(worst_ratio, measured_[mi].yaw / results_["qkf-paper"][mi].yaw);
+      below_paper = below_paper && results_["qkf-paper"][mi].yaw <= paper5[mi][0] &&
+                    results_["ekf"][mi].yaw <= paper5[mi][1] &&
+                    results_["cf"][mi].yaw <= paper5[mi][2];
     }
-    const double static_qkf = results["qkf-paper"][0].yaw;
-    shown["table5_qkf_paper_static"] = t.rows[0][2].text;
+    const double static_qkf = results_["qkf-paper"][0].yaw;
+    shown_["table5_qkf_paper_static"] = t.rows[0][2].text;
     double lo = 1e300, hi = 0;  // paper / simulated over the dynamic modes
-    for (size_t mi = 1; mi < modes.size(); ++mi)
+    for (size_t mi = 1; mi < modes_.size(); ++mi)
       for (int c = 0; c < 3; ++c) {
         const char* n = c == 0 ? "qkf-paper" : (c == 1 ? "ekf" : "cf");
-        const double ratio = paper5[mi][c] / results[n][mi].yaw;
+        const double ratio = paper5[mi][c] / results_[n][mi].yaw;
         lo = std::min(lo, ratio);
         hi = std::max(hi, ratio);
       }
@@ -567,59 +667,68 @@ int run(const Options& o, std::ostream& os) {
         "platform, moved by hand, adds vibration and errors no model here has; the paper's "
         "dynamic figures are " +
         f("%.0f", lo) + "-" + f("%.0f", hi) + " times the simulated ones.";
-    r.table(t);
+    r_.table(t);
   }
+}
+
+void PaperReport::attitudeTable() {
   {
     eval::HtmlTable t;
     t.caption = "Maximum pitch / roll errors [deg]";
     t.header = {"mode", "measured", "q-KF (paper)", "EKF", "CF", "qkf (Azimuth default)", "paper"};
     const char* paper_att[3] = {"about 0.1 (q-KF)", "roll 1.8 with q-KF, 2.5 measured",
                                 "pitch 0.3 with q-KF, 2.5 measured"};
-    for (size_t mi = 0; mi < modes.size(); ++mi) {
-      std::vector<eval::HtmlCell> row{text(modes[mi].title)};
+    for (size_t mi = 0; mi < modes_.size(); ++mi) {
+      std::vector<eval::HtmlCell> row{text(modes_[mi].title)};
       const auto pr = [](const ModeResult& m) {
         return eval::HtmlCell{f("%.2f", m.pitch) + " / " + f("%.2f", m.roll), false, true, false};
       };
-      row.push_back(pr(measured[mi]));
-      for (const char* n : {"qkf-paper", "ekf", "cf", "qkf"}) row.push_back(pr(results[n][mi]));
+      row.push_back(pr(measured_[mi]));
+      for (const char* n : {"qkf-paper", "ekf", "cf", "qkf"}) row.push_back(pr(results_[n][mi]));
       row.push_back({paper_att[mi], false, false, true});
       t.rows.push_back(row);
     }
     // The paper reports the axis held still: pitch in Mode 2(a), roll in Mode 2(b).
-    shown["attitude_qkf_paper_static"] = t.rows[0][2].text;
+    shown_["attitude_qkf_paper_static"] = t.rows[0][2].text;
     t.note =
         "The paper reports the error of the axis held still while the other is moved by hand: "
         "0.3 deg (pitch, Mode 2(a)) and 1.8 deg (roll, Mode 2(b)) with its q-KF, 2.5 deg "
         "measured. Here the held axis stays within " +
-        f("%.2f", results["qkf-paper"][2].pitch) + " and " +
-        f("%.2f", results["qkf-paper"][1].roll) + " deg with the q-KF and " +
-        f("%.2f", measured[2].pitch) + " / " + f("%.2f", measured[1].roll) +
+        f("%.2f", results_["qkf-paper"][2].pitch) + " and " +
+        f("%.2f", results_["qkf-paper"][1].roll) + " deg with the q-KF and " +
+        f("%.2f", measured_[2].pitch) + " / " + f("%.2f", measured_[1].roll) +
         " deg measured; the moved axis, which the paper could not observe (its platform's "
         "reading was unknown while moving), is within " +
-        f("%.2f", std::max(results["qkf-paper"][1].pitch, results["qkf-paper"][2].roll)) +
+        f("%.2f", std::max(results_["qkf-paper"][1].pitch, results_["qkf-paper"][2].roll)) +
         " deg, where the accelerations of the hand on the 10 cm lever arm reach the "
         "measured attitude (" +
-        f("%.1f", std::max(measured[1].pitch, measured[2].roll)) + " deg).";
-    r.table(t);
+        f("%.1f", std::max(measured_[1].pitch, measured_[2].roll)) + " deg).";
+    r_.table(t);
   }
+}
+
+void PaperReport::summary() {
   {
     nlohmann::json j;
-    j["seed"] = o.seed;
-    for (size_t mi = 0; mi < modes.size(); ++mi) {
-      j["table5"][modes[mi].scenario]["measured"] = measured[mi].yaw;
-      for (const auto& fl : filters)
-        j["table5"][modes[mi].scenario][fl.first] = results[fl.first][mi].yaw;
+    j["seed"] = o_.seed;
+    for (size_t mi = 0; mi < modes_.size(); ++mi) {
+      j["table5"][modes_[mi].scenario]["measured"] = measured_[mi].yaw;
+      for (const auto& fl : filters_)
+        j["table5"][modes_[mi].scenario][fl.first] = results_[fl.first][mi].yaw;
     }
     j["units"] = "deg";
-    j["shown"] = shown;
-    eval::writeFile((fs::path(o.out_dir) / "summary.json").string(), j.dump(2) + "\n");
+    j["shown"] = shown_;
+    eval::writeFile((fs::path(o_.out_dir) / "summary.json").string(), j.dump(2) + "\n");
   }
-  r.page.raw(
+  r_.page.raw(
       "<p>Data: <a href='fig1_characteristic_curves.csv'>Fig. 1 characteristic curves</a>, "
       "<a href='summary.json'>summary.json</a> (Table 5's figures).</p>\n");
-  eval::writeFile((fs::path(o.out_dir) / "index.html").string(), r.page.str());
-  os << "\nwrote " << o.out_dir << "/index.html (Tables 1, 3, 4, 5, eq. 17 and Figs. 1-5)\n";
-  return 0;
+  eval::writeFile((fs::path(o_.out_dir) / "index.html").string(), r_.page.str());
+  os_ << "\nwrote " << o_.out_dir << "/index.html (Tables 1, 3, 4, 5, eq. 17 and Figs. 1-5)\n";
+}
+
+int run(const Options& o, std::ostream& os) {
+  return PaperReport(o, os).run();
 }
 
 }  // namespace azimuth::paper_report

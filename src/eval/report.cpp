@@ -144,12 +144,42 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
   }
 }
 
-void writeReport(const std::string& dir, const std::vector<TrialResult>& results,
-                 const std::vector<GroupMean>& means, const Baselines& baselines,
-                 const std::vector<EvalFailure>& failures) {
+namespace {
+
+std::string label(const GroupMean& m) {
+  // Our filters by name, published baselines so that they cannot be taken for ours.
+  return m.baseline ? publishedLabel(m.filter) : m.filter;
+}
+
+template <typename V>
+std::size_t indexOf(const V& v, const typename V::value_type& x) {
+  return static_cast<std::size_t>(std::find(v.begin(), v.end(), x) - v.begin());
+}
+
+template <typename V>
+void addUnique(V& v, const typename V::value_type& x) {
+  if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+}
+
+std::string cellText(double t, double h, double i) {
+  return fmt("%.2f / %.2f / %.2f", t, h, i);
+}
+
+/// The rows and columns of the report: trials and groups in order of appearance, and the filters
+/// (ours, then the published baselines, by label).
+struct ReportAxes {
+  std::vector<std::string> trials, groups, filters;
+  ReportAxes(const std::vector<TrialResult>& results, const std::vector<GroupMean>& means) {
+    for (const auto& r : results) addUnique(trials, r.trial);
+    for (const auto& m : means) {
+      addUnique(groups, m.group);
+      addUnique(filters, label(m));
+    }
+  }
+};
+
+void writeResultsCsv(const std::string& dir, const std::vector<TrialResult>& results) {
   namespace fs = std::filesystem;
-  fs::create_directories(fs::path(dir) / "plots");
-  // results.csv
   {
     std::ostringstream f;
     f << "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg,"
@@ -163,6 +193,10 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     }
     writeFile((fs::path(dir) / "results.csv").string(), f.str());
   }
+}
+
+void writeGroupsCsv(const std::string& dir, const std::vector<GroupMean>& means) {
+  namespace fs = std::filesystem;
   {
     std::ostringstream f;
     f << "group,filter,trials,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,published\n";
@@ -172,7 +206,12 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
         << "," << (m.baseline ? 1 : 0) << "\n";
     writeFile((fs::path(dir) / "groups.csv").string(), f.str());
   }
-  // results.json
+}
+
+void writeResultsJson(const std::string& dir, const std::vector<TrialResult>& results,
+                      const std::vector<GroupMean>& means,
+                      const std::vector<EvalFailure>& failures) {
+  namespace fs = std::filesystem;
   {
     nlohmann::json j;
     j["units"] = "deg";
@@ -201,12 +240,14 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
       j["failures"].push_back({{"trial", f.trial}, {"filter", f.filter}, {"reason", f.reason}});
     writeFile((fs::path(dir) / "results.json").string(), j.dump(2) + "\n");
   }
-  // Plots: error over time per trial, group means per filter.
+}
+
+/// Error over time per trial: one plot each; returns their files.
+std::vector<std::string> trialPlots(const std::string& dir, const std::vector<TrialResult>& results,
+                                    const ReportAxes& axes) {
+  namespace fs = std::filesystem;
   std::vector<std::string> pages;
-  std::vector<std::string> trials;
-  for (const auto& r : results)
-    if (std::find(trials.begin(), trials.end(), r.trial) == trials.end()) trials.push_back(r.trial);
-  for (const auto& t : trials) {
+  for (const auto& t : axes.trials) {
     LineChart c;
     c.title = t + ": total orientation error";
     c.x_label = "time [s]";
@@ -221,75 +262,59 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     writeFile((fs::path(dir) / file).string(), toSvg(c));
     pages.push_back(file);
   }
-  // Labels: our filters by name, published baselines so that they cannot be taken for ours.
-  const auto label = [](const GroupMean& m) {
-    return m.baseline ? publishedLabel(m.filter) : m.filter;
-  };
-  std::vector<std::string> groups;
-  std::vector<std::string> filters;
-  for (const auto& m : means) {
-    if (std::find(groups.begin(), groups.end(), m.group) == groups.end()) groups.push_back(m.group);
-    if (std::find(filters.begin(), filters.end(), label(m)) == filters.end())
-      filters.push_back(label(m));
-  }
-  std::vector<std::string> group_pages;
-  {
-    BarChart b;
-    b.title = "Mean total RMSE per group";
-    b.y_label = "total RMSE [deg]";
-    b.categories = groups;
-    for (const auto& f : filters) {
-      Series s{f, {}, std::vector<double>(groups.size(), std::nan("")), "", false};
-      for (const auto& m : means)
-        if (label(m) == f) {
-          const size_t gi = static_cast<size_t>(std::find(groups.begin(), groups.end(), m.group) -
-                                                groups.begin());
-          s.y[gi] = deg(m.rmse.total);
-        }
-      b.series.push_back(std::move(s));
-    }
-    writeFile((fs::path(dir) / "plots/groups_total.svg").string(), toSvg(b));
-    group_pages.push_back("plots/groups_total.svg");
-  }
-  {
-    // The split of the error over all trials: heading and inclination beside each other.
-    BarChart b;
-    b.title = "Heading and inclination RMSE, mean over all trials";
-    b.y_label = "RMSE [deg]";
-    b.categories = filters;
-    Series h{"heading", {}, std::vector<double>(filters.size(), std::nan("")), "#1f77b4", false};
-    Series i{
-        "inclination", {}, std::vector<double>(filters.size(), std::nan("")), "#ff7f0e", false};
-    for (const auto& m : means) {
-      if (m.group != "all") continue;
-      const size_t fi = static_cast<size_t>(std::find(filters.begin(), filters.end(), label(m)) -
-                                            filters.begin());
-      h.y[fi] = deg(m.rmse.heading);
-      i.y[fi] = deg(m.rmse.inclination);
-    }
-    b.series = {h, i};
-    writeFile((fs::path(dir) / "plots/split_all.svg").string(), toSvg(b));
-    group_pages.push_back("plots/split_all.svg");
-  }
+  return pages;
+}
 
-  // Tables: rows = groups (then trials), columns = every filter and every baseline; each cell
-  // total / heading / inclination, the lowest total of the row marked.
-  const auto cellText = [](double t, double h, double i) {
-    return fmt("%.2f / %.2f / %.2f", t, h, i);
-  };
+/// Group means per filter, and the heading / inclination split over all trials; their files.
+std::vector<std::string> groupCharts(const std::string& dir, const std::vector<GroupMean>& means,
+                                     const ReportAxes& axes) {
+  namespace fs = std::filesystem;
+  const auto& groups = axes.groups;
+  const auto& filters = axes.filters;
+  BarChart b;
+  b.title = "Mean total RMSE per group";
+  b.y_label = "total RMSE [deg]";
+  b.categories = groups;
+  for (const auto& f : filters) {
+    Series s{f, {}, std::vector<double>(groups.size(), std::nan("")), "", false};
+    for (const auto& m : means)
+      if (label(m) == f) s.y[indexOf(groups, m.group)] = deg(m.rmse.total);
+    b.series.push_back(std::move(s));
+  }
+  writeFile((fs::path(dir) / "plots/groups_total.svg").string(), toSvg(b));
+  // The split of the error over all trials: heading and inclination beside each other.
+  BarChart split;
+  split.title = "Heading and inclination RMSE, mean over all trials";
+  split.y_label = "RMSE [deg]";
+  split.categories = filters;
+  Series h{"heading", {}, std::vector<double>(filters.size(), std::nan("")), "#1f77b4", false};
+  Series i{"inclination", {}, std::vector<double>(filters.size(), std::nan("")), "#ff7f0e", false};
+  for (const auto& m : means) {
+    if (m.group != "all") continue;
+    const std::size_t fi = indexOf(filters, label(m));
+    h.y[fi] = deg(m.rmse.heading);
+    i.y[fi] = deg(m.rmse.inclination);
+  }
+  split.series = {h, i};
+  writeFile((fs::path(dir) / "plots/split_all.svg").string(), toSvg(split));
+  return {"plots/groups_total.svg", "plots/split_all.svg"};
+}
+
+/// Rows = groups, columns = every filter and baseline; each cell total / heading / inclination,
+/// the lowest total of the row marked.
+HtmlTable groupTable(const std::vector<GroupMean>& means, const ReportAxes& axes) {
   HtmlTable gt;
   gt.caption = "Mean of per-trial RMSE per group, total / heading / inclination [deg]";
   gt.header = {"group", "trials"};
-  for (const auto& f : filters) gt.header.push_back(f);
-  for (const auto& g : groups) {
-    std::vector<HtmlCell> row(filters.size() + 2);
+  for (const auto& f : axes.filters) gt.header.push_back(f);
+  for (const auto& g : axes.groups) {
+    std::vector<HtmlCell> row(axes.filters.size() + 2);
     row[0].text = g;
     double best = 1e300;
     int best_i = -1;
     for (const auto& m : means) {
       if (m.group != g) continue;
-      const size_t fi = static_cast<size_t>(std::find(filters.begin(), filters.end(), label(m)) -
-                                            filters.begin());
+      const std::size_t fi = indexOf(axes.filters, label(m));
       auto& c = row[fi + 2];
       c.text = cellText(deg(m.rmse.total), deg(m.rmse.heading), deg(m.rmse.inclination));
       c.numeric = true;
@@ -300,26 +325,31 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
         best_i = static_cast<int>(fi) + 2;
       }
     }
-    if (best_i >= 0) row[static_cast<size_t>(best_i)].best = true;
+    if (best_i >= 0) row[static_cast<std::size_t>(best_i)].best = true;
     gt.rows.push_back(row);
   }
+  return gt;
+}
+
+/// Rows = trials, columns = every filter and baseline, as groupTable.
+HtmlTable trialTable(const std::vector<TrialResult>& results, const Baselines& baselines,
+                     const ReportAxes& axes) {
   HtmlTable tt;
   tt.caption = "RMSE per trial, total / heading / inclination [deg]";
   tt.header = {"trial"};
-  for (const auto& f : filters) tt.header.push_back(f);
-  for (const auto& t : trials) {
-    std::vector<HtmlCell> row(filters.size() + 1);
+  for (const auto& f : axes.filters) tt.header.push_back(f);
+  for (const auto& t : axes.trials) {
+    std::vector<HtmlCell> row(axes.filters.size() + 1);
     row[0].text = t;
     double best = 1e300;
-    size_t best_i = 0;
+    std::size_t best_i = 0;
     const auto put = [&](const std::string& f, double tot, double h, double inc, bool published) {
-      const auto it = std::find(filters.begin(), filters.end(), f);
-      if (it == filters.end()) return;
-      const size_t fi = static_cast<size_t>(it - filters.begin()) + 1;
-      row[fi] = {cellText(tot, h, inc), false, true, published};
+      const std::size_t fi = indexOf(axes.filters, f);
+      if (fi == axes.filters.size()) return;
+      row[fi + 1] = {cellText(tot, h, inc), false, true, published};
       if (tot < best) {
         best = tot;
-        best_i = fi;
+        best_i = fi + 1;
       }
     };
     for (const auto& r : results)
@@ -334,6 +364,22 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     if (best_i > 0) row[best_i].best = true;
     tt.rows.push_back(row);
   }
+  return tt;
+}
+
+}  // namespace
+
+void writeReport(const std::string& dir, const std::vector<TrialResult>& results,
+                 const std::vector<GroupMean>& means, const Baselines& baselines,
+                 const std::vector<EvalFailure>& failures) {
+  namespace fs = std::filesystem;
+  fs::create_directories(fs::path(dir) / "plots");
+  writeResultsCsv(dir, results);
+  writeGroupsCsv(dir, means);
+  writeResultsJson(dir, results, means, failures);
+  const ReportAxes axes(results, means);
+  const std::vector<std::string> pages = trialPlots(dir, results, axes);
+  const std::vector<std::string> group_pages = groupCharts(dir, means, axes);
 
   HtmlPage page;
   page.title = "Orientation errors";
@@ -352,16 +398,16 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
     page.raw(toHtml(ft));
   }
   page.h2("Group means");
-  page.raw(toHtml(gt));
+  page.raw(toHtml(groupTable(means, axes)));
   page.raw(figureHtml("Mean total RMSE per group; heading and inclination over all trials",
                       group_pages));
   page.h2("Per trial");
-  page.raw(toHtml(tt));
+  page.raw(toHtml(trialTable(results, baselines, axes)));
   page.h2("Error over time");
   page.paragraph(
       "Total orientation error of each filter, the maximum of each plotted bin; gaps where no "
       "sample is scored.");
-  for (size_t k = 0; k < pages.size(); ++k) page.raw(figureHtml(trials[k], {pages[k]}));
+  for (std::size_t k = 0; k < pages.size(); ++k) page.raw(figureHtml(axes.trials[k], {pages[k]}));
   writeFile((fs::path(dir) / "index.html").string(), page.str());
 }
 

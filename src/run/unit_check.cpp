@@ -81,36 +81,33 @@ std::string mismatchMessage(const std::string& source, std::size_t rows, const U
   return msg + "\n(--no-unit-check fuses anyway)";
 }
 
-UnitCheckResult checkUnits(const UnitCheckInput& in) {
-  UnitCheckResult r;
-  const auto& s = *in.samples;
-  const SensorCalibration<double> none;
-  const SensorCalibration<double>& cal = in.calibration ? *in.calibration : none;
+namespace {
+
+/// The window's readings after the calibration, their norms, and the time steps.
+struct Readings {
   std::vector<V> gyr, acc, mag;
   std::vector<double> acc_n, acc_raw_n, mag_n, mag_raw_n, gyr_n, dts;
+};
+
+Readings gather(const std::vector<io::ImuSample>& s, const SensorCalibration<double>& cal) {
+  Readings d;
   for (std::size_t k = 0; k < s.size(); ++k) {
     V g = s[k].gyr_b, a = s[k].acc_b, m = s[k].mag_b;
-    acc_raw_n.push_back(a.norm());
-    mag_raw_n.push_back(m.norm());
+    d.acc_raw_n.push_back(a.norm());
+    d.mag_raw_n.push_back(m.norm());
     cal.apply(g, a, m);
-    gyr.push_back(g);
-    acc.push_back(a);
-    mag.push_back(m);
-    acc_n.push_back(a.norm());
-    mag_n.push_back(m.norm());
-    gyr_n.push_back(g.norm());
-    if (k > 0) dts.push_back(s[k].t - s[k - 1].t);
+    d.gyr.push_back(g);
+    d.acc.push_back(a);
+    d.mag.push_back(m);
+    d.acc_n.push_back(a.norm());
+    d.mag_n.push_back(m.norm());
+    d.gyr_n.push_back(g.norm());
+    if (k > 0) d.dts.push_back(s[k].t - s[k - 1].t);
   }
-  r.acc_norm = median(acc_n);
-  r.mag_norm = in.has_mag ? median(mag_n) : std::nan("");
-  r.gyr_norm = median(gyr_n);
-  std::vector<double> pos;
-  for (double d : dts)
-    if (d > 0) pos.push_back(d);
-  r.dt = median(pos);
-  if (s.size() < 2) return r;
+  return d;
+}
 
-  // ---- time ----
+void checkTime(const UnitCheckInput& in, UnitCheckResult& r) {
   if (in.time_used && std::isfinite(r.dt)) {
     const double rate = 1.0 / r.dt;
     if (rate < 1.0 || rate > 20000.0) {
@@ -128,44 +125,44 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
       r.problems.push_back(msg + " (or --rate HZ)");
     }
   }
+}
 
-  const bool time_problem = !r.problems.empty();
-  // ---- accelerometer ----
-  const bool acc_ok = r.acc_norm >= 3.0 && r.acc_norm <= 30.0;
-  if (std::isfinite(r.acc_norm) && !acc_ok) {
-    const double raw = median(acc_raw_n);           // as read, in m/s^2 by the stated unit
-    const double v = raw / io::toSi(in.units.acc);  // the numbers in the file
-    std::string msg =
-        fmt("accelerometer: |acc| at the start is %.4g m/s^2, not about 9.8", r.acc_norm);
-    if (cal.has_acc) {
-      if (raw >= 3.0 && raw <= 30.0)
-        msg +=
-            fmt(" after the calibration, but %.4g m/s^2 before it: the columns look calibrated "
-                "already (drop --calibration, or use a file without an accelerometer section)",
-                raw);
-      else
-        msg += ": the calibration does not fit these readings (is it this sensor's?)";
-    } else if (in.units.acc == io::AccUnit::kMPerS2 && v >= 0.3 && v <= 3.0) {
-      msg += fmt(": the numbers (%.4g) look like g; add --acc-unit g", v);
-    } else if (in.units.acc == io::AccUnit::kG && v >= 3.0 && v <= 30.0) {
-      msg += fmt(": the numbers (%.4g) look like m/s^2; use --acc-unit m/s2", v);
-    } else if (v > 100.0) {
+void checkAccelerometer(const UnitCheckInput& in, const SensorCalibration<double>& cal,
+                        const Readings& d, UnitCheckResult& r) {
+  const double raw = median(d.acc_raw_n);         // as read, in m/s^2 by the stated unit
+  const double v = raw / io::toSi(in.units.acc);  // the numbers in the file
+  std::string msg =
+      fmt("accelerometer: |acc| at the start is %.4g m/s^2, not about 9.8", r.acc_norm);
+  if (cal.has_acc) {
+    if (raw >= 3.0 && raw <= 30.0)
       msg +=
-          fmt(": the numbers (%.4g) look like raw counts (LSB); give --calibration FILE "
-              "(azimuth calibrate accel) or convert them to m/s^2",
-              v);
-    } else {
-      msg += ": check --acc-unit and the columns (" + std::string(io::name(in.units.acc)) +
-             " assumed)";
-    }
-    r.problems.push_back(msg);
+          fmt(" after the calibration, but %.4g m/s^2 before it: the columns look calibrated "
+              "already (drop --calibration, or use a file without an accelerometer section)",
+              raw);
+    else
+      msg += ": the calibration does not fit these readings (is it this sensor's?)";
+  } else if (in.units.acc == io::AccUnit::kMPerS2 && v >= 0.3 && v <= 3.0) {
+    msg += fmt(": the numbers (%.4g) look like g; add --acc-unit g", v);
+  } else if (in.units.acc == io::AccUnit::kG && v >= 3.0 && v <= 30.0) {
+    msg += fmt(": the numbers (%.4g) look like m/s^2; use --acc-unit m/s2", v);
+  } else if (v > 100.0) {
+    msg +=
+        fmt(": the numbers (%.4g) look like raw counts (LSB); give --calibration FILE "
+            "(azimuth calibrate accel) or convert them to m/s^2",
+            v);
+  } else {
+    msg +=
+        ": check --acc-unit and the columns (" + std::string(io::name(in.units.acc)) + " assumed)";
   }
+  r.problems.push_back(msg);
+}
 
-  // ---- magnetometer ----
+void checkMagnetometer(const UnitCheckInput& in, const SensorCalibration<double>& cal,
+                       const Readings& d, UnitCheckResult& r) {
   if (in.has_mag && std::isfinite(r.mag_norm)) {
     const bool any = magUnitIsAny(in.units, cal);
     if (!any && (r.mag_norm < 15.0 || r.mag_norm > 120.0)) {
-      const double raw = median(mag_raw_n);
+      const double raw = median(d.mag_raw_n);
       const double v = raw / io::toSi(in.units.mag);
       std::string msg = fmt(
           "magnetometer: |mag| at the start is %.4g uT, outside the Earth's 20-65 uT", r.mag_norm);
@@ -197,95 +194,140 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
       r.problems.push_back(msg);
     }
   }
+}
 
-  // ---- gyroscope: the scale that explains how the acc and mag directions turned ----
-  // (only with time stamps that are themselves plausible: the rates are integrated over them)
-  const bool time_ok = !time_problem;
-  if (acc_ok && time_ok && s.back().t - s.front().t >= 0.5) {
-    std::vector<V> acc_dir(acc.size()), mag_dir;
-    for (std::size_t k = 0; k < acc.size(); ++k) acc_dir[k] = acc[k].normalized();
-    if (in.has_mag) {
-      mag_dir.resize(mag.size());
-      for (std::size_t k = 0; k < mag.size(); ++k) mag_dir[k] = mag[k].normalized();
-    }
-    const double seg_s = 0.2;
-    std::vector<Segment> segs;
-    std::size_t b = 0;
-    for (std::size_t k = 1; k < s.size(); ++k) {
-      if (s[k].t - s[b].t < seg_s) continue;
-      const double turned = std::max(angleBetween(acc_dir[b], acc_dir[k]),
-                                     mag_dir.empty() ? 0.0 : angleBetween(mag_dir[b], mag_dir[k]));
-      if (acc_dir[b].allFinite() && acc_dir[k].allFinite() && turned > 3.0 * kPi<double> / 180)
-        segs.push_back({b, k});
-      b = k;
-    }
-    r.rotation_segments = static_cast<int>(segs.size());
-    if (segs.size() >= 5) {
-      const double e1 = rotationError(s, gyr, acc_dir, mag_dir, segs, 1.0);
-      double best = e1, best_c = 1.0;
-      // The unit mistakes (pi/180 and 180/pi) exactly, and raw-count scales on a grid of half
-      // decades from 1e-4 to 1e4, refined by quarter decades around the best.
-      const auto tryScale = [&](double c) {
-        const double e = rotationError(s, gyr, acc_dir, mag_dir, segs, c);
-        if (e < best) best = e, best_c = c;
-      };
-      tryScale(kPi<double> / 180);
-      tryScale(180 / kPi<double>);
-      for (int k = -8; k <= 8; ++k)
-        if (k != 0) tryScale(std::pow(10.0, k / 2.0));
-      const double coarse = best_c;
-      for (double f : {std::pow(10.0, -0.25), std::pow(10.0, 0.25)}) tryScale(coarse * f);
-      r.gyr_scale_fit = best_c;
-      if ((best_c < 0.5 || best_c > 2.0) && best < 0.5 * e1) {
-        const double deg = kPi<double> / 180;
-        std::string msg =
-            fmt("gyroscope: the rates would have to be scaled by %.3g to turn the "
-                "accelerometer and magnetometer directions as they turned",
-                best_c);
-        if (!cal.has_gyr && in.units.gyr == io::GyrUnit::kRadPerS && best_c > deg / 1.6 &&
-            best_c < deg * 1.6)
-          msg += ": the numbers look like deg/s; add --gyr-unit deg/s";
-        else if (!cal.has_gyr && in.units.gyr == io::GyrUnit::kDegPerS &&
-                 best_c > 1.6 / deg / 2.56 && best_c < 1.6 / deg)
-          msg += ": the numbers look like rad/s; use --gyr-unit rad/s";
-        else if (cal.has_gyr)
-          msg +=
-              ": the calibration does not fit these readings (or the columns are calibrated "
-              "already)";
-        else
-          msg +=
-              ": raw counts? give --calibration FILE (azimuth calibrate gyro) or convert them "
-              "to rad/s";
-        r.problems.push_back(msg);
-      }
-    } else {
-      // Too still to judge by rotation: a gyro at rest reads near zero in either unit, so only a
-      // rate no MEMS gyro has at rest (> 0.5 rad/s) is flagged, and only when the sensor is
-      // known to be at rest: |acc| steady and neither the acc nor the mag direction turning by
-      // more than 2 deg (without a magnetometer a turn about the vertical cannot be seen).
-      double acc_lo = 1e300, acc_hi = -1e300, turned = 0;
-      for (std::size_t k = 0; k < acc_n.size(); ++k) {
-        if (!std::isfinite(acc_n[k])) continue;
-        acc_lo = std::min(acc_lo, acc_n[k]);
-        acc_hi = std::max(acc_hi, acc_n[k]);
-        turned = std::max(turned, angleBetween(acc_dir.front(), acc_dir[k]));
-        if (!mag_dir.empty() && mag_dir[k].allFinite() && mag_dir.front().allFinite())
-          turned = std::max(turned, angleBetween(mag_dir.front(), mag_dir[k]));
-      }
-      const bool at_rest = in.has_mag && acc_hi - acc_lo < 0.5 && turned < 2 * kPi<double> / 180;
-      if (at_rest && r.gyr_norm > 0.5) {
-        std::string msg =
-            fmt("gyroscope: at rest (the accelerometer steady) it reads %.3g rad/s "
-                "(%.3g deg/s)",
-                r.gyr_norm, r.gyr_norm * 180 / kPi<double>);
-        msg += cal.has_gyr ? ": the calibration does not fit these readings"
-               : in.units.gyr == io::GyrUnit::kRadPerS
-                   ? ": the numbers look like deg/s (add --gyr-unit deg/s) or raw counts"
-                   : ": raw counts? give --calibration FILE or convert them";
-        r.problems.push_back(msg);
-      }
-    }
+/// Segments of 0.2 s in which the acc or mag direction turned by more than 3 deg.
+std::vector<Segment> rotationSegments(const std::vector<io::ImuSample>& s,
+                                      const std::vector<V>& acc_dir,
+                                      const std::vector<V>& mag_dir) {
+  const double seg_s = 0.2;
+  std::vector<Segment> segs;
+  std::size_t b = 0;
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    if (s[k].t - s[b].t < seg_s) continue;
+    const double turned = std::max(angleBetween(acc_dir[b], acc_dir[k]),
+                                   mag_dir.empty() ? 0.0 : angleBetween(mag_dir[b], mag_dir[k]));
+    if (acc_dir[b].allFinite() && acc_dir[k].allFinite() && turned > 3.0 * kPi<double> / 180)
+      segs.push_back({b, k});
+    b = k;
   }
+  return segs;
+}
+
+/// The gyro scale that explains how the acc and mag directions turned over the segments.
+void checkGyroscopeByRotation(const UnitCheckInput& in, const SensorCalibration<double>& cal,
+                              const Readings& d, const std::vector<V>& acc_dir,
+                              const std::vector<V>& mag_dir, const std::vector<Segment>& segs,
+                              UnitCheckResult& r) {
+  const auto& s = *in.samples;
+  const auto& gyr = d.gyr;
+  const double e1 = rotationError(s, gyr, acc_dir, mag_dir, segs, 1.0);
+  double best = e1, best_c = 1.0;
+  // The unit mistakes (pi/180 and 180/pi) exactly, and raw-count scales on a grid of half
+  // decades from 1e-4 to 1e4, refined by quarter decades around the best.
+  const auto tryScale = [&](double c) {
+    const double e = rotationError(s, gyr, acc_dir, mag_dir, segs, c);
+    if (e < best) best = e, best_c = c;
+  };
+  tryScale(kPi<double> / 180);
+  tryScale(180 / kPi<double>);
+  for (int k = -8; k <= 8; ++k)
+    if (k != 0) tryScale(std::pow(10.0, k / 2.0));
+  const double coarse = best_c;
+  for (double f : {std::pow(10.0, -0.25), std::pow(10.0, 0.25)}) tryScale(coarse * f);
+  r.gyr_scale_fit = best_c;
+  if ((best_c < 0.5 || best_c > 2.0) && best < 0.5 * e1) {
+    const double deg = kPi<double> / 180;
+    std::string msg =
+        fmt("gyroscope: the rates would have to be scaled by %.3g to turn the "
+            "accelerometer and magnetometer directions as they turned",
+            best_c);
+    if (!cal.has_gyr && in.units.gyr == io::GyrUnit::kRadPerS && best_c > deg / 1.6 &&
+        best_c < deg * 1.6)
+      msg += ": the numbers look like deg/s; add --gyr-unit deg/s";
+    else if (!cal.has_gyr && in.units.gyr == io::GyrUnit::kDegPerS && best_c > 1.6 / deg / 2.56 &&
+             best_c < 1.6 / deg)
+      msg += ": the numbers look like rad/s; use --gyr-unit rad/s";
+    else if (cal.has_gyr)
+      msg +=
+          ": the calibration does not fit these readings (or the columns are calibrated "
+          "already)";
+    else
+      msg +=
+          ": raw counts? give --calibration FILE (azimuth calibrate gyro) or convert them "
+          "to rad/s";
+    r.problems.push_back(msg);
+  }
+}
+
+/// Too still to judge by rotation: only a rate no gyro has at rest is flagged.
+void checkGyroscopeAtRest(const UnitCheckInput& in, const SensorCalibration<double>& cal,
+                          const Readings& d, const std::vector<V>& acc_dir,
+                          const std::vector<V>& mag_dir, UnitCheckResult& r) {
+  const auto& acc_n = d.acc_n;
+  // Too still to judge by rotation: a gyro at rest reads near zero in either unit, so only a
+  // rate no MEMS gyro has at rest (> 0.5 rad/s) is flagged, and only when the sensor is
+  // known to be at rest: |acc| steady and neither the acc nor the mag direction turning by
+  // more than 2 deg (without a magnetometer a turn about the vertical cannot be seen).
+  double acc_lo = 1e300, acc_hi = -1e300, turned = 0;
+  for (std::size_t k = 0; k < acc_n.size(); ++k) {
+    if (!std::isfinite(acc_n[k])) continue;
+    acc_lo = std::min(acc_lo, acc_n[k]);
+    acc_hi = std::max(acc_hi, acc_n[k]);
+    turned = std::max(turned, angleBetween(acc_dir.front(), acc_dir[k]));
+    if (!mag_dir.empty() && mag_dir[k].allFinite() && mag_dir.front().allFinite())
+      turned = std::max(turned, angleBetween(mag_dir.front(), mag_dir[k]));
+  }
+  const bool at_rest = in.has_mag && acc_hi - acc_lo < 0.5 && turned < 2 * kPi<double> / 180;
+  if (at_rest && r.gyr_norm > 0.5) {
+    std::string msg =
+        fmt("gyroscope: at rest (the accelerometer steady) it reads %.3g rad/s "
+            "(%.3g deg/s)",
+            r.gyr_norm, r.gyr_norm * 180 / kPi<double>);
+    msg += cal.has_gyr ? ": the calibration does not fit these readings"
+           : in.units.gyr == io::GyrUnit::kRadPerS
+               ? ": the numbers look like deg/s (add --gyr-unit deg/s) or raw counts"
+               : ": raw counts? give --calibration FILE or convert them";
+    r.problems.push_back(msg);
+  }
+}
+
+}  // namespace
+
+UnitCheckResult checkUnits(const UnitCheckInput& in) {
+  UnitCheckResult r;
+  const auto& s = *in.samples;
+  const SensorCalibration<double> none;
+  const SensorCalibration<double>& cal = in.calibration ? *in.calibration : none;
+  const Readings d = gather(s, cal);
+  r.acc_norm = median(d.acc_n);
+  r.mag_norm = in.has_mag ? median(d.mag_n) : std::nan("");
+  r.gyr_norm = median(d.gyr_n);
+  std::vector<double> pos;
+  for (double dt : d.dts)
+    if (dt > 0) pos.push_back(dt);
+  r.dt = median(pos);
+  if (s.size() < 2) return r;
+  checkTime(in, r);
+  const bool time_problem = !r.problems.empty();
+  const bool acc_ok = r.acc_norm >= 3.0 && r.acc_norm <= 30.0;
+  if (std::isfinite(r.acc_norm) && !acc_ok) checkAccelerometer(in, cal, d, r);
+  checkMagnetometer(in, cal, d, r);
+  // The gyroscope only with time stamps that are themselves plausible: the rates are integrated
+  // over them.
+  if (!acc_ok || time_problem || s.back().t - s.front().t < 0.5) return r;
+  std::vector<V> acc_dir(d.acc.size()), mag_dir;
+  for (std::size_t k = 0; k < d.acc.size(); ++k) acc_dir[k] = d.acc[k].normalized();
+  if (in.has_mag) {
+    mag_dir.resize(d.mag.size());
+    for (std::size_t k = 0; k < d.mag.size(); ++k) mag_dir[k] = d.mag[k].normalized();
+  }
+  const std::vector<Segment> segs = rotationSegments(s, acc_dir, mag_dir);
+  r.rotation_segments = static_cast<int>(segs.size());
+  if (segs.size() >= 5)
+    checkGyroscopeByRotation(in, cal, d, acc_dir, mag_dir, segs, r);
+  else
+    checkGyroscopeAtRest(in, cal, d, acc_dir, mag_dir, r);
   return r;
 }
 

@@ -375,6 +375,155 @@ SepFit separationFit(const std::vector<Attitude>& att, double dip) {
 }
 }  // namespace
 
+namespace {
+
+/// The dip [rad] that minimises the residual of eq. 6: a coarse scan over +-89 deg (the residual
+/// need not be unimodal over the whole range), then a golden-section search within 5 deg.
+double bestDip(const std::vector<Attitude>& att) {
+  double a = deg2rad(-89.0), b = deg2rad(89.0);
+  const double gr = (std::sqrt(5.0) - 1) / 2;
+  double best = a, best_ssr = 1e300;
+  for (int i = 0; i <= 36; ++i) {
+    const double d = a + (b - a) * i / 36.0;
+    const double r = separationFit(att, d).ssr;
+    if (r < best_ssr) best_ssr = r, best = d;
+  }
+  a = std::max(a, best - deg2rad(5.0));
+  b = std::min(b, best + deg2rad(5.0));
+  double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
+  double f1 = separationFit(att, c1).ssr, f2 = separationFit(att, c2).ssr;
+  for (int it = 0; it < 60; ++it) {
+    if (f1 < f2) {
+      b = c2, c2 = c1, f2 = f1, c1 = b - gr * (b - a), f1 = separationFit(att, c1).ssr;
+    } else {
+      a = c1, c1 = c2, f1 = f2, c2 = a + gr * (b - a), f2 = separationFit(att, c2).ssr;
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+/// The error-separation method (eqs. 6-7) on the platform's held attitudes.
+void errorSeparation(const MagSession& s, const MagOptions& o, const std::string& what, double unit,
+                     MagCalibration& c) {
+  const auto att = heldAttitudes(s);
+  std::set<std::tuple<long, long, long>> distinct;
+  for (const auto& a : att)
+    distinct.insert({std::lround(a.platform_deg(0) * 100), std::lround(a.platform_deg(1) * 100),
+                     std::lround(a.platform_deg(2) * 100)});
+  if (distinct.size() < o.min_attitudes)
+    throw CalibrationError(
+        what + ": " + std::to_string(distinct.size()) +
+        " distinct platform attitudes with encoder readings, at least " +
+        std::to_string(o.min_attitudes) +
+        " needed (columns platform_yaw_deg, platform_pitch_deg, platform_roll_deg)");
+  const double dip = o.dip_deg ? deg2rad(*o.dip_deg) : bestDip(att);
+  const SepFit f = separationFit(att, dip);
+  c.dip_deg = rad2deg(dip);
+  const double n = static_cast<double>(att.size());
+  c.residual_rms_lsb = std::sqrt(f.ssr / (3 * n));
+  for (int i = 0; i < 3; ++i) {
+    const V si = f.X.col(i).head<3>();
+    c.model.k(i) = si.norm() / unit;
+    c.model.C.row(i) = si.normalized().transpose();
+    c.model.b(i) = f.X(3, i);
+    // Standard errors from the residual variance of axis i.
+    double ssr_i = 0;
+    for (std::size_t k = 0; k < att.size(); ++k) {
+      const double e = att[k].raw(i) - (si.dot(f.u[k]) + f.X(3, i));
+      ssr_i += e * e;
+    }
+    const double var = ssr_i / std::max(1.0, n - 4);
+    const Mat3<double> cov_s = var * f.inv.topLeftCorner<3, 3>();
+    const V dir = si.normalized();
+    c.k_std(i) = std::sqrt(std::max(0.0, dir.dot(cov_s * dir))) / unit;
+    c.b_std(i) = std::sqrt(var * f.inv(3, 3));
+    const double transverse = std::sqrt(std::max(0.0, cov_s.trace() - dir.dot(cov_s * dir)));
+    c.angle_std_deg.row(i).setConstant(rad2deg(transverse / si.norm()));
+    for (std::size_t k = 0; k < att.size(); ++k)
+      c.curves.push_back({i, dir.dot(f.u[k]), att[k].raw(i), si.dot(f.u[k]) + f.X(3, i)});
+  }
+  c.linear = toLinear(c.model);
+  std::vector<V> raws;
+  for (const auto& a : att) raws.push_back(a.raw);
+  qualityOf(c, raws);
+}
+
+/// Free-rotation methods use every sample; they need the samples to spread over many
+/// directions: per axis, far more than the noise (estimated from successive differences).
+void requireSpread(const MagSession& s, const std::string& what) {
+  if (s.raw.size() < 50)
+    throw CalibrationError(what + ": " + std::to_string(s.raw.size()) +
+                           " samples, at least 50 needed");
+  V mean = V::Zero(), var = V::Zero(), dvar = V::Zero();
+  for (const auto& r : s.raw) mean += r;
+  mean /= static_cast<double>(s.raw.size());
+  for (std::size_t i = 0; i < s.raw.size(); ++i) {
+    var += (s.raw[i] - mean).cwiseAbs2();
+    if (i > 0) dvar += (s.raw[i] - s.raw[i - 1]).cwiseAbs2();
+  }
+  const V spread = (var / static_cast<double>(s.raw.size())).cwiseSqrt();
+  const V noise = (dvar / (2.0 * static_cast<double>(s.raw.size() - 1))).cwiseSqrt();
+  for (int i = 0; i < 3; ++i)
+    if (spread(i) < 10.0 * std::max(noise(i), 0.5))
+      throw CalibrationError(what + ": axis " + std::string(1, "xyz"[i]) +
+                             " barely changes (all samples at one attitude?): rotate the sensor "
+                             "through all directions");
+}
+
+/// Ref. [7]: hard iron = the mid-range of each axis, soft iron = its half range.
+void traditionalFit(const MagSession& s, const std::string& what, double unit, MagCalibration& c) {
+  V lo = V::Constant(1e300), hi = V::Constant(-1e300);
+  for (const auto& r : s.raw) lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
+  const V half = 0.5 * (hi - lo);
+  if (half.minCoeff() <= 0)
+    throw CalibrationError(what +
+                           ": an axis never changes: rotate the sensor through all directions");
+  c.model.b = 0.5 * (hi + lo);
+  c.model.k = half / unit;
+  c.model.C.setIdentity();
+  c.linear = toLinear(c.model);
+}
+
+/// Ref. [5]: algebraic ellipsoid fit x^T A x + 2 v^T x = 1 (9 parameters), then h = W (x - x0)
+/// with W the symmetric square root of the normalised shape matrix.
+void ellipsoidFit(const MagSession& s, const std::string& what, double unit, MagCalibration& c) {
+  const auto n = static_cast<Eigen::Index>(s.raw.size());
+  V centre0 = V::Zero();
+  for (const auto& r : s.raw) centre0 += r;
+  centre0 /= static_cast<double>(n);
+  double scale = 0;
+  for (const auto& r : s.raw) scale = std::max(scale, (r - centre0).norm());
+  if (!(scale > 0)) throw CalibrationError(what + ": all samples are equal");
+  Eigen::MatrixXd D(n, 9);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const V x = (s.raw[static_cast<size_t>(i)] - centre0) / scale;  // conditioning
+    D.row(i) << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2),
+        2 * x(1) * x(2), 2 * x(0), 2 * x(1), 2 * x(2);
+  }
+  const Eigen::VectorXd p = solveNormal(D, Eigen::VectorXd::Ones(n), what, nullptr);
+  Mat3<double> A;
+  A << p(0), p(3), p(4), p(3), p(1), p(5), p(4), p(5), p(2);
+  const V v(p(6), p(7), p(8));
+  Eigen::SelfAdjointEigenSolver<Mat3<double>> es(A);
+  if (es.eigenvalues().minCoeff() <= 0)
+    throw CalibrationError(what + ": the samples do not lie on an ellipsoid (too few directions)");
+  const V x0 = -A.inverse() * v;
+  const double r = 1.0 + x0.dot(A * x0);
+  const Mat3<double> E = A / r;
+  const Mat3<double> W = symmetricSqrt(E) / scale;  // maps raw - centre to the unit sphere
+  c.model.b = centre0 + scale * x0;
+  c.linear.M = W * unit;
+  c.linear.o = -c.linear.M * c.model.b;
+  // For reporting, k and C from M^-1 = diag(k) C (rows normalised).
+  const Mat3<double> Minv = c.linear.M.inverse();
+  for (int i = 0; i < 3; ++i) {
+    c.model.k(i) = Minv.row(i).norm();
+    c.model.C.row(i) = Minv.row(i) / c.model.k(i);
+  }
+}
+
+}  // namespace
+
 MagCalibration calibrateMag(const MagSession& s, MagMethod method, const MagOptions& o) {
   const std::string what = std::string("magnetometer ") + magMethodName(method) + " calibration";
   MagCalibration c;
@@ -383,143 +532,14 @@ MagCalibration calibrateMag(const MagSession& s, MagMethod method, const MagOpti
   const double unit = o.field_uT > 0 ? o.field_uT : 1.0;
   c.field_unit = o.field_uT > 0 ? "uT" : "any";
   if (method == MagMethod::kErrorSeparation) {
-    const auto att = heldAttitudes(s);
-    std::set<std::tuple<long, long, long>> distinct;
-    for (const auto& a : att)
-      distinct.insert({std::lround(a.platform_deg(0) * 100), std::lround(a.platform_deg(1) * 100),
-                       std::lround(a.platform_deg(2) * 100)});
-    if (distinct.size() < o.min_attitudes)
-      throw CalibrationError(
-          what + ": " + std::to_string(distinct.size()) +
-          " distinct platform attitudes with encoder readings, at least " +
-          std::to_string(o.min_attitudes) +
-          " needed (columns platform_yaw_deg, platform_pitch_deg, platform_roll_deg)");
-    double dip = o.dip_deg ? deg2rad(*o.dip_deg) : 0.0;
-    if (!o.dip_deg) {  // golden-section search of the dip minimising the residual
-      double a = deg2rad(-89.0), b = deg2rad(89.0);
-      const double gr = (std::sqrt(5.0) - 1) / 2;
-      // Coarse scan first (the residual need not be unimodal over the whole range).
-      double best = a, best_ssr = 1e300;
-      for (int i = 0; i <= 36; ++i) {
-        const double d = a + (b - a) * i / 36.0;
-        const double r = separationFit(att, d).ssr;
-        if (r < best_ssr) best_ssr = r, best = d;
-      }
-      a = std::max(a, best - deg2rad(5.0));
-      b = std::min(b, best + deg2rad(5.0));
-      double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
-      double f1 = separationFit(att, c1).ssr, f2 = separationFit(att, c2).ssr;
-      for (int it = 0; it < 60; ++it) {
-        if (f1 < f2) {
-          b = c2, c2 = c1, f2 = f1, c1 = b - gr * (b - a), f1 = separationFit(att, c1).ssr;
-        } else {
-          a = c1, c1 = c2, f1 = f2, c2 = a + gr * (b - a), f2 = separationFit(att, c2).ssr;
-        }
-      }
-      dip = 0.5 * (a + b);
-    }
-    const SepFit f = separationFit(att, dip);
-    c.dip_deg = rad2deg(dip);
-    const double n = static_cast<double>(att.size());
-    c.residual_rms_lsb = std::sqrt(f.ssr / (3 * n));
-    for (int i = 0; i < 3; ++i) {
-      const V si = f.X.col(i).head<3>();
-      c.model.k(i) = si.norm() / unit;
-      c.model.C.row(i) = si.normalized().transpose();
-      c.model.b(i) = f.X(3, i);
-      // Standard errors from the residual variance of axis i.
-      double ssr_i = 0;
-      for (std::size_t k = 0; k < att.size(); ++k) {
-        const double e = att[k].raw(i) - (si.dot(f.u[k]) + f.X(3, i));
-        ssr_i += e * e;
-      }
-      const double var = ssr_i / std::max(1.0, n - 4);
-      const Mat3<double> cov_s = var * f.inv.topLeftCorner<3, 3>();
-      const V dir = si.normalized();
-      c.k_std(i) = std::sqrt(std::max(0.0, dir.dot(cov_s * dir))) / unit;
-      c.b_std(i) = std::sqrt(var * f.inv(3, 3));
-      const double transverse = std::sqrt(std::max(0.0, cov_s.trace() - dir.dot(cov_s * dir)));
-      c.angle_std_deg.row(i).setConstant(rad2deg(transverse / si.norm()));
-      for (std::size_t k = 0; k < att.size(); ++k)
-        c.curves.push_back({i, dir.dot(f.u[k]), att[k].raw(i), si.dot(f.u[k]) + f.X(3, i)});
-    }
-    c.linear = toLinear(c.model);
-    std::vector<V> raws;
-    for (const auto& a : att) raws.push_back(a.raw);
-    qualityOf(c, raws);
+    errorSeparation(s, o, what, unit, c);
     return c;
   }
-  // Free-rotation methods use every sample; they need the samples to spread over many
-  // directions: per axis, far more than the noise (estimated from successive differences).
-  if (s.raw.size() < 50)
-    throw CalibrationError(what + ": " + std::to_string(s.raw.size()) +
-                           " samples, at least 50 needed");
-  {
-    V mean = V::Zero(), var = V::Zero(), dvar = V::Zero();
-    for (const auto& r : s.raw) mean += r;
-    mean /= static_cast<double>(s.raw.size());
-    for (std::size_t i = 0; i < s.raw.size(); ++i) {
-      var += (s.raw[i] - mean).cwiseAbs2();
-      if (i > 0) dvar += (s.raw[i] - s.raw[i - 1]).cwiseAbs2();
-    }
-    const V spread = (var / static_cast<double>(s.raw.size())).cwiseSqrt();
-    const V noise = (dvar / (2.0 * static_cast<double>(s.raw.size() - 1))).cwiseSqrt();
-    for (int i = 0; i < 3; ++i)
-      if (spread(i) < 10.0 * std::max(noise(i), 0.5))
-        throw CalibrationError(what + ": axis " + std::string(1, "xyz"[i]) +
-                               " barely changes (all samples at one attitude?): rotate the sensor "
-                               "through all directions");
-  }
-  if (method == MagMethod::kTraditional) {
-    // Ref. [7]: hard iron = the mid-range of each axis, soft iron = its half range.
-    V lo = V::Constant(1e300), hi = V::Constant(-1e300);
-    for (const auto& r : s.raw) lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
-    const V half = 0.5 * (hi - lo);
-    if (half.minCoeff() <= 0)
-      throw CalibrationError(what +
-                             ": an axis never changes: rotate the sensor through all directions");
-    c.model.b = 0.5 * (hi + lo);
-    c.model.k = half / unit;
-    c.model.C.setIdentity();
-    c.linear = toLinear(c.model);
-  } else {
-    // Ref. [5]: algebraic ellipsoid fit x^T A x + 2 v^T x = 1 (9 parameters), then
-    // h = W (x - x0) with W the symmetric square root of the normalised shape matrix.
-    const auto n = static_cast<Eigen::Index>(s.raw.size());
-    V centre0 = V::Zero();
-    for (const auto& r : s.raw) centre0 += r;
-    centre0 /= static_cast<double>(n);
-    double scale = 0;
-    for (const auto& r : s.raw) scale = std::max(scale, (r - centre0).norm());
-    if (!(scale > 0)) throw CalibrationError(what + ": all samples are equal");
-    Eigen::MatrixXd D(n, 9);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const V x = (s.raw[static_cast<size_t>(i)] - centre0) / scale;  // conditioning
-      D.row(i) << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2),
-          2 * x(1) * x(2), 2 * x(0), 2 * x(1), 2 * x(2);
-    }
-    const Eigen::VectorXd p = solveNormal(D, Eigen::VectorXd::Ones(n), what, nullptr);
-    Mat3<double> A;
-    A << p(0), p(3), p(4), p(3), p(1), p(5), p(4), p(5), p(2);
-    const V v(p(6), p(7), p(8));
-    Eigen::SelfAdjointEigenSolver<Mat3<double>> es(A);
-    if (es.eigenvalues().minCoeff() <= 0)
-      throw CalibrationError(what +
-                             ": the samples do not lie on an ellipsoid (too few directions)");
-    const V x0 = -A.inverse() * v;
-    const double r = 1.0 + x0.dot(A * x0);
-    const Mat3<double> E = A / r;
-    const Mat3<double> W = symmetricSqrt(E) / scale;  // maps raw - centre to the unit sphere
-    c.model.b = centre0 + scale * x0;
-    c.linear.M = W * unit;
-    c.linear.o = -c.linear.M * c.model.b;
-    // For reporting, k and C from M^-1 = diag(k) C (rows normalised).
-    const Mat3<double> Minv = c.linear.M.inverse();
-    for (int i = 0; i < 3; ++i) {
-      c.model.k(i) = Minv.row(i).norm();
-      c.model.C.row(i) = Minv.row(i) / c.model.k(i);
-    }
-  }
+  requireSpread(s, what);
+  if (method == MagMethod::kTraditional)
+    traditionalFit(s, what, unit, c);
+  else
+    ellipsoidFit(s, what, unit, c);
   // Residual: departure of |h| from the field magnitude, expressed in LSB.
   double ssr = 0;
   for (const auto& r : s.raw) {

@@ -238,6 +238,89 @@ Sequence turntableSequence() {
 }
 }  // namespace
 
+namespace {
+
+// The magnetometer session on the three-axis turntable, with the encoder angles of each held
+// attitude.
+std::vector<Sample> magTurntable(const SensorConfig& s, const EarthField& f) {
+  const Sequence seq = turntableSequence();
+  return simulate(seq.trajectory(), seq.duration(), s, f, {}, [&seq](Sample& x) {
+    const int i = seq.heldIndex(x.t);
+    x.movement = i < 0 ? 1 : 0;
+    if (i >= 0) {
+      const auto e = eulerFromQuat(seq.attitudes[static_cast<size_t>(i)]);
+      x.platform_deg = Vec3<double>(rad2deg(wrapTwoPi(e.yaw)), rad2deg(e.pitch), rad2deg(e.roll));
+    }
+  });
+}
+
+// The magnetometer session without a platform: 150 random attitudes.
+std::vector<Sample> magFreeRotation(const SensorConfig& s, const EarthField& f) {
+  std::mt19937 rng(s.seed + 17);
+  std::normal_distribution<double> n01(0, 1);
+  Sequence seq;
+  seq.hold_s = 0.1;
+  seq.move_s = 0.3;
+  for (int i = 0; i < 150; ++i) {
+    const double z = n01(rng), y = n01(rng), x = n01(rng), w = n01(rng);  // drawn in GCC's order
+    seq.attitudes.push_back(Quaternion<double>(w, x, y, z).normalized());
+  }
+  return simulate(seq.trajectory(), seq.duration(), s, f);
+}
+
+// Table 2's positions, the named body axis down, each labelled.
+std::vector<Sample> accelSixPosition(const SensorConfig& s, const EarthField& f) {
+  const std::vector<std::pair<std::string, Quaternion<double>>> pos = {
+      {"z_down", quatFromEuler(0.0, 0.0, 0.0)},
+      {"z_up", quatFromEuler(0.0, 0.0, kPi<double>)},
+      {"y_down", quatFromEuler(0.0, 0.0, kPi<double> / 2)},
+      {"y_up", quatFromEuler(0.0, 0.0, -kPi<double> / 2)},
+      {"x_down", quatFromEuler(0.0, -kPi<double> / 2 + 1e-9, 0.0)},
+      {"x_up", quatFromEuler(0.0, kPi<double> / 2 - 1e-9, 0.0)}};
+  Sequence seq;
+  seq.hold_s = 2.0;
+  seq.move_s = 1.5;
+  for (const auto& p : pos) seq.attitudes.push_back(p.second);
+  return simulate(seq.trajectory(), seq.duration(), s, f, {}, [&](Sample& x) {
+    const int i = seq.heldIndex(x.t);
+    x.movement = i < 0 ? 1 : 0;
+    if (i >= 0) x.position = pos[static_cast<size_t>(i)].first;
+  });
+}
+
+// Three positions (spin about x, y, z) x six rates, 3 s at speed, 1 s ramps, 1 s rest.
+std::vector<Sample> gyroRates(const SensorConfig& s, const EarthField& f) {
+  std::vector<std::tuple<int, double>> runs;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double r : {20.0, -20.0, 100.0, -100.0, 300.0, -300.0}) runs.emplace_back(axis, r);
+  const double spin = 3.0, ramp = 1.0, rest = 1.0, block = spin + 2 * ramp + rest;
+  auto traj = [=](double t) {
+    const auto i =
+        static_cast<size_t>(std::clamp(std::floor(t / block), 0.0, double(runs.size() - 1)));
+    Quaternion<double> q0 = Quaternion<double>::identity();
+    for (size_t j = 0; j < i; ++j) {  // where the previous spins left the body
+      Vec3<double> e = Vec3<double>::Zero();
+      e(std::get<0>(runs[j])) = deg2rad(std::get<1>(runs[j])) * (spin + ramp);
+      q0 = q0 * Quaternion<double>::exp(e);
+    }
+    return rateTable(q0, std::get<0>(runs[i]), deg2rad(std::get<1>(runs[i])), spin,
+                     ramp)(t - static_cast<double>(i) * block);
+  };
+  return simulate(traj, block * static_cast<double>(runs.size()) - 1e-9, s, f, {}, [&](Sample& x) {
+    const auto i =
+        static_cast<size_t>(std::clamp(std::floor(x.t / block), 0.0, double(runs.size() - 1)));
+    const double tau = x.t - static_cast<double>(i) * block;
+    const bool at_speed = tau > ramp + 0.1 && tau < ramp + spin - 0.1;
+    x.movement = 1;
+    if (at_speed) {
+      x.rate_dps = std::get<1>(runs[i]);
+      x.axis = std::string(1, "xyz"[std::get<0>(runs[i])]);
+    }
+  });
+}
+
+}  // namespace
+
 Scenario runScenario(const std::string& name, const SensorConfig& s, const EarthField& f,
                      double duration_s) {
   Scenario sc;
@@ -256,74 +339,13 @@ Scenario runScenario(const std::string& name, const SensorConfig& s, const Earth
     throw std::invalid_argument("--duration does not apply to the session scenario '" + name +
                                 "' (its length is the calibration procedure's)");
   if (name == "mag-turntable") {
-    const Sequence seq = turntableSequence();
-    sc.samples = simulate(seq.trajectory(), seq.duration(), s, f, {}, [&seq](Sample& x) {
-      const int i = seq.heldIndex(x.t);
-      x.movement = i < 0 ? 1 : 0;
-      if (i >= 0) {
-        const auto e = eulerFromQuat(seq.attitudes[static_cast<size_t>(i)]);
-        x.platform_deg = Vec3<double>(rad2deg(wrapTwoPi(e.yaw)), rad2deg(e.pitch), rad2deg(e.roll));
-      }
-    });
+    sc.samples = magTurntable(s, f);
   } else if (name == "mag-free-rotation") {
-    std::mt19937 rng(s.seed + 17);
-    std::normal_distribution<double> n01(0, 1);
-    Sequence seq;
-    seq.hold_s = 0.1;
-    seq.move_s = 0.3;
-    for (int i = 0; i < 150; ++i) {
-      const double z = n01(rng), y = n01(rng), x = n01(rng), w = n01(rng);  // drawn in GCC's order
-      seq.attitudes.push_back(Quaternion<double>(w, x, y, z).normalized());
-    }
-    sc.samples = simulate(seq.trajectory(), seq.duration(), s, f);
+    sc.samples = magFreeRotation(s, f);
   } else if (name == "accel-six-position") {
-    // Table 2's positions: the named body axis points down.
-    const std::vector<std::pair<std::string, Quaternion<double>>> pos = {
-        {"z_down", quatFromEuler(0.0, 0.0, 0.0)},
-        {"z_up", quatFromEuler(0.0, 0.0, kPi<double>)},
-        {"y_down", quatFromEuler(0.0, 0.0, kPi<double> / 2)},
-        {"y_up", quatFromEuler(0.0, 0.0, -kPi<double> / 2)},
-        {"x_down", quatFromEuler(0.0, -kPi<double> / 2 + 1e-9, 0.0)},
-        {"x_up", quatFromEuler(0.0, kPi<double> / 2 - 1e-9, 0.0)}};
-    Sequence seq;
-    seq.hold_s = 2.0;
-    seq.move_s = 1.5;
-    for (const auto& p : pos) seq.attitudes.push_back(p.second);
-    sc.samples = simulate(seq.trajectory(), seq.duration(), s, f, {}, [&](Sample& x) {
-      const int i = seq.heldIndex(x.t);
-      x.movement = i < 0 ? 1 : 0;
-      if (i >= 0) x.position = pos[static_cast<size_t>(i)].first;
-    });
+    sc.samples = accelSixPosition(s, f);
   } else if (name == "gyro-rates") {
-    // Three positions (spin about x, y, z) x six rates, 3 s at speed, 1 s ramps, 1 s rest.
-    std::vector<std::tuple<int, double>> runs;
-    for (int axis = 0; axis < 3; ++axis)
-      for (double r : {20.0, -20.0, 100.0, -100.0, 300.0, -300.0}) runs.emplace_back(axis, r);
-    const double spin = 3.0, ramp = 1.0, rest = 1.0, block = spin + 2 * ramp + rest;
-    auto traj = [=](double t) {
-      const auto i =
-          static_cast<size_t>(std::clamp(std::floor(t / block), 0.0, double(runs.size() - 1)));
-      Quaternion<double> q0 = Quaternion<double>::identity();
-      for (size_t j = 0; j < i; ++j) {  // where the previous spins left the body
-        Vec3<double> e = Vec3<double>::Zero();
-        e(std::get<0>(runs[j])) = deg2rad(std::get<1>(runs[j])) * (spin + ramp);
-        q0 = q0 * Quaternion<double>::exp(e);
-      }
-      return rateTable(q0, std::get<0>(runs[i]), deg2rad(std::get<1>(runs[i])), spin,
-                       ramp)(t - static_cast<double>(i) * block);
-    };
-    sc.samples =
-        simulate(traj, block * static_cast<double>(runs.size()) - 1e-9, s, f, {}, [&](Sample& x) {
-          const auto i = static_cast<size_t>(
-              std::clamp(std::floor(x.t / block), 0.0, double(runs.size() - 1)));
-          const double tau = x.t - static_cast<double>(i) * block;
-          const bool at_speed = tau > ramp + 0.1 && tau < ramp + spin - 0.1;
-          x.movement = 1;
-          if (at_speed) {
-            x.rate_dps = std::get<1>(runs[i]);
-            x.axis = std::string(1, "xyz"[std::get<0>(runs[i])]);
-          }
-        });
+    sc.samples = gyroRates(s, f);
   } else if (name == "mode1-static") {
     sc.samples = simulate(staticPose(quatFromEuler(deg2rad(30.0), 0.0, 0.0)), dur(60), s, f);
   } else if (name == "mode2a-roll") {

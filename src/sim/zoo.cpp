@@ -79,148 +79,187 @@ std::function<V(double)> leverAcceleration(std::function<Q(double)> att, V arm,
   };
 }
 
+// Hand-held motion (slow, fast, or with breaks: 8 s moving and 4 s resting in turn): wandering
+// Euler angles on a time that advances only while moving, the sensor on a 5-20 cm lever.
+Motion handheldMotion(const ZooMember& m, std::mt19937& rng, double rest, double yaw0) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Motion mo;
+  mo.vibration_b = [](double) -> V { return V::Zero(); };
+  const bool fast = m.motion == "handheld-fast";
+  const double amp = deg2rad(fast ? 60.0 : 40.0);
+  const double f_hi = fast ? 1.2 : 0.4;
+  const auto yaw = wander(rng, deg2rad(180.0), 0.02, fast ? 0.5 : 0.15);
+  const auto pitch = wander(rng, amp, 0.05, f_hi);
+  const auto roll = wander(rng, amp, 0.05, f_hi);
+  // Motion time: advances (smoothly gated) only while moving; with breaks, 8 s moving and 4 s
+  // resting in turn.
+  const bool breaks = m.motion == "breaks";
+  auto gate = [=](double t) {
+    const double g = smoothStep(t, rest, 2.0);
+    if (!breaks || t < rest) return g;
+    const double period = 12, move = 8, ramp = 1.5, r = std::fmod(t - rest, period);
+    return g * (smoothStep(r, 0, ramp) - smoothStep(r, move - ramp, ramp));
+  };
+  const auto motionTime = timeWarp(gate, m.duration_s + 1);
+  mo.attitude = [=](double t) {
+    const double s = motionTime(t);
+    return quatFromEuler(yaw0 + yaw(s), pitch(s), roll(s));
+  };
+  const double arm_len = 0.05 + 0.15 * u(rng);
+  const V arm(0, 0, -arm_len);
+  const auto px = wander(rng, 0.05, 0.2, 1.0), py = wander(rng, 0.05, 0.2, 1.0),
+             pz = wander(rng, 0.03, 0.2, 1.0);
+  auto pivot = [=](double t) {
+    const double s = motionTime(t);
+    return V(px(s), py(s), pz(s));
+  };
+  mo.accel_n = leverAcceleration(mo.attitude, arm, pivot);
+  return mo;
+}
+
+// A slow steady rotation about the vertical (0.5-2 deg/s), slightly tilted: a gyro alone takes
+// it for a bias.
+Motion slowTurnMotion(std::mt19937& rng, double rest, double yaw0) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Motion mo;
+  mo.vibration_b = [](double) -> V { return V::Zero(); };
+  const double speed = deg2rad(0.5 + 1.5 * u(rng));
+  const double rate = speed * (u(rng) < 0.5 ? -1 : 1);
+  const double pitch = deg2rad(-15 + 30 * u(rng)), roll = deg2rad(-15 + 30 * u(rng));
+  mo.attitude = [=](double t) {
+    return quatFromEuler(yaw0 + rate * smoothStepIntegral(t, rest, 5.0), pitch, roll);
+  };
+  mo.accel_n = [](double) { return V::Zero(); };
+  return mo;
+}
+
+// A drive cycle's schedule: stop (4-8 s, the engine idling), accelerate at a for 3-6 s, cruise
+// 10-20 s with turns of 30-120 deg at 5-15 deg/s, brake at a to a stop; repeated past the end.
+struct Phase {
+  double t0, t1;
+  int kind;  // 0 stop, 1 accelerate, 2 cruise, 3 brake
+};
+struct Turn {
+  double t0, dur, angle;
+};
+struct DriveCycle {
+  std::vector<Phase> phases;
+  std::vector<Turn> turns;
+};
+DriveCycle driveCycle(const ZooMember& m, std::mt19937& rng, double rest) {
+  std::uniform_real_distribution<double> u(0, 1);
+  DriveCycle d;
+  auto& phases = d.phases;
+  auto& turns = d.turns;
+  double t = 0;
+  for (int cycle = 0; t < m.duration_s + 30; ++cycle) {
+    const double stop = cycle == 0 ? rest + 1 : 4 + 4 * u(rng), acc = 3 + 3 * u(rng),
+                 cruise = 10 + 10 * u(rng);
+    phases.push_back({t, t + stop, 0});
+    phases.push_back({t + stop, t + stop + acc, 1});
+    phases.push_back({t + stop + acc, t + stop + acc + cruise, 2});
+    phases.push_back({t + stop + acc + cruise, t + stop + 2 * acc + cruise, 3});
+    for (double tt = t + stop + acc + 1; tt < t + stop + acc + cruise - 1;) {
+      const double size = deg2rad(30 + 90 * u(rng));
+      const double angle = size * (u(rng) < 0.5 ? -1 : 1);
+      const double dur = std::fabs(angle) / deg2rad(5 + 10 * u(rng));
+      if (tt + dur > t + stop + acc + cruise - 0.5) break;
+      turns.push_back({tt, dur, angle});
+      tt += dur + 2 + 4 * u(rng);
+    }
+    t += stop + 2 * acc + cruise;
+  }
+  return d;
+}
+
+// A vehicle on a drive cycle (driveCycle): forward and centripetal acceleration (up to about
+// 4 m/s^2), small pitch and roll, vibration of the engine and the road growing with speed.
+Motion vehicleMotion(const ZooMember& m, std::mt19937& rng, double rest, double yaw0) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Motion mo;
+  mo.vibration_b = [](double) -> V { return V::Zero(); };
+  const double a = m.sustained_acceleration ? 1.0 + 2.0 * u(rng) : 0.3;
+  const DriveCycle cycle = driveCycle(m, rng, rest);
+  const auto& phases = cycle.phases;
+  const auto& turns = cycle.turns;
+  auto phaseAt = [phases](double tt) {
+    for (const auto& p : phases)
+      if (tt >= p.t0 && tt < p.t1) return p;
+    return phases.back();
+  };
+  auto accel = [=](double tt) {
+    const Phase p = phaseAt(tt);
+    return p.kind == 1 ? a : (p.kind == 3 ? -a : 0.0);
+  };
+  auto speed = [=](double tt) {
+    const Phase p = phaseAt(tt);
+    const double len = p.kind == 1 || p.kind == 3 ? p.t1 - p.t0 : 0;
+    if (p.kind == 0) return 0.0;
+    if (p.kind == 1) return a * (tt - p.t0);
+    if (p.kind == 2) {
+      for (const auto& q : phases)
+        if (q.t1 == p.t0) return a * (q.t1 - q.t0);
+      return 0.0;
+    }
+    return a * (len - (tt - p.t0));
+  };
+  auto yaw = [=](double tt) {
+    double y = yaw0;
+    for (const auto& k : turns) y += k.angle * smoothStep(tt, k.t0, k.dur);
+    return y;
+  };
+  auto yawRate = [=](double tt) {
+    const double h = 1e-3;
+    return (yaw(tt + h) - yaw(tt - h)) / (2 * h);
+  };
+  const auto pw = wander(rng, deg2rad(3), 0.1, 1.0), rw = wander(rng, deg2rad(3), 0.1, 1.0);
+  mo.attitude = [=](double tt) {
+    const double g = std::min(1.0, speed(tt) / 3.0);  // the body sways only while driving
+    return quatFromEuler(yaw(tt), g * pw(tt), g * rw(tt));
+  };
+  mo.accel_n = [=](double tt) {
+    const double y = yaw(tt), v = speed(tt), w = yawRate(tt);
+    const V fwd(std::cos(y), std::sin(y), 0), left(-std::sin(y), std::cos(y), 0);
+    return V(accel(tt) * fwd + v * w * left);
+  };
+  if (m.vibration) {
+    const double f = 20 + 40 * u(rng), amp = 0.5 + 2.5 * u(rng), v_max = 3 * a * 2;
+    mo.vibration_b = [=](double tt) -> V {
+      const double k = amp * (0.05 + 0.95 * std::min(1.0, speed(tt) / v_max));
+      const double ph = 2 * kPi<double> * f * tt;
+      return V(k * std::sin(ph), 0.6 * k * std::sin(ph + 1.0), 0.8 * k * std::sin(ph + 2.0));
+    };
+  }
+  return mo;
+}
+
+// A pendulum (0.4-1 m) swinging 30-60 deg at its own frequency, the yaw wandering slowly.
+Motion swingMotion(std::mt19937& rng, double rest, double yaw0) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Motion mo;
+  mo.vibration_b = [](double) -> V { return V::Zero(); };
+  const double len = 0.4 + 0.6 * u(rng), amp = deg2rad(30 + 30 * u(rng));
+  const double f = std::sqrt(kStandardGravity<double> / len) / (2 * kPi<double>);
+  const auto yaw = wander(rng, deg2rad(90), 0.02, 0.1);
+  mo.attitude = [=](double t) {
+    const double g = smoothStep(t, rest, 3.0);
+    const double th = g * amp * std::sin(2 * kPi<double> * f * (t - rest));
+    return quatFromEuler(yaw0 + g * yaw(t), 0.0, th);
+  };
+  mo.accel_n = leverAcceleration(mo.attitude, V(0, 0, len), [](double) { return V::Zero(); });
+  return mo;
+}
+
 Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0, 1);
   const double rest = 2.0 + 3.0 * u(rng);  // every motion starts at rest for 2-5 s
   const double yaw0 = 2 * kPi<double> * u(rng);
-  Motion mo;
-  mo.vibration_b = [](double) -> V { return V::Zero(); };
-  if (m.motion == "handheld-slow" || m.motion == "handheld-fast" || m.motion == "breaks") {
-    const bool fast = m.motion == "handheld-fast";
-    const double amp = deg2rad(fast ? 60.0 : 40.0);
-    const double f_hi = fast ? 1.2 : 0.4;
-    const auto yaw = wander(rng, deg2rad(180.0), 0.02, fast ? 0.5 : 0.15);
-    const auto pitch = wander(rng, amp, 0.05, f_hi);
-    const auto roll = wander(rng, amp, 0.05, f_hi);
-    // Motion time: advances (smoothly gated) only while moving; with breaks, 8 s moving and 4 s
-    // resting in turn.
-    const bool breaks = m.motion == "breaks";
-    auto gate = [=](double t) {
-      const double g = smoothStep(t, rest, 2.0);
-      if (!breaks || t < rest) return g;
-      const double period = 12, move = 8, ramp = 1.5, r = std::fmod(t - rest, period);
-      return g * (smoothStep(r, 0, ramp) - smoothStep(r, move - ramp, ramp));
-    };
-    const auto motionTime = timeWarp(gate, m.duration_s + 1);
-    mo.attitude = [=](double t) {
-      const double s = motionTime(t);
-      return quatFromEuler(yaw0 + yaw(s), pitch(s), roll(s));
-    };
-    const double arm_len = 0.05 + 0.15 * u(rng);
-    const V arm(0, 0, -arm_len);
-    const auto px = wander(rng, 0.05, 0.2, 1.0), py = wander(rng, 0.05, 0.2, 1.0),
-               pz = wander(rng, 0.03, 0.2, 1.0);
-    auto pivot = [=](double t) {
-      const double s = motionTime(t);
-      return V(px(s), py(s), pz(s));
-    };
-    mo.accel_n = leverAcceleration(mo.attitude, arm, pivot);
-  } else if (m.motion == "slow-turn") {
-    // A slow steady rotation about the vertical (0.5-2 deg/s), slightly tilted: a gyro alone takes
-    // it for a bias.
-    const double speed = deg2rad(0.5 + 1.5 * u(rng));
-    const double rate = speed * (u(rng) < 0.5 ? -1 : 1);
-    const double pitch = deg2rad(-15 + 30 * u(rng)), roll = deg2rad(-15 + 30 * u(rng));
-    mo.attitude = [=](double t) {
-      return quatFromEuler(yaw0 + rate * smoothStepIntegral(t, rest, 5.0), pitch, roll);
-    };
-    mo.accel_n = [](double) { return V::Zero(); };
-  } else if (m.motion == "vehicle") {
-    // A drive cycle: stop (4-8 s, the engine idling), accelerate at a (1-3 m/s^2) for 3-6 s,
-    // cruise 10-20 s with turns of 30-120 deg at 5-15 deg/s (centripetal acceleration up to about
-    // 4 m/s^2), brake at a to a stop; small pitch and roll; vibration of the engine and the road
-    // growing with speed.
-    struct Phase {
-      double t0, t1;
-      int kind;  // 0 stop, 1 accelerate, 2 cruise, 3 brake
-    };
-    const double a = m.sustained_acceleration ? 1.0 + 2.0 * u(rng) : 0.3;
-    std::vector<Phase> phases;
-    struct Turn {
-      double t0, dur, angle;
-    };
-    std::vector<Turn> turns;
-    double t = 0;
-    for (int cycle = 0; t < m.duration_s + 30; ++cycle) {
-      const double stop = cycle == 0 ? rest + 1 : 4 + 4 * u(rng), acc = 3 + 3 * u(rng),
-                   cruise = 10 + 10 * u(rng);
-      phases.push_back({t, t + stop, 0});
-      phases.push_back({t + stop, t + stop + acc, 1});
-      phases.push_back({t + stop + acc, t + stop + acc + cruise, 2});
-      phases.push_back({t + stop + acc + cruise, t + stop + 2 * acc + cruise, 3});
-      for (double tt = t + stop + acc + 1; tt < t + stop + acc + cruise - 1;) {
-        const double size = deg2rad(30 + 90 * u(rng));
-        const double angle = size * (u(rng) < 0.5 ? -1 : 1);
-        const double dur = std::fabs(angle) / deg2rad(5 + 10 * u(rng));
-        if (tt + dur > t + stop + acc + cruise - 0.5) break;
-        turns.push_back({tt, dur, angle});
-        tt += dur + 2 + 4 * u(rng);
-      }
-      t += stop + 2 * acc + cruise;
-    }
-    auto phaseAt = [phases](double tt) {
-      for (const auto& p : phases)
-        if (tt >= p.t0 && tt < p.t1) return p;
-      return phases.back();
-    };
-    auto accel = [=](double tt) {
-      const Phase p = phaseAt(tt);
-      return p.kind == 1 ? a : (p.kind == 3 ? -a : 0.0);
-    };
-    auto speed = [=](double tt) {
-      const Phase p = phaseAt(tt);
-      const double len = p.kind == 1 || p.kind == 3 ? p.t1 - p.t0 : 0;
-      if (p.kind == 0) return 0.0;
-      if (p.kind == 1) return a * (tt - p.t0);
-      if (p.kind == 2) {
-        for (const auto& q : phases)
-          if (q.t1 == p.t0) return a * (q.t1 - q.t0);
-        return 0.0;
-      }
-      return a * (len - (tt - p.t0));
-    };
-    auto yaw = [=](double tt) {
-      double y = yaw0;
-      for (const auto& k : turns) y += k.angle * smoothStep(tt, k.t0, k.dur);
-      return y;
-    };
-    auto yawRate = [=](double tt) {
-      const double h = 1e-3;
-      return (yaw(tt + h) - yaw(tt - h)) / (2 * h);
-    };
-    const auto pw = wander(rng, deg2rad(3), 0.1, 1.0), rw = wander(rng, deg2rad(3), 0.1, 1.0);
-    mo.attitude = [=](double tt) {
-      const double g = std::min(1.0, speed(tt) / 3.0);  // the body sways only while driving
-      return quatFromEuler(yaw(tt), g * pw(tt), g * rw(tt));
-    };
-    mo.accel_n = [=](double tt) {
-      const double y = yaw(tt), v = speed(tt), w = yawRate(tt);
-      const V fwd(std::cos(y), std::sin(y), 0), left(-std::sin(y), std::cos(y), 0);
-      return V(accel(tt) * fwd + v * w * left);
-    };
-    if (m.vibration) {
-      const double f = 20 + 40 * u(rng), amp = 0.5 + 2.5 * u(rng), v_max = 3 * a * 2;
-      mo.vibration_b = [=](double tt) -> V {
-        const double k = amp * (0.05 + 0.95 * std::min(1.0, speed(tt) / v_max));
-        const double ph = 2 * kPi<double> * f * tt;
-        return V(k * std::sin(ph), 0.6 * k * std::sin(ph + 1.0), 0.8 * k * std::sin(ph + 2.0));
-      };
-    }
-  } else if (m.motion == "swing") {
-    // A pendulum (0.4-1 m) swinging 30-60 deg at its own frequency, the yaw wandering slowly.
-    const double len = 0.4 + 0.6 * u(rng), amp = deg2rad(30 + 30 * u(rng));
-    const double f = std::sqrt(kStandardGravity<double> / len) / (2 * kPi<double>);
-    const auto yaw = wander(rng, deg2rad(90), 0.02, 0.1);
-    mo.attitude = [=](double t) {
-      const double g = smoothStep(t, rest, 3.0);
-      const double th = g * amp * std::sin(2 * kPi<double> * f * (t - rest));
-      return quatFromEuler(yaw0 + g * yaw(t), 0.0, th);
-    };
-    mo.accel_n = leverAcceleration(mo.attitude, V(0, 0, len), [](double) { return V::Zero(); });
-  } else {
-    throw std::invalid_argument("zoo: unknown motion '" + m.motion + "'");
-  }
-  return mo;
+  if (m.motion == "handheld-slow" || m.motion == "handheld-fast" || m.motion == "breaks")
+    return handheldMotion(m, rng, rest, yaw0);
+  if (m.motion == "slow-turn") return slowTurnMotion(rng, rest, yaw0);
+  if (m.motion == "vehicle") return vehicleMotion(m, rng, rest, yaw0);
+  if (m.motion == "swing") return swingMotion(rng, rest, yaw0);
+  throw std::invalid_argument("zoo: unknown motion '" + m.motion + "'");
 }
 
 const char* kMotions[] = {"handheld-slow", "handheld-fast", "breaks",        "slow-turn",
@@ -284,71 +323,121 @@ std::vector<ZooMember> zooMembers(unsigned seed, int count) {
   return out;
 }
 
-std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
-  std::mt19937 rng(m.seed ^ 0x9e3779b9u);
+namespace {
+
+/// A member's fixed sensor errors: gyro scale and misalignment, accelerometer scale and offset,
+/// soft and hard iron.
+struct SensorErrors {
+  Mat3<double> Mg, Ma, soft;
+  V oa, hard;
+};
+
+SensorErrors drawSensorErrors(const ZooMember& m, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> n01(0, 1);
-  const Motion mo = makeMotion(m, rng);
-  const V g_n(0, 0, kStandardGravity<double>);
-  const V h_n = m.field.ned();
-  // Fixed sensor errors.
   auto smallMatrix = [&](double scale) {
     Mat3<double> e;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) e(i, j) = scale * (2 * u(rng) - 1);
     return e;
   };
-  Mat3<double> Mg = Mat3<double>::Identity();
-  for (int i = 0; i < 3; ++i) Mg(i, i) += m.gyr_scale_error * (2 * u(rng) - 1);
-  Mg += smallMatrix(deg2rad(m.gyr_misalignment_deg));
-  Mat3<double> Ma = Mat3<double>::Identity();
-  for (int i = 0; i < 3; ++i) Ma(i, i) += m.acc_scale_error * (2 * u(rng) - 1);
-  const V oa = m.acc_offset * (2 * detail::draw3(u, rng).array() - 1).matrix();
-  Mat3<double> soft = smallMatrix(m.mag_soft_iron);
-  soft = Mat3<double>::Identity() + 0.5 * (soft + soft.transpose());
-  const V hard =
+  SensorErrors e;
+  e.Mg = Mat3<double>::Identity();
+  for (int i = 0; i < 3; ++i) e.Mg(i, i) += m.gyr_scale_error * (2 * u(rng) - 1);
+  e.Mg += smallMatrix(deg2rad(m.gyr_misalignment_deg));
+  e.Ma = Mat3<double>::Identity();
+  for (int i = 0; i < 3; ++i) e.Ma(i, i) += m.acc_scale_error * (2 * u(rng) - 1);
+  e.oa = m.acc_offset * (2 * detail::draw3(u, rng).array() - 1).matrix();
+  e.soft = smallMatrix(m.mag_soft_iron);
+  e.soft = Mat3<double>::Identity() + 0.5 * (e.soft + e.soft.transpose());
+  e.hard =
       m.mag_hard_iron * m.field.magnitude_uT * (2 * detail::draw3(u, rng).array() - 1).matrix();
+  return e;
+}
+
+/// Disturbance windows. A magnet beside the path is passed several times: each pass a bump of
+/// 10-40 uT lasting 0.5-2 s, from its own direction; an attached magnet adds a constant 5-50 uT
+/// in the sensor frame for 10-30 s. Gaps: spans of rows dropped, 0.2-1 s each, during the motion.
+struct Disturbances {
+  struct Pass {
+    double t, width;
+    V field;
+  };
+  double magnet_t0 = 0, magnet_len = 0;
+  V magnet;
+  std::vector<Pass> passes;
+  std::vector<std::pair<double, double>> gaps;
+  /// The Earth's field h_n [uT, NED] with the magnet beside the path at t.
+  V withMagnetBeside(double t, const V& h_n) const {
+    V h = h_n;
+    for (const auto& p : passes) {
+      const double x = (t - p.t) / (0.5 * p.width);
+      if (std::fabs(x) < 4) h += std::exp(-0.5 * x * x) * p.field;
+    }
+    return h;
+  }
+  /// The attached magnet's share at t, 0..1.
+  double attached(double t) const {
+    return smoothStep(t, magnet_t0, 0.5) * (1 - smoothStep(t, magnet_t0 + magnet_len, 0.5));
+  }
+  bool dropped(double t) const {
+    bool d = false;
+    for (const auto& gp : gaps) d = d || (t >= gp.first && t < gp.second);
+    return d;
+  }
+};
+
+// n01 is the caller's: a normal distribution keeps the second value of each pair it draws.
+Disturbances drawDisturbances(const ZooMember& m, std::mt19937& rng,
+                              std::normal_distribution<double>& n01) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Disturbances d;
+  d.magnet_t0 = 20 + 30 * u(rng);
+  d.magnet_len = 10 + 20 * u(rng);
+  const double magnet_uT = 5 + 45 * u(rng);
+  d.magnet = detail::draw3(n01, rng).normalized() * magnet_uT;
+  for (double t = d.magnet_t0; t < d.magnet_t0 + d.magnet_len; t += 2 + 4 * u(rng)) {
+    const double width = 0.5 + 1.5 * u(rng);
+    const double bump_uT = 10 + 30 * u(rng);
+    d.passes.push_back({t, width, detail::draw3(n01, rng).normalized() * bump_uT});
+  }
+  for (int k = 0; k < m.gaps; ++k) {
+    const double t0 = 15 + (m.duration_s - 25) * u(rng);
+    d.gaps.push_back({t0, t0 + 0.2 + 0.8 * u(rng)});
+  }
+  return d;
+}
+
+double quantise(double v, double lsb) {
+  return std::round(v / lsb) * lsb;
+}
+
+}  // namespace
+
+std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
+  std::mt19937 rng(m.seed ^ 0x9e3779b9u);
+  std::normal_distribution<double> n01(0, 1);
+  const Motion mo = makeMotion(m, rng);
+  const V g_n(0, 0, kStandardGravity<double>);
+  const V h_n = m.field.ned();
+  const SensorErrors e = drawSensorErrors(m, rng);
   const double dt = 1.0 / m.rate_hz;
   const double sg = deg2rad(m.gyr_noise_dps) * std::sqrt(m.rate_hz);
   const double sa = m.acc_noise * std::sqrt(m.rate_hz);
   const double sm = m.mag_noise_uT * std::sqrt(m.rate_hz);
   const double range = deg2rad(m.gyr_range_dps), gyr_lsb = range / 32768.0;
   const double acc_lsb = 32 * kStandardGravity<double> / 65536.0, mag_lsb = 0.15;
-  // Disturbance windows. A magnet beside the path is passed several times: each pass a bump of
-  // 10-40 uT lasting 0.5-2 s, from its own direction; an attached magnet adds a constant 5-50 uT
-  // in the sensor frame for 10-30 s.
-  const double magnet_t0 = 20 + 30 * u(rng), magnet_len = 10 + 20 * u(rng);
-  const double magnet_uT = 5 + 45 * u(rng);
-  const V magnet = detail::draw3(n01, rng).normalized() * magnet_uT;
-  struct Pass {
-    double t, width;
-    V field;
-  };
-  std::vector<Pass> passes;
-  for (double t = magnet_t0; t < magnet_t0 + magnet_len; t += 2 + 4 * u(rng)) {
-    const double width = 0.5 + 1.5 * u(rng);
-    const double bump_uT = 10 + 30 * u(rng);
-    passes.push_back({t, width, detail::draw3(n01, rng).normalized() * bump_uT});
-  }
-  // Gaps: spans of rows dropped, 0.2-1 s each, during the motion.
-  std::vector<std::pair<double, double>> gaps;
-  for (int k = 0; k < m.gaps; ++k) {
-    const double t0 = 15 + (m.duration_s - 25) * u(rng);
-    gaps.push_back({t0, t0 + 0.2 + 0.8 * u(rng)});
-  }
+  const Disturbances d = drawDisturbances(m, rng, n01);
   const long n = static_cast<long>(m.duration_s * m.rate_hz);
   std::vector<ZooRow> out;
   out.reserve(static_cast<size_t>(n));
   V walk = V::Zero();
   double t_prev = -dt;
   Q q_prev = mo.attitude(t_prev);
-  auto quantise = [](double v, double lsb) { return std::round(v / lsb) * lsb; };
   for (long k = 0; k < n; ++k) {
     double t = static_cast<double>(k) * dt;
     if (m.jitter > 0 && k > 0) t += m.jitter * dt * std::max(-3.0, std::min(3.0, n01(rng)));
     if (t <= t_prev) t = t_prev + 0.1 * dt;
-    bool dropped = false;
-    for (const auto& gp : gaps) dropped = dropped || (t >= gp.first && t < gp.second);
+    const bool dropped = d.dropped(t);
     const Q q = mo.attitude(t);
     const double step = t - t_prev;
     if (m.bias_drift_dps > 0)
@@ -363,23 +452,16 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
     r.movement = t >= kZooScoreStart ? 1 : 0;
     const V bias = deg2rad(1.0) * m.gyr_bias_dps +
                    deg2rad(m.bias_transient_dps) * std::exp(-t / 30.0) * V(1, -0.5, 0.7) + walk;
-    V gyr = Mg * w_true + bias + sg * detail::draw3(n01, rng);
+    V gyr = e.Mg * w_true + bias + sg * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i)
       gyr(i) = std::max(-range, std::min(range, quantise(gyr(i), gyr_lsb)));
     const Q q_bn = q.conjugate();
     const V f_b = q_bn.rotate(V(mo.accel_n(t) - g_n)) + mo.vibration_b(t);
-    V acc = Ma * f_b + oa + sa * detail::draw3(n01, rng);
+    V acc = e.Ma * f_b + e.oa + sa * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i) acc(i) = quantise(acc(i), acc_lsb);
-    V h = h_n;
-    if (m.magnet_beside)
-      for (const auto& p : passes) {
-        const double x = (t - p.t) / (0.5 * p.width);
-        if (std::fabs(x) < 4) h += std::exp(-0.5 * x * x) * p.field;
-      }
-    V mb = soft * q_bn.rotate(h) + hard;
-    const double in_window =
-        smoothStep(t, magnet_t0, 0.5) * (1 - smoothStep(t, magnet_t0 + magnet_len, 0.5));
-    if (m.magnet_attached) mb += in_window * magnet;
+    const V h = m.magnet_beside ? d.withMagnetBeside(t, h_n) : h_n;
+    V mb = e.soft * q_bn.rotate(h) + e.hard;
+    if (m.magnet_attached) mb += d.attached(t) * d.magnet;
     mb += sm * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i) mb(i) = quantise(mb(i), mag_lsb);
     r.gyr = gyr;

@@ -104,7 +104,7 @@ azimuth_embed(azimuth_eval kReportCss src/eval/report.css)
 # magnetometer calibration. The page is served with Debian's cpp-httplib.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-azimuth_host_library(live SOURCES src/live/source.cpp src/live/stream.cpp src/live/server.cpp
+azimuth_host_library(live SOURCES src/live/source.cpp src/live/stream.cpp src/live/replay.cpp src/live/server.cpp
   src/live/page.cpp src/live/live_calibration.cpp
   PUBLIC azimuth_run azimuth_calib azimuth_io azimuth_core PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 azimuth_embed(azimuth_live kLiveHtml src/live/page/live.html)

@@ -10,7 +10,7 @@
 #include "azimuth/io/output.hpp"
 #include "azimuth/io/units.hpp"
 #include "azimuth/live/source.hpp"
-#include "azimuth/live/stream.hpp"
+#include "azimuth/live/live_calibration.hpp"
 #include "cli_common.hpp"
 
 namespace azimuth_cli {

@@ -4,6 +4,7 @@
 
 #include "azimuth/io/output.hpp"
 #include "azimuth/live/source.hpp"
+#include "azimuth/live/replay.hpp"
 #include "azimuth/live/stream.hpp"
 #include "cli_common.hpp"
 #include "fuse_args.hpp"

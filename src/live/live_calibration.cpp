@@ -8,8 +8,8 @@
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
+#include "azimuth/live/live_calibration.hpp"
 #include "azimuth/live/server.hpp"
-#include "azimuth/live/stream.hpp"
 
 namespace azimuth::live {
 

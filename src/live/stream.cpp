@@ -94,216 +94,238 @@ class RawRecorder {
  private:
   std::FILE* f_ = nullptr;
 };
+
+/// Arrival-to-write latencies: all of them for the summary, the last 1000 for the page.
+class LatencyTracker {
+ public:
+  void add(float ms) {
+    all_.push_back(ms);
+    if (recent_.size() < 1000) {
+      recent_.push_back(ms);
+    } else {
+      recent_[at_] = ms;
+      at_ = (at_ + 1) % recent_.size();
+    }
+  }
+  LatencyStats recent() const { return stats(recent_); }
+  LatencyStats all() { return stats(std::move(all_)); }
+
+ private:
+  std::vector<float> all_, recent_;
+  std::size_t at_ = 0;
+};
+
+/// The live page's state, published at most 100 times a second; rate and latency once a second.
+class PagePublisher {
+ public:
+  PagePublisher(const StreamOptions& o, std::FILE* log, const std::string& name, bool true_north)
+      : true_north_(true_north) {
+    st_.source = name;
+    st_.heading_true_deg = -1;
+    if (o.serve.empty()) return;
+    server_ = std::make_unique<LiveServer>(o.serve);
+    std::fprintf(log, "stream: live page at %s\n", server_->url().c_str());
+  }
+  void connected(bool c) {
+    st_.connected = c;
+    if (server_ && !c) server_->publish(st_);
+  }
+  void started(std::int64_t ns) { rate_ns_ = ns; }
+  void row(double t, const run::FusedRow& r, const StreamSummary& sum,
+           const run::FuseSummary& fused, const LatencyTracker& lat, std::int64_t done) {
+    if (!server_ || done - last_publish_ns_ <= 10'000'000) return;
+    last_publish_ns_ = done;
+    st_.t = t;
+    st_.qw = r.q_nb.w;
+    st_.qx = r.q_nb.x;
+    st_.qy = r.q_nb.y;
+    st_.qz = r.q_nb.z;
+    st_.yaw_deg = rad2deg(r.euler.yaw);
+    st_.pitch_deg = rad2deg(r.euler.pitch);
+    st_.roll_deg = rad2deg(r.euler.roll);
+    st_.heading_deg = rad2deg(r.heading);
+    st_.heading_true_deg = true_north_ ? rad2deg(r.heading_true) : -1;
+    for (int k = 0; k < 3; ++k) st_.bias_dps[k] = rad2deg(r.gyr_bias_b(k));
+    st_.status = r.status;
+    if (done - rate_ns_ >= 1'000'000'000) {
+      st_.rate_hz =
+          static_cast<double>(sum.rows - rate_rows_) * 1e9 / static_cast<double>(done - rate_ns_);
+      rate_ns_ = done;
+      rate_rows_ = sum.rows;
+      const LatencyStats ls = lat.recent();
+      st_.latency_p50_ms = ls.p50_ms;
+      st_.latency_p99_ms = ls.p99_ms;
+    }
+    st_.rows = sum.rows;
+    st_.malformed = sum.malformed;
+    st_.lost = fused.lost_rows;
+    st_.reconnects = sum.reconnects;
+    server_->publish(st_);
+  }
+
+ private:
+  bool true_north_;
+  std::unique_ptr<LiveServer> server_;
+  LiveState st_;
+  std::int64_t last_publish_ns_ = 0, rate_ns_ = 0;
+  long rate_rows_ = 0;
+};
+
+/// The unit check on the first 0.5 s (at least 50 rows) of the stream.
+class UnitGate {
+ public:
+  explicit UnitGate(const StreamOptions& o) : o_(o), checked_(!o.fuse.unit_check) {}
+  /// false when the window showed a mismatch (its message in sum).
+  bool add(const io::ImuSample& s, bool has_mag, const std::string& name, StreamSummary& sum) {
+    if (checked_) return true;
+    window_.push_back(s);
+    if (window_.back().t - window_.front().t < 0.5 || window_.size() < 50) return true;
+    const auto r = run::checkUnits(window_, o_.fuse, has_mag);
+    checked_ = true;
+    if (!r.problems.empty()) {
+      sum.unit_mismatch = true;
+      sum.unit_message = run::mismatchMessage(name, window_.size(), r);
+      return false;
+    }
+    window_.clear();
+    return true;
+  }
+
+ private:
+  const StreamOptions& o_;
+  bool checked_;
+  std::vector<io::ImuSample> window_;
+};
+
+/// One streaming session: the source, its reader and recorder, the output, the fuser, the page.
+class Session {
+ public:
+  Session(const StreamOptions& o, run::AnyFilter& filter, std::FILE* log, int fd)
+      : o_(o),
+        log_(log),
+        name_(o.source.describe()),
+        true_north_(std::isfinite(o.fuse.declination_rad)),
+        page_(o, log, name_, true_north_),
+        rec_(o.record),
+        in_(fd, name_, o.fuse.input, o.header),
+        out_(o.output),
+        fuser_(filter, o.fuse),
+        gate_(o),
+        mag_scaled_(!run::magUnitIsAny(o.fuse.input.units, o.fuse.calibration)) {
+    in_.csv().setInterrupt([] { return g_stop.load(); });
+    if (rec_) {
+      std::string h = in_.csv().headerLine();
+      if (h.empty())
+        for (const auto& c : in_.csv().header()) h += (h.empty() ? "" : ",") + c;
+      rec_.line(h);
+      in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
+    }
+    live_out_ = out_.live();
+    out_.writeHeader(run::fusedHeader(true_north_));
+    out_.flush();
+  }
+
+  StreamSummary run() {
+    io::ImuSample s;
+    for (;;) {
+      const Read got = read(s);
+      if (got == Read::kMalformed) continue;
+      if (g_stop.load()) break;
+      if (got == Read::kEnd) {
+        if (!o_.source.reconnectable() || !reconnect()) break;
+        continue;
+      }
+      if (!fuse(s)) break;
+    }
+    out_.close();
+    sum_.lost = fuser_.summary().lost_rows;
+    sum_.gaps = fuser_.summary().gaps;
+    sum_.seconds = first_line_ns_ ? static_cast<double>(nowNs() - first_line_ns_) * 1e-9 : 0;
+    sum_.latency = latency_.all();
+    return sum_;
+  }
+
+ private:
+  enum class Read { kSample, kMalformed, kEnd };
+
+  Read read(io::ImuSample& s) {
+    try {
+      return in_.next(s) ? Read::kSample : Read::kEnd;
+    } catch (const io::ReadError&) {
+      return Read::kEnd;
+    } catch (const io::InputError& e) {
+      ++sum_.lines;
+      ++sum_.malformed;
+      if (static_cast<int>(sum_.malformed_examples.size()) < o_.shown_malformed)
+        sum_.malformed_examples.push_back(e.what());
+      return Read::kMalformed;
+    }
+  }
+
+  /// The source went away: wait for it (false: it stayed away, or stop).
+  bool reconnect() {
+    page_.connected(false);
+    const int nfd = waitForSource(o_.source, o_.reconnect_timeout_s, log_, false);
+    if (nfd < 0) return false;
+    in_.csv().reattach(nfd);
+    in_.restartClock();  // a device that was reset starts its clock again: not "backwards"
+    ++sum_.reconnects;
+    page_.connected(true);
+    std::fprintf(log_, "stream: %s is back (reconnection %ld)\n", name_.c_str(), sum_.reconnects);
+    return true;
+  }
+
+  /// One sample: checked, fused, written and flushed, timed, shown. false: stop (unit mismatch).
+  bool fuse(io::ImuSample& s) {
+    ++sum_.lines;
+    const std::int64_t arrival = in_.csv().arrivalNs();
+    if (first_line_ns_ == 0) {
+      first_line_ns_ = t0_ns_ = arrival;
+      page_.started(arrival);
+    }
+    if (o_.host_time) s.t = static_cast<double>(arrival - t0_ns_) * 1e-9;
+    if (!gate_.add(s, in_.hasMag(), name_, sum_)) return false;
+    if (!mag_scaled_ && s.mag_b.allFinite()) {
+      Vec3<double> g = s.gyr_b, a = s.acc_b, m = s.mag_b;
+      o_.fuse.calibration.apply(g, a, m);
+      if (m.norm() > 0) {
+        fuser_.setMagScale(o_.fuse.mag_scale * run::kNominalFieldUt / m.norm());
+        mag_scaled_ = true;
+      }
+    }
+    const run::FusedRow r = fuser_.next(s);
+    run::writeFusedRow(out_, s.t, r, o_.fuse.digits, true_north_);
+    if (live_out_) out_.flush();
+    ++sum_.rows;
+    const std::int64_t done = nowNs();
+    latency_.add(static_cast<float>(static_cast<double>(done - arrival) * 1e-6));
+    page_.row(s.t, r, sum_, fuser_.summary(), latency_, done);
+    return true;
+  }
+
+  const StreamOptions& o_;
+  std::FILE* log_;
+  const std::string name_;
+  const bool true_north_;
+  PagePublisher page_;
+  RawRecorder rec_;
+  io::ImuCsvReader in_;
+  io::CsvWriter out_;
+  bool live_out_ = false;
+  run::Fuser fuser_;
+  UnitGate gate_;
+  bool mag_scaled_;
+  LatencyTracker latency_;
+  StreamSummary sum_;
+  std::int64_t t0_ns_ = 0, first_line_ns_ = 0;
+};
+
 }  // namespace
 
 StreamSummary runStream(const StreamOptions& o, run::AnyFilter& filter, std::FILE* log) {
-  StreamSummary sum;
-  int fd = waitForSource(o.source, o.reconnect_timeout_s, log, true);
+  const int fd = waitForSource(o.source, o.reconnect_timeout_s, log, true);
   if (fd < 0) throw std::runtime_error("stream: no input from " + o.source.describe());
-  std::unique_ptr<LiveServer> server;
-  if (!o.serve.empty()) {
-    server = std::make_unique<LiveServer>(o.serve);
-    std::fprintf(log, "stream: live page at %s\n", server->url().c_str());
-  }
-  RawRecorder rec(o.record);
-  const std::string name = o.source.describe();
-  io::ImuCsvReader in(fd, name, o.fuse.input, o.header);
-  in.csv().setInterrupt([] { return g_stop.load(); });
-  if (rec) {
-    std::string h = in.csv().headerLine();
-    if (h.empty())
-      for (const auto& c : in.csv().header()) h += (h.empty() ? "" : ",") + c;
-    rec.line(h);
-    in.csv().setLineSink([&rec](const std::string& l) { rec.line(l); });
-  }
-  io::CsvWriter out(o.output);
-  const bool live_out = out.live();
-  const bool true_north = std::isfinite(o.fuse.declination_rad);
-  out.writeHeader(run::fusedHeader(true_north));
-  out.flush();
-
-  run::Fuser fuser(filter, o.fuse);
-  bool mag_scaled = !run::magUnitIsAny(o.fuse.input.units, o.fuse.calibration);
-  std::vector<io::ImuSample> window;  // the first 0.5 s (at least 50 rows), for the unit check
-  bool checked = !o.fuse.unit_check;
-  std::vector<float> latencies;
-  std::vector<float> recent;  // the last 1000, for the page
-  std::size_t recent_at = 0;
-  LiveState st;
-  st.source = name;
-  st.heading_true_deg = -1;
-  std::int64_t t0_ns = 0, first_line_ns = 0, last_publish_ns = 0, rate_ns = 0;
-  long rate_rows = 0;
-  io::ImuSample s;
-  for (;;) {
-    bool got = false, gone = false;
-    try {
-      got = in.next(s);
-    } catch (const io::ReadError& e) {
-      gone = true;
-    } catch (const io::InputError& e) {
-      ++sum.lines;
-      ++sum.malformed;
-      if (static_cast<int>(sum.malformed_examples.size()) < o.shown_malformed)
-        sum.malformed_examples.push_back(e.what());
-      continue;
-    }
-    if (g_stop.load()) break;
-    if (!got || gone) {
-      if (!o.source.reconnectable()) break;
-      st.connected = false;
-      if (server) server->publish(st);
-      const int nfd = waitForSource(o.source, o.reconnect_timeout_s, log, false);
-      if (nfd < 0) break;
-      in.csv().reattach(nfd);
-      in.restartClock();  // a device that was reset starts its clock again: not "backwards"
-      ++sum.reconnects;
-      st.connected = true;
-      std::fprintf(log, "stream: %s is back (reconnection %ld)\n", name.c_str(), sum.reconnects);
-      continue;
-    }
-    ++sum.lines;
-    const std::int64_t arrival = in.csv().arrivalNs();
-    if (first_line_ns == 0) first_line_ns = t0_ns = rate_ns = arrival;
-    if (o.host_time) s.t = static_cast<double>(arrival - t0_ns) * 1e-9;
-    if (!checked) {
-      window.push_back(s);
-      if (window.back().t - window.front().t >= 0.5 && window.size() >= 50) {
-        const auto r = run::checkUnits(window, o.fuse, in.hasMag());
-        checked = true;
-        if (!r.problems.empty()) {
-          sum.unit_mismatch = true;
-          sum.unit_message = run::mismatchMessage(name, window.size(), r);
-          break;
-        }
-        window.clear();
-      }
-    }
-    if (!mag_scaled && s.mag_b.allFinite()) {
-      Vec3<double> g = s.gyr_b, a = s.acc_b, m = s.mag_b;
-      o.fuse.calibration.apply(g, a, m);
-      if (m.norm() > 0) {
-        fuser.setMagScale(o.fuse.mag_scale * run::kNominalFieldUt / m.norm());
-        mag_scaled = true;
-      }
-    }
-    const run::FusedRow r = fuser.next(s);
-    run::writeFusedRow(out, s.t, r, o.fuse.digits, true_north);
-    if (live_out) out.flush();
-    ++sum.rows;
-    const std::int64_t done = nowNs();
-    const auto ms = static_cast<float>(static_cast<double>(done - arrival) * 1e-6);
-    latencies.push_back(ms);
-    if (recent.size() < 1000) {
-      recent.push_back(ms);
-    } else {
-      recent[recent_at] = ms;
-      recent_at = (recent_at + 1) % recent.size();
-    }
-    if (server && done - last_publish_ns > 10'000'000) {  // the page: at most 100 states a second
-      last_publish_ns = done;
-      st.t = s.t;
-      st.qw = r.q_nb.w;
-      st.qx = r.q_nb.x;
-      st.qy = r.q_nb.y;
-      st.qz = r.q_nb.z;
-      st.yaw_deg = rad2deg(r.euler.yaw);
-      st.pitch_deg = rad2deg(r.euler.pitch);
-      st.roll_deg = rad2deg(r.euler.roll);
-      st.heading_deg = rad2deg(r.heading);
-      st.heading_true_deg = true_north ? rad2deg(r.heading_true) : -1;
-      for (int k = 0; k < 3; ++k) st.bias_dps[k] = rad2deg(r.gyr_bias_b(k));
-      st.status = r.status;
-      if (done - rate_ns >= 1'000'000'000) {  // rate and latency: once a second
-        st.rate_hz =
-            static_cast<double>(sum.rows - rate_rows) * 1e9 / static_cast<double>(done - rate_ns);
-        rate_ns = done;
-        rate_rows = sum.rows;
-        const LatencyStats ls = stats(recent);
-        st.latency_p50_ms = ls.p50_ms;
-        st.latency_p99_ms = ls.p99_ms;
-      }
-      st.rows = sum.rows;
-      st.malformed = sum.malformed;
-      st.lost = fuser.summary().lost_rows;
-      st.reconnects = sum.reconnects;
-      server->publish(st);
-    }
-  }
-  out.close();
-  sum.lost = fuser.summary().lost_rows;
-  sum.gaps = fuser.summary().gaps;
-  sum.seconds = first_line_ns ? static_cast<double>(nowNs() - first_line_ns) * 1e-9 : 0;
-  sum.latency = stats(std::move(latencies));
-  return sum;
-}
-
-ReplaySummary runReplay(const ReplayOptions& o, std::FILE* log) {
-  ReplaySummary sum;
-  io::CsvReader in(o.recording);
-  const int tc = in.findColumn({"t_s", "t", "time_s", "time"});
-  if (tc < 0) throw io::InputError(o.recording, 1, "t_s", "missing column (replay needs the time)");
-  std::string header;
-  for (const auto& h : in.header()) header += (header.empty() ? "" : ",") + h;
-  header += '\n';
-  std::string why;
-  int fd = openForWriting(o.to, &why, &g_stop);
-  if (fd < 0) throw std::runtime_error("replay: cannot open " + o.to.describe() + ": " + why);
-  const auto writeAll = [&](const std::string& text) {
-    std::size_t done = 0;
-    while (done < text.size()) {
-      const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-      if (n > 0) {
-        done += static_cast<std::size_t>(n);
-      } else if (n < 0 && errno == EINTR && !g_stop.load()) {
-        continue;
-      } else {
-        return false;
-      }
-    }
-    return true;
-  };
-  if (!writeAll(header)) throw std::runtime_error("replay: cannot write to " + o.to.describe());
-  const auto start = Clock::now();
-  double t0 = std::nan("");
-  bool connected = true;
-  while (!g_stop.load() && in.next()) {
-    const double t = in.number(tc);
-    if (!std::isfinite(t)) continue;
-    if (std::isnan(t0)) t0 = t;
-    if (o.seconds > 0 && t - t0 > o.seconds) break;
-    ++sum.lines;
-    if (o.speed > 0)
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>((t - t0) / o.speed)));
-    if (!connected) {
-      // The target went away: try again at each line; when it is back, the header first.
-      const int nfd = o.to.kind == Source::Kind::kDevice ? openForWriting(o.to, &why, &g_stop) : -1;
-      if (nfd >= 0) {
-        fd = nfd;
-        connected = true;
-        ++sum.reconnects;
-        std::fprintf(log, "replay: %s is back after %ld dropped lines\n", o.to.describe().c_str(),
-                     sum.dropped);
-        if (!writeAll(header)) connected = false;
-      }
-    }
-    if (connected && writeAll(in.lineText() + "\n")) {
-      ++sum.sent;
-    } else {
-      if (connected) {
-        std::fprintf(log, "replay: %s is gone (%s)\n", o.to.describe().c_str(),
-                     std::strerror(errno));
-        ::close(fd);
-        fd = -1;
-        connected = false;
-        if (o.to.kind != Source::Kind::kDevice) break;  // a closed connection or pipe ends it
-      }
-      ++sum.dropped;
-    }
-  }
-  if (fd >= 0) ::close(fd);
-  return sum;
+  return Session(o, filter, log, fd).run();
 }
 
 }  // namespace azimuth::live

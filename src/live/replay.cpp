@@ -1,0 +1,88 @@
+#include "azimuth/live/replay.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+#include "azimuth/io/csv.hpp"
+
+namespace azimuth::live {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+}  // namespace
+
+ReplaySummary runReplay(const ReplayOptions& o, std::FILE* log) {
+  ReplaySummary sum;
+  io::CsvReader in(o.recording);
+  const int tc = in.findColumn({"t_s", "t", "time_s", "time"});
+  if (tc < 0) throw io::InputError(o.recording, 1, "t_s", "missing column (replay needs the time)");
+  std::string header;
+  for (const auto& h : in.header()) header += (header.empty() ? "" : ",") + h;
+  header += '\n';
+  std::string why;
+  int fd = openForWriting(o.to, &why, &g_stop);
+  if (fd < 0) throw std::runtime_error("replay: cannot open " + o.to.describe() + ": " + why);
+  const auto writeAll = [&](const std::string& text) {
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+      if (n > 0) {
+        done += static_cast<std::size_t>(n);
+      } else if (n < 0 && errno == EINTR && !g_stop.load()) {
+        continue;
+      } else {
+        return false;
+      }
+    }
+    return true;
+  };
+  if (!writeAll(header)) throw std::runtime_error("replay: cannot write to " + o.to.describe());
+  const auto start = Clock::now();
+  double t0 = std::nan("");
+  bool connected = true;
+  while (!g_stop.load() && in.next()) {
+    const double t = in.number(tc);
+    if (!std::isfinite(t)) continue;
+    if (std::isnan(t0)) t0 = t;
+    if (o.seconds > 0 && t - t0 > o.seconds) break;
+    ++sum.lines;
+    if (o.speed > 0)
+      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>((t - t0) / o.speed)));
+    if (!connected) {
+      // The target went away: try again at each line; when it is back, the header first.
+      const int nfd = o.to.kind == Source::Kind::kDevice ? openForWriting(o.to, &why, &g_stop) : -1;
+      if (nfd >= 0) {
+        fd = nfd;
+        connected = true;
+        ++sum.reconnects;
+        std::fprintf(log, "replay: %s is back after %ld dropped lines\n", o.to.describe().c_str(),
+                     sum.dropped);
+        if (!writeAll(header)) connected = false;
+      }
+    }
+    if (connected && writeAll(in.lineText() + "\n")) {
+      ++sum.sent;
+    } else {
+      if (connected) {
+        std::fprintf(log, "replay: %s is gone (%s)\n", o.to.describe().c_str(),
+                     std::strerror(errno));
+        ::close(fd);
+        fd = -1;
+        connected = false;
+        if (o.to.kind != Source::Kind::kDevice) break;  // a closed connection or pipe ends it
+      }
+      ++sum.dropped;
+    }
+  }
+  if (fd >= 0) ::close(fd);
+  return sum;
+}
+
+}  // namespace azimuth::live

@@ -91,6 +91,7 @@ azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp src/run
 azimuth_host_library(sim SOURCES src/sim/simulator.cpp src/sim/zoo.cpp PUBLIC azimuth_core azimuth_io)
 # azimuth::calib — calibration fits (magnetometer, accelerometer, gyroscope) and the JSON file.
 azimuth_host_library(calib SOURCES src/calib/fits.cpp src/calib/calibration_file.cpp
+  src/calib/session_csv.cpp
   PUBLIC azimuth_core azimuth_io PRIVATE nlohmann_json::nlohmann_json)
 
 # azimuth::eval — orientation error metrics (BROAD recipe), scoring, reports and SVG plots.

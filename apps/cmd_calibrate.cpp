@@ -6,11 +6,12 @@
 #include <stdexcept>
 
 #include "azimuth/calib/calibration_file.hpp"
+#include "azimuth/calib/session_csv.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
 #include "azimuth/io/units.hpp"
-#include "azimuth/live/source.hpp"
 #include "azimuth/live/live_calibration.hpp"
+#include "azimuth/live/source.hpp"
 #include "cli_common.hpp"
 
 namespace azimuth_cli {
@@ -28,21 +29,6 @@ struct CalibArgs {
   double dip_deg = std::nan(""), field_uT = 0;
   std::size_t min_samples = 100;
 };
-
-std::vector<azimuth::Vec3<double>> readVec3(azimuth::io::CsvReader& csv,
-                                            const std::vector<int>& cols) {
-  return {azimuth::Vec3<double>(csv.number(cols[0]), csv.number(cols[1]), csv.number(cols[2]))};
-}
-
-std::vector<int> requireCols(const azimuth::io::CsvReader& csv, const std::string& prefix) {
-  std::vector<int> c;
-  for (const char* a : {"_x", "_y", "_z"}) {
-    const int i = csv.findColumn({prefix + a});
-    if (i < 0) throw azimuth::io::InputError(csv.path(), 1, prefix + a, "missing column");
-    c.push_back(i);
-  }
-  return c;
-}
 
 // The magnetometer calibration's output unit: uT needs the field's strength (given, or the World
 // Magnetic Model's at the place and date); "any" keeps Earth-field units (|h| = 1).
@@ -76,106 +62,86 @@ azimuth::calib::MagOptions magOptionsFor(const CalibArgs& a) {
   return o;
 }
 
+// What each fit prints: its coefficients in the paper's form and its quality figures.
+void printMag(const azimuth::calib::MagCalibration& c, std::size_t samples) {
+  namespace cb = azimuth::calib;
+  const char* ax = "xyz";
+  std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method), samples);
+  const azimuth::Mat3<double> ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
+  std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
+  for (int i = 0; i < 3; ++i)
+    std::printf("  %c_m: %9.4f %9.4f %9.4f   (direction std %.4f)\n", ax[i], ang(i, 0), ang(i, 1),
+                ang(i, 2), c.angle_std_deg(i, 0));
+  for (int i = 0; i < 3; ++i)
+    std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
+                c.model.k(i), c.k_std(i), c.field_unit == "uT" ? "uT" : "H_e (Earth field)", ax[i],
+                c.model.b(i), c.b_std(i));
+  if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
+  std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
+              c.residual_rms_lsb, c.coverage, c.norm_spread);
+}
+
+void printAccel(const azimuth::calib::AccelCalibration& c) {
+  std::printf("accelerometer, six-position least squares, %zu positions\n", c.positions.size());
+  std::printf(
+      "f_b [m/s^2] = M raw + o (eq. 8); coefficients in the paper's form (Table 3, g units, "
+      "Table 2 signs):\n");
+  const azimuth::Mat3<double> S =
+      azimuth::Mat3<double>(azimuth::Vec3<double>(1, -1, -1).asDiagonal()) /
+      azimuth::kStandardGravity<double>;
+  const azimuth::Mat3<double> A = S * c.fit.model.M;
+  const azimuth::Vec3<double> A0 = S * c.fit.model.o;
+  for (int i = 0; i < 3; ++i)
+    std::printf("  A%d1 %11.7f  A%d2 %11.7f  A%d3 %11.7f  A%d0 %11.7f\n", i + 1, A(i, 0), i + 1,
+                A(i, 1), i + 1, A(i, 2), i + 1, A0(i));
+  std::printf("quality: residual %.5f m/s^2, corrected |g| spread %.5f m/s^2\n", c.fit.residual_rms,
+              c.norm_spread);
+}
+
+void printGyro(const azimuth::calib::GyroCalibration& c) {
+  std::printf("gyroscope, %zu constant-rate runs; K of eq. 17 (eq. 14 layout, deg/s per LSB):\n",
+              c.runs);
+  for (int i = 0; i < 4; ++i)
+    std::printf("  %12.7f %12.7f %12.7f\n", c.fit_dps.K(i, 0), c.fit_dps.K(i, 1),
+                c.fit_dps.K(i, 2));
+  std::printf("quality: residual %.4f deg/s\n", c.fit_dps.residual_rms);
+}
+
+azimuth::calib::AccelOptions accelOptionsFor(const CalibArgs& a, bool has_positions) {
+  azimuth::calib::AccelOptions o;
+  o.min_samples = a.min_samples;
+  if (!a.positions.empty() && has_positions)
+    throw std::invalid_argument("--positions orders an unlabelled session, but " + a.session +
+                                " has a 'position' column: its labels are used; drop --positions");
+  if (!a.positions.empty()) {
+    o.order.clear();
+    std::stringstream ss(a.positions);
+    for (std::string p; std::getline(ss, p, ',');) o.order.push_back(p);
+  }
+  return o;
+}
+
 int runCalibrate(const CalibArgs& a) {
   namespace cb = azimuth::calib;
-  using azimuth::rad2deg;
   azimuth::io::refuseSameFile({a.session}, a.out);
   azimuth::io::CsvReader csv(a.session);
   // An existing regular file is merged into; a device or a pipe (-o /dev/stdout) is only written.
   std::string doc = azimuth::io::writesAtomically(a.out) ? cb::readTextOrEmpty(a.out) : "";
-  const char* ax = "xyz";
   if (a.sensor == "mag") {
-    const cb::MagOptions o =
-        magOptionsFor(a);  // before the session is read: a missing unit fails fast
-    const auto cols = requireCols(csv, "mag");
-    const int py = csv.findColumn({"platform_yaw_deg"}),
-              pp = csv.findColumn({"platform_pitch_deg"}),
-              pr = csv.findColumn({"platform_roll_deg"});
-    cb::MagSession s;
-    while (csv.next()) {
-      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
-      if (!r.allFinite()) continue;
-      s.raw.push_back(r);
-      s.platform_deg.push_back(
-          py >= 0 && pp >= 0 && pr >= 0
-              ? azimuth::Vec3<double>(csv.number(py), csv.number(pp), csv.number(pr))
-              : azimuth::Vec3<double>::Constant(std::nan("")));
-    }
+    const cb::MagOptions o = magOptionsFor(a);  // before the session is read: fails fast
+    const cb::MagSession s = cb::readMagSession(csv);
     const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
-    std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method),
-                s.raw.size());
-    const azimuth::Mat3<double> ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
-    std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
-    for (int i = 0; i < 3; ++i)
-      std::printf("  %c_m: %9.4f %9.4f %9.4f   (direction std %.4f)\n", ax[i], ang(i, 0), ang(i, 1),
-                  ang(i, 2), c.angle_std_deg(i, 0));
-    for (int i = 0; i < 3; ++i)
-      std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
-                  c.model.k(i), c.k_std(i), c.field_unit == "uT" ? "uT" : "H_e (Earth field)",
-                  ax[i], c.model.b(i), c.b_std(i));
-    if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
-    std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
-                c.residual_rms_lsb, c.coverage, c.norm_spread);
+    printMag(c, s.raw.size());
     doc = cb::withMagnetometer(doc, c);
   } else if (a.sensor == "accel") {
-    const auto cols = requireCols(csv, "acc");
-    const int pc = csv.findColumn({"position"});
-    cb::AccelSession s;
-    while (csv.next()) {
-      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
-      if (!r.allFinite()) continue;
-      s.raw.push_back(r);
-      s.position.push_back(pc >= 0 ? std::string(csv.field(pc)) : "");
-    }
-    cb::AccelOptions o;
-    o.min_samples = a.min_samples;
-    if (!a.positions.empty() && pc >= 0)
-      throw std::invalid_argument(
-          "--positions orders an unlabelled session, but " + a.session +
-          " has a 'position' column: its labels are used; drop --positions");
-    if (!a.positions.empty()) {
-      o.order.clear();
-      std::stringstream ss(a.positions);
-      for (std::string p; std::getline(ss, p, ',');) o.order.push_back(p);
-    }
-    const auto c = cb::calibrateAccel(s, o);
-    std::printf("accelerometer, six-position least squares, %zu positions\n", c.positions.size());
-    std::printf(
-        "f_b [m/s^2] = M raw + o (eq. 8); coefficients in the paper's form (Table 3, g units, "
-        "Table 2 signs):\n");
-    const azimuth::Mat3<double> S =
-        azimuth::Mat3<double>(azimuth::Vec3<double>(1, -1, -1).asDiagonal()) /
-        azimuth::kStandardGravity<double>;
-    const azimuth::Mat3<double> A = S * c.fit.model.M;
-    const azimuth::Vec3<double> A0 = S * c.fit.model.o;
-    for (int i = 0; i < 3; ++i)
-      std::printf("  A%d1 %11.7f  A%d2 %11.7f  A%d3 %11.7f  A%d0 %11.7f\n", i + 1, A(i, 0), i + 1,
-                  A(i, 1), i + 1, A(i, 2), i + 1, A0(i));
-    std::printf("quality: residual %.5f m/s^2, corrected |g| spread %.5f m/s^2\n",
-                c.fit.residual_rms, c.norm_spread);
+    bool has_positions = false;
+    const cb::AccelSession s = cb::readAccelSession(csv, &has_positions);
+    const auto c = cb::calibrateAccel(s, accelOptionsFor(a, has_positions));
+    printAccel(c);
     doc = cb::withAccelerometer(doc, c);
   } else {
-    const auto cols = requireCols(csv, "gyr");
-    // Without rate_dps / axis columns the session is segmented automatically (default order).
-    const int rc = csv.findColumn({"rate_dps"}), ac = csv.findColumn({"axis"});
-    if ((rc < 0) != (ac < 0))
-      throw azimuth::io::InputError(csv.path(), 1, rc < 0 ? "rate_dps" : "axis",
-                                    "missing column (rate_dps and axis go together)");
-    cb::GyroSession s;
-    while (csv.next()) {
-      const azimuth::Vec3<double> r = readVec3(csv, cols)[0];
-      if (!r.allFinite()) continue;
-      s.raw.push_back(r);
-      s.rate_dps.push_back(rc >= 0 ? csv.number(rc) : std::nan(""));
-      s.axis.push_back(ac >= 0 ? std::string(csv.field(ac)) : "");
-    }
-    const auto c = cb::calibrateGyro(s);
-    std::printf("gyroscope, %zu constant-rate runs; K of eq. 17 (eq. 14 layout, deg/s per LSB):\n",
-                c.runs);
-    for (int i = 0; i < 4; ++i)
-      std::printf("  %12.7f %12.7f %12.7f\n", c.fit_dps.K(i, 0), c.fit_dps.K(i, 1),
-                  c.fit_dps.K(i, 2));
-    std::printf("quality: residual %.4f deg/s\n", c.fit_dps.residual_rms);
+    const auto c = cb::calibrateGyro(cb::readGyroSession(csv));
+    printGyro(c);
     doc = cb::withGyroscope(doc, c);
   }
   azimuth::io::writeFileAtomic(a.out, doc);

@@ -7,6 +7,7 @@
 
 #include "azimuth/eval/ablation.hpp"
 #include "azimuth/eval/report.hpp"
+#include "azimuth/run/any_filter.hpp"
 #include "cli_common.hpp"
 
 namespace azimuth_cli {
@@ -19,15 +20,14 @@ struct EvalArgs {
   unsigned jobs = 0, imu_lag = 0, late_reference = 0;
 };
 
-int runEval(const EvalArgs& a) {
-  namespace ev = azimuth::eval;
-  std::vector<ev::FilterSpec> specs;
-  const std::vector<std::string> names =
-      a.filters.empty()
-          ? std::vector<std::string>{"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"}
-          : a.filters;
+// The filters to score (default: every filter of `azimuth filters`), each with --param k=v
+// appended; a filter without that parameter is named.
+std::vector<azimuth::eval::FilterSpec> filterSpecs(const EvalArgs& a) {
+  std::vector<std::string> names = a.filters;
+  if (names.empty())
+    for (const auto& f : azimuth::run::availableFilters()) names.push_back(f.name);
+  std::vector<azimuth::eval::FilterSpec> specs;
   for (const auto& f : names) {
-    // --param k=v applies to every filter named: each must have the parameter.
     std::string spec = f;
     if (!a.params.empty()) {
       const auto info = azimuth::run::filterInfo(f.substr(0, f.find(':')));
@@ -42,8 +42,62 @@ int runEval(const EvalArgs& a) {
         spec += (spec.find(':') == std::string::npos ? ":" : ",") + kv;
       }
     }
-    specs.push_back(ev::parseFilterSpec(spec));
+    specs.push_back(azimuth::eval::parseFilterSpec(spec));
   }
+  return specs;
+}
+
+// Every run that could be scored, and every failure (file and reason); after each trial's
+// filters, with --late-reference, the reference itself N rows late.
+struct Scored {
+  std::vector<azimuth::eval::TrialResult> results;
+  std::vector<azimuth::eval::EvalFailure> failures;
+};
+Scored score(const EvalArgs& a, const std::vector<std::string>& files,
+             const std::vector<azimuth::eval::FilterSpec>& specs,
+             const azimuth::eval::EvalOptions& o) {
+  namespace ev = azimuth::eval;
+  auto run = ev::evaluateEach(files, specs, o);
+  Scored out;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    bool any_ok = false;
+    for (std::size_t j = 0; j < specs.size(); ++j) {
+      const std::size_t k = i * specs.size() + j;
+      if (run.errors[k].empty()) {
+        out.results.push_back(std::move(run.results[k]));
+        any_ok = true;
+      } else {
+        out.failures.push_back({run.results[k].trial, run.results[k].filter, run.errors[k]});
+      }
+    }
+    if (a.late_reference > 0 && any_ok) {
+      try {
+        out.results.push_back(ev::scoreDelayedReference(files[i], a.late_reference, o));
+      } catch (const std::exception& e) {
+        out.failures.push_back(
+            {ev::trialName(files[i]), ev::delayedReferenceLabel(a.late_reference), e.what()});
+      }
+    }
+  }
+  return out;
+}
+
+// The groups of each trial: from --groups FILE and the --group NAME=PATTERN rules.
+std::map<std::string, std::vector<std::string>> groupsOf(const EvalArgs& a,
+                                                         const std::vector<std::string>& files) {
+  namespace ev = azimuth::eval;
+  std::map<std::string, std::vector<std::string>> groups;
+  if (!a.groups_file.empty()) groups = ev::loadGroups(a.groups_file);
+  std::vector<std::string> trials;
+  for (const auto& f : files) trials.push_back(ev::trialName(f));
+  for (const auto& [t, g] : ev::groupsFromPatterns(trials, a.group_rules))
+    groups[t].insert(groups[t].end(), g.begin(), g.end());
+  return groups;
+}
+
+int runEval(const EvalArgs& a) {
+  namespace ev = azimuth::eval;
+  const std::vector<ev::FilterSpec> specs = filterSpecs(a);
   const auto files = ev::listRecordings(a.data);
   ev::EvalOptions o;
   o.ref_frame = a.ref_frame == "ned" ? azimuth::NavFrame::kNed : azimuth::NavFrame::kEnu;
@@ -54,51 +108,20 @@ int runEval(const EvalArgs& a) {
   o.progress = true;
   // Every file that can be scored is; every failure is reported (file and reason), in the
   // summary and results.json, and makes the exit status non-zero.
-  auto run = ev::evaluateEach(files, specs, o);
-  std::vector<ev::TrialResult> results;
-  std::vector<ev::EvalFailure> failures;
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    bool any_ok = false;
-    for (std::size_t j = 0; j < specs.size(); ++j) {
-      const std::size_t k = i * specs.size() + j;
-      if (run.errors[k].empty()) {
-        results.push_back(std::move(run.results[k]));
-        any_ok = true;
-      } else {
-        failures.push_back({run.results[k].trial, run.results[k].filter, run.errors[k]});
-      }
-    }
-    // After each trial's filters, the reference itself, N rows late.
-    if (a.late_reference > 0 && any_ok) {
-      try {
-        results.push_back(ev::scoreDelayedReference(files[i], a.late_reference, o));
-      } catch (const std::exception& e) {
-        failures.push_back(
-            {ev::trialName(files[i]), ev::delayedReferenceLabel(a.late_reference), e.what()});
-      }
-    }
-  }
+  const Scored s = score(a, files, specs, o);
   ev::Baselines baselines;
   if (!a.baselines.empty()) baselines = ev::loadBaselines(a.baselines);
-  std::map<std::string, std::vector<std::string>> groups;
-  if (!a.groups_file.empty()) groups = ev::loadGroups(a.groups_file);
-  std::vector<std::string> trials;
-  for (const auto& f : files) trials.push_back(ev::trialName(f));
-  for (const auto& [t, g] : ev::groupsFromPatterns(trials, a.group_rules))
-    groups[t].insert(groups[t].end(), g.begin(), g.end());
-  const auto means = ev::groupMeans(results, groups, baselines);
-  ev::printTables(std::cout, results, means, baselines);
-  ev::writeReport(a.out, results, means, baselines, failures);
+  const auto means = ev::groupMeans(s.results, groupsOf(a, files), baselines);
+  ev::printTables(std::cout, s.results, means, baselines);
+  ev::writeReport(a.out, s.results, means, baselines, s.failures);
   std::cout << "\nwrote " << a.out
             << "/results.csv, results.json, groups.csv, plots/*.svg, index.html\n";
-  if (!failures.empty()) {
-    std::fprintf(stderr, "eval: %zu of %zu runs failed:\n", failures.size(),
-                 files.size() * specs.size());
-    for (const auto& f : failures)
-      std::fprintf(stderr, "  %s, %s: %s\n", f.trial.c_str(), f.filter.c_str(), f.reason.c_str());
-    return 1;
-  }
-  return 0;
+  if (s.failures.empty()) return 0;
+  std::fprintf(stderr, "eval: %zu of %zu runs failed:\n", s.failures.size(),
+               files.size() * specs.size());
+  for (const auto& f : s.failures)
+    std::fprintf(stderr, "  %s, %s: %s\n", f.trial.c_str(), f.filter.c_str(), f.reason.c_str());
+  return 1;
 }
 
 struct AblateArgs {

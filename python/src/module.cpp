@@ -91,6 +91,30 @@ std::map<std::string, double> paramsFrom(const py::dict& kw) {
 }
 
 /// A filter by name: streaming and batch. Everything goes through run::Fuser, as in `azimuth fuse`.
+/// The time of each row of a batch: t (1), dt per row or one dt for all (2), or the rate (0).
+struct BatchTimes {
+  Array t, dts;
+  int mode = 0;
+  BatchTimes(const py::object& t_o, const py::object& dt_o, py::ssize_t n, double rate) {
+    if (!t_o.is_none() && !dt_o.is_none()) throw py::value_error("give t or dt, not both");
+    mode = !t_o.is_none() ? 1 : (!dt_o.is_none() ? 2 : 0);
+    if (mode == 1) t = vector1(t_o, "t", n);
+    if (mode == 2) {
+      if (py::isinstance<py::float_>(dt_o) || py::isinstance<py::int_>(dt_o)) {
+        dts = Array(n);
+        for (py::ssize_t k = 0; k < n; ++k) dts.mutable_at(k) = dt_o.cast<double>();
+      } else {
+        dts = vector1(dt_o, "dt", n);
+      }
+    }
+    if (mode == 0 && !(rate > 0)) throw py::value_error("give t or dt, or a rate to the filter");
+    if (mode == 1)
+      for (py::ssize_t k = 1; k < n; ++k)
+        if (!(t.at(k) >= t.at(k - 1)))
+          throw py::value_error("t: time goes backwards at row " + std::to_string(k));
+  }
+};
+
 class PyFilter {
  public:
   PyFilter(const std::string& name, double rate, const std::string& frame, const py::dict& params)
@@ -136,24 +160,10 @@ class PyFilter {
     Array mag;
     const bool has_mag = !mag_o.is_none();
     if (has_mag) mag = matrix(mag_o, "mag", 3, n);
-    if (!t_o.is_none() && !dt_o.is_none()) throw py::value_error("give t or dt, not both");
-    Array t, dts;
-    const int time_mode = !t_o.is_none() ? 1 : (!dt_o.is_none() ? 2 : 0);
-    if (time_mode == 1) t = vector1(t_o, "t", n);
-    if (time_mode == 2) {
-      if (py::isinstance<py::float_>(dt_o) || py::isinstance<py::int_>(dt_o)) {
-        dts = Array(n);
-        for (py::ssize_t k = 0; k < n; ++k) dts.mutable_at(k) = dt_o.cast<double>();
-      } else {
-        dts = vector1(dt_o, "dt", n);
-      }
-    }
-    if (time_mode == 0 && !(rate_ > 0))
-      throw py::value_error("give t or dt, or a rate to the filter");
-    if (time_mode == 1)
-      for (py::ssize_t k = 1; k < n; ++k)
-        if (!(t.at(k) >= t.at(k - 1)))
-          throw py::value_error("t: time goes backwards at row " + std::to_string(k));
+    const BatchTimes times(t_o, dt_o, n, rate_);
+    const Array& t = times.t;
+    const Array& dts = times.dts;
+    const int time_mode = times.mode;
     py::array_t<double> q({n, py::ssize_t(4)}), e({n, py::ssize_t(3)}), h(n),
         b({n, py::ssize_t(3)});
     py::array_t<std::uint32_t> st(n);
@@ -289,11 +299,85 @@ py::dict magFit(const calib::MagCalibration& c) {
   return d;
 }
 
-}  // namespace
+// simulate(): a scenario's samples as numpy arrays, its session annotations, and the simulated
+// sensors' true error models.
+void putReadings(py::dict& d, const sim::Scenario& sc) {
+  const auto n = static_cast<py::ssize_t>(sc.samples.size());
+  py::array_t<double> t(n), q({n, py::ssize_t(4)});
+  py::array_t<double> gr({n, py::ssize_t(3)}), ar({n, py::ssize_t(3)}), mr({n, py::ssize_t(3)});
+  py::array_t<double> g({n, py::ssize_t(3)}), a({n, py::ssize_t(3)}), mm({n, py::ssize_t(3)});
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const auto& x = sc.samples[static_cast<std::size_t>(k)];
+    t.mutable_at(k) = x.t;
+    q.mutable_at(k, 0) = x.q_nb.w;
+    q.mutable_at(k, 1) = x.q_nb.x;
+    q.mutable_at(k, 2) = x.q_nb.y;
+    q.mutable_at(k, 3) = x.q_nb.z;
+    for (int i = 0; i < 3; ++i) {
+      gr.mutable_at(k, i) = x.gyr_raw(i);
+      ar.mutable_at(k, i) = x.acc_raw(i);
+      mr.mutable_at(k, i) = x.mag_raw(i);
+      g.mutable_at(k, i) = x.gyr_b(i);
+      a.mutable_at(k, i) = x.acc_b(i);
+      mm.mutable_at(k, i) = x.mag_b(i);
+    }
+  }
+  d["t"] = t;
+  d["q_nb"] = q;
+  d["gyr_raw"] = gr;
+  d["acc_raw"] = ar;
+  d["mag_raw"] = mr;
+  d["gyr"] = g;
+  d["acc"] = a;
+  d["mag"] = mm;
+}
 
-PYBIND11_MODULE(_core, m) {
-  m.doc() = "Azimuth's C++ core and host libraries (use the azimuth package, not this module)";
+void putAnnotations(py::dict& d, const sim::Scenario& sc) {
+  const auto n = static_cast<py::ssize_t>(sc.samples.size());
+  // Session annotations: the platform's encoder angles, the gyro table's rate and axis, the
+  // accelerometer's position labels (NaN / "" where they do not apply).
+  py::array_t<double> plat({n, py::ssize_t(3)}), rate(n);
+  py::list axis, position;
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const auto& x = sc.samples[static_cast<std::size_t>(k)];
+    for (int i = 0; i < 3; ++i) plat.mutable_at(k, i) = x.platform_deg(i);
+    rate.mutable_at(k) = x.rate_dps;
+    axis.append(x.axis);
+    position.append(x.position);
+  }
+  d["platform_deg"] = plat;
+  d["rate_dps"] = rate;
+  d["axis"] = axis;
+  d["position"] = position;
+}
 
+py::dict simulation(const std::string& scenario, unsigned seed, double duration) {
+  sim::SensorConfig s = paper::sensors();
+  s.seed = seed;
+  sim::Scenario sc;
+  try {
+    sc = sim::runScenario(scenario, s, {}, duration);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(e.what());
+  }
+  py::dict d;
+  putReadings(d, sc);
+  putAnnotations(d, sc);
+  // The simulated sensors' true error models: what a calibration should recover.
+  py::dict truth;
+  truth["mag_k"] = toArray(s.mag.k);
+  truth["mag_C"] = mat3(s.mag.C);
+  truth["mag_b"] = toArray(s.mag.b);
+  truth["acc"] = linear(s.acc);
+  truth["gyr"] = linear(s.gyr);
+  d["truth"] = truth;
+  d["name"] = sc.name;
+  d["description"] = sc.description;
+  d["rate"] = s.rate_hz;
+  return d;
+}
+
+void bindStatus(py::module_& m) {
   // Status bits: the core's table (include/azimuth/core/status.hpp).
   py::dict flags, texts;
   for (const auto& b : kStatusBits) {
@@ -303,7 +387,9 @@ PYBIND11_MODULE(_core, m) {
   m.attr("STATUS_TEXTS") = texts;
   m.attr("STATUS_FLAGS") = flags;
   m.attr("__version__") = AZIMUTH_VERSION;
+}
 
+void bindFilters(py::module_& m) {
   m.def(
       "filters",
       [] {
@@ -349,7 +435,9 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("name", &PyFilter::name)
       .def_property_readonly("rate", &PyFilter::rate)
       .def_property_readonly("parameters", &PyFilter::parameters);
+}
 
+void bindBenchmarkLoop(py::module_& m) {
   // For the benchmark (bench/python_bench.py): the same loop as update_batch through run::Fuser,
   // as a C++ program would run it, keeping every row in a std::vector (the outputs update_batch
   // returns, in C++'s own containers): what the loop costs without the binding.
@@ -377,7 +465,9 @@ PYBIND11_MODULE(_core, m) {
     for (const auto& r : rows) sink += r.q_nb.w;
     return sink;
   });
+}
 
+void bindCalibration(py::module_& m) {
   // ---- calibration ----
   m.def("mag_fit", [](const py::object& raw, const py::object& platform_deg,
                       const std::string& method, const py::object& dip_deg, double field_uT) {
@@ -456,75 +546,14 @@ PYBIND11_MODULE(_core, m) {
       return d;
     });
   });
-  // ---- simulation ----
-  m.def("simulate", [](const std::string& scenario, unsigned seed, double duration) {
-    sim::SensorConfig s = paper::sensors();
-    s.seed = seed;
-    sim::Scenario sc;
-    try {
-      sc = sim::runScenario(scenario, s, {}, duration);
-    } catch (const std::invalid_argument& e) {
-      throw py::value_error(e.what());
-    }
-    const auto n = static_cast<py::ssize_t>(sc.samples.size());
-    py::array_t<double> t(n), q({n, py::ssize_t(4)});
-    py::array_t<double> gr({n, py::ssize_t(3)}), ar({n, py::ssize_t(3)}), mr({n, py::ssize_t(3)});
-    py::array_t<double> g({n, py::ssize_t(3)}), a({n, py::ssize_t(3)}), mm({n, py::ssize_t(3)});
-    for (py::ssize_t k = 0; k < n; ++k) {
-      const auto& x = sc.samples[static_cast<std::size_t>(k)];
-      t.mutable_at(k) = x.t;
-      q.mutable_at(k, 0) = x.q_nb.w;
-      q.mutable_at(k, 1) = x.q_nb.x;
-      q.mutable_at(k, 2) = x.q_nb.y;
-      q.mutable_at(k, 3) = x.q_nb.z;
-      for (int i = 0; i < 3; ++i) {
-        gr.mutable_at(k, i) = x.gyr_raw(i);
-        ar.mutable_at(k, i) = x.acc_raw(i);
-        mr.mutable_at(k, i) = x.mag_raw(i);
-        g.mutable_at(k, i) = x.gyr_b(i);
-        a.mutable_at(k, i) = x.acc_b(i);
-        mm.mutable_at(k, i) = x.mag_b(i);
-      }
-    }
-    // Session annotations: the platform's encoder angles, the gyro table's rate and axis, the
-    // accelerometer's position labels (NaN / "" where they do not apply).
-    py::array_t<double> plat({n, py::ssize_t(3)}), rate(n);
-    py::list axis, position;
-    for (py::ssize_t k = 0; k < n; ++k) {
-      const auto& x = sc.samples[static_cast<std::size_t>(k)];
-      for (int i = 0; i < 3; ++i) plat.mutable_at(k, i) = x.platform_deg(i);
-      rate.mutable_at(k) = x.rate_dps;
-      axis.append(x.axis);
-      position.append(x.position);
-    }
-    // The simulated sensors' true error models: what a calibration should recover.
-    py::dict truth;
-    truth["mag_k"] = toArray(s.mag.k);
-    truth["mag_C"] = mat3(s.mag.C);
-    truth["mag_b"] = toArray(s.mag.b);
-    truth["acc"] = linear(s.acc);
-    truth["gyr"] = linear(s.gyr);
-    py::dict d;
-    d["platform_deg"] = plat;
-    d["rate_dps"] = rate;
-    d["axis"] = axis;
-    d["position"] = position;
-    d["truth"] = truth;
-    d["name"] = sc.name;
-    d["description"] = sc.description;
-    d["t"] = t;
-    d["q_nb"] = q;
-    d["gyr_raw"] = gr;
-    d["acc_raw"] = ar;
-    d["mag_raw"] = mr;
-    d["gyr"] = g;
-    d["acc"] = a;
-    d["mag"] = mm;
-    d["rate"] = s.rate_hz;
-    return d;
-  });
-  m.def("scenarios", [] { return sim::scenarioList(); });
+}
 
+void bindSimulation(py::module_& m) {
+  m.def("simulate", &simulation);
+  m.def("scenarios", [] { return sim::scenarioList(); });
+}
+
+void bindWmm(py::module_& m) {
   // ---- the World Magnetic Model 2025 ----
   m.def(
       "wmm",
@@ -549,7 +578,9 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("lat_deg"), py::arg("lon_deg"), py::arg("height_m") = 0.0,
       py::arg("decimal_year") = azimuth::wmm::kModelEpoch);
+}
 
+void bindEvaluation(py::module_& m) {
   // ---- evaluation ----
   m.def("errors", [](const py::object& est, const py::object& ref, const std::string& est_frame,
                      const std::string& ref_frame) {
@@ -574,4 +605,17 @@ PYBIND11_MODULE(_core, m) {
     d["inclination"] = incl;
     return d;
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "Azimuth's C++ core and host libraries (use the azimuth package, not this module)";
+  bindStatus(m);
+  bindFilters(m);
+  bindBenchmarkLoop(m);
+  bindCalibration(m);
+  bindSimulation(m);
+  bindWmm(m);
+  bindEvaluation(m);
 }

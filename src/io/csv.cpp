@@ -536,32 +536,28 @@ void CsvWriter::writeHeader(const std::vector<std::string>& names) {
   for (const auto& n : names) field(n);
   endRow();
 }
-int formatGeneral(char* out, double v, int digits) {
-  // |v| scaled by an exact power of ten to a `digits`-digit integer M: one rounding, at most half
-  // an ulp of M. Unless that could decide the rounding (M's fraction within 2 ulp of one half),
-  // M's digits are those printf would print; otherwise, and outside the exact powers, printf.
-  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-  const auto printf_g = [&] { return std::snprintf(out, 40, "%.*g", digits, v); };
-  if (!std::isfinite(v) || digits < 1 || digits > 15) return printf_g();
-  if (v == 0.0) {
-    out[0] = '0';
-    return 1;
-  }
-  const double a = std::fabs(v);
+namespace {
+
+constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                               1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                               1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// The `digits`-digit integer m and decimal exponent x of |v| = a (a = m 10^(x - digits + 1),
+// rounded as printf rounds): a scaled by an exact power of ten, one rounding, at most half an ulp
+// of m. Near a tie (m's fraction within 2 ulp of one half) the exact rounding error, from an fma,
+// decides. false: printf must decide (an exact tie, or outside the exact powers).
+inline bool decimalDigits(double a, int digits, std::uint64_t& m, int& x) {
   std::uint64_t bits = 0;
   std::memcpy(&bits, &a, sizeof bits);
   const int e2 = static_cast<int>((bits >> 52) & 0x7ff) - 1023;  // a = 1.f * 2^e2 (normal)
   // floor(e2 log10 2) (78913 / 2^18 = log10 2 to 6 digits): floor(log10 a) or one less; the loop
   // below moves it up when it is one less.
-  int x = (e2 * 78913) >> 18;
-  std::uint64_t m = 0;
+  x = (e2 * 78913) >> 18;
   const auto lo = static_cast<std::uint64_t>(kPow10[digits - 1]);
   const auto hi = static_cast<std::uint64_t>(kPow10[digits]);
   for (int tries = 0;; ++tries) {
     const int k = digits - 1 - x;
-    if (tries > 3 || k > 22 || k < -22) return printf_g();
+    if (tries > 3 || k > 22 || k < -22) return false;
     const double scaled = k >= 0 ? a * kPow10[k] : a / kPow10[-k];
     const auto whole = static_cast<std::uint64_t>(scaled);  // scaled < 2^53 here: exact floor
     const double d = (scaled - static_cast<double>(whole)) - 0.5;  // exact: the fraction less 1/2
@@ -572,7 +568,7 @@ int formatGeneral(char* out, double v, int digits) {
       // the exact difference to the tie survives the one rounding of the sum.
       const double side = k >= 0 ? d + std::fma(a, kPow10[k], -scaled)
                                  : std::fma(d, kPow10[-k], std::fma(-scaled, kPow10[-k], a));
-      if (side == 0) return printf_g();  // an exact tie: printf's rounding rule decides
+      if (side == 0) return false;  // an exact tie: printf's rounding rule decides
       up = side > 0;
     }
     m = whole + (up ? 1 : 0);
@@ -581,9 +577,14 @@ int formatGeneral(char* out, double v, int digits) {
     } else if (m < lo) {
       --x;
     } else {
-      break;
+      return true;
     }
   }
+}
+
+// Writes m (digits digits) with decimal exponent x as %g does: trailing zeros dropped, the
+// exponent form below 1e-4 and from 10^digits.
+inline int writeGeneral(char* out, bool negative, std::uint64_t m, int x, int digits) {
   char d[16];
   int i = digits;
   for (; i >= 2; i -= 2, m /= 100) {  // two digits at a time
@@ -595,7 +596,7 @@ int formatGeneral(char* out, double v, int digits) {
   int n = digits;
   while (n > 1 && d[n - 1] == '0') --n;  // %g drops trailing zeros
   char* o = out;
-  if (v < 0) *o++ = '-';
+  if (negative) *o++ = '-';
   if (x < -4 || x >= digits) {
     *o++ = d[0];
     if (n > 1) {
@@ -620,6 +621,22 @@ int formatGeneral(char* out, double v, int digits) {
     for (int k = 0; k < n; ++k) *o++ = d[k];
   }
   return static_cast<int>(o - out);
+}
+
+}  // namespace
+
+int formatGeneral(char* out, double v, int digits) {
+  // printf's %.*g digits, computed exactly (decimalDigits), printf itself where that cannot.
+  const auto printf_g = [&] { return std::snprintf(out, 40, "%.*g", digits, v); };
+  if (!std::isfinite(v) || digits < 1 || digits > 15) return printf_g();
+  if (v == 0.0) {
+    out[0] = '0';
+    return 1;
+  }
+  std::uint64_t m = 0;
+  int x = 0;
+  if (!decimalDigits(std::fabs(v), digits, m, x)) return printf_g();
+  return writeGeneral(out, v < 0, m, x, digits);
 }
 
 void CsvWriter::field(double v, int digits) {

@@ -26,6 +26,61 @@ struct Case {
 bool unitAndFinite(const Quaternion<double>& q) {
   return q.allFinite() && std::fabs(q.norm() - 1.0) < 1e-6;
 }
+
+// The bits the sample's status must carry: its sensor's missing bit (none for a subnormal, which
+// is a valid reading), bad dt after the first row, implausible for a finite value beyond the
+// possible.
+std::uint32_t expectedBits(const Case& cs, std::size_t pos) {
+  const bool subnormal = cs.value == 1e-310 && cs.target != Target::kDt;
+  std::uint32_t want = 0;
+  if (!subnormal) {
+    switch (cs.target) {
+      case Target::kGyr:
+        want = kStatusGyrMissing;
+        break;
+      case Target::kAcc:
+        want = kStatusAccMissing;
+        break;
+      case Target::kMag:
+        want = kStatusMagMissing;
+        break;
+      case Target::kDt:
+        want = pos == 0 ? 0u : std::uint32_t{kStatusBadDt};
+        break;
+    }
+  }
+  if (std::isfinite(cs.value) && std::fabs(cs.value) > 1 && cs.target != Target::kDt)
+    want |= kStatusImplausible;
+  return want;
+}
+
+struct Outcome {
+  std::uint32_t bad_status = 0;  ///< the status of the hostile sample
+  bool finite = true;            ///< every later output a finite unit quaternion
+};
+
+// 60 rows of the recording through a new filter, the hostile value at row pos.
+Outcome runWith(const std::string& filter, const std::vector<synth::SyntheticSample>& xs,
+                const Case& cs, std::size_t pos) {
+  auto f = run::makeFilter(filter);
+  Outcome o;
+  for (std::size_t k = 0; k < 60; ++k) {
+    V g = xs[k].gyr_b, a = xs[k].acc_b, m = xs[k].mag_b;
+    double dt = 0.01;
+    if (k == pos) {
+      V* v = cs.target == Target::kGyr ? &g : cs.target == Target::kAcc ? &a : &m;
+      if (cs.target == Target::kDt)
+        dt = cs.value;
+      else
+        v->x() = cs.value;
+    }
+    const std::uint32_t st = f->update(g, a, m, dt);
+    if (k == pos) o.bad_status = st;
+    if (k > pos && !(st & kStatusNotInitialised) && !unitAndFinite(f->quaternion()))
+      o.finite = false;
+  }
+  return o;
+}
 }  // namespace
 
 TEST(HostileSamples, EveryFilterRefusesImpossibleSamplesAndStaysFinite) {
@@ -58,53 +113,17 @@ TEST(HostileSamples, EveryFilterRefusesImpossibleSamplesAndStaysFinite) {
     int failures = 0;
     for (const auto& cs : cases) {
       for (std::size_t pos = 0; pos < 60 && failures < 3; ++pos) {
-        auto f = run::makeFilter(info.name);
-        std::uint32_t bad_status = 0;
-        bool finite = true;
-        for (std::size_t k = 0; k < 60; ++k) {
-          V g = xs[k].gyr_b, a = xs[k].acc_b, m = xs[k].mag_b;
-          double dt = 0.01;
-          if (k == pos) {
-            V* v = cs.target == Target::kGyr ? &g : cs.target == Target::kAcc ? &a : &m;
-            if (cs.target == Target::kDt)
-              dt = cs.value;
-            else
-              v->x() = cs.value;
-          }
-          const std::uint32_t st = f->update(g, a, m, dt);
-          if (k == pos) bad_status = st;
-          if (k > pos && !(st & kStatusNotInitialised) && !unitAndFinite(f->quaternion()))
-            finite = false;
-        }
+        const Outcome o = runWith(info.name, xs, cs, pos);
+        const std::uint32_t want = expectedBits(cs, pos);
         const bool subnormal = cs.value == 1e-310 && cs.target != Target::kDt;
-        std::uint32_t want = 0;
-        if (!subnormal) {
-          switch (cs.target) {
-            case Target::kGyr:
-              want = kStatusGyrMissing;
-              break;
-            case Target::kAcc:
-              want = kStatusAccMissing;
-              break;
-            case Target::kMag:
-              want = kStatusMagMissing;
-              break;
-            case Target::kDt:
-              want = pos == 0 ? 0u : std::uint32_t{kStatusBadDt};
-              break;
-          }
-        }
-        // A finite value beyond the possible is flagged implausible besides.
-        if (std::isfinite(cs.value) && std::fabs(cs.value) > 1 && cs.target != Target::kDt)
-          want |= kStatusImplausible;
         const bool flags_ok =
-            (bad_status & want) == want &&
-            (!subnormal || !(bad_status & (kStatusGyrMissing | kStatusAccMissing)));
-        EXPECT_TRUE(finite) << info.name << ": " << cs.name << " at row " << pos
-                            << " left a non-finite or non-unit output";
+            (o.bad_status & want) == want &&
+            (!subnormal || !(o.bad_status & (kStatusGyrMissing | kStatusAccMissing)));
+        EXPECT_TRUE(o.finite) << info.name << ": " << cs.name << " at row " << pos
+                              << " left a non-finite or non-unit output";
         EXPECT_TRUE(flags_ok) << info.name << ": " << cs.name << " at row " << pos << ": status "
-                              << bad_status << ", expected bits " << want;
-        if (!finite || !flags_ok) ++failures;
+                              << o.bad_status << ", expected bits " << want;
+        if (!o.finite || !flags_ok) ++failures;
       }
     }
   }

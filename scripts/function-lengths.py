@@ -124,10 +124,14 @@ def functions(text):
 
 
 def tracked_sources(root):
-    files = subprocess.run(['git', '-C', root, 'ls-files', '--cached', '--others',
-                            '--exclude-standard', *DEFAULT_DIRS],
-                           capture_output=True, text=True, check=True).stdout.split()
-    return [os.path.join(root, f) for f in files if f.endswith(KINDS)]
+    """The files git tracks (and untracked, not ignored) in DEFAULT_DIRS; outside a checkout,
+    every C++ file there."""
+    r = subprocess.run(['git', '-C', root, 'ls-files', '--cached', '--others',
+                        '--exclude-standard', *DEFAULT_DIRS], capture_output=True, text=True)
+    if r.returncode == 0:
+        return [os.path.join(root, f) for f in r.stdout.split() if f.endswith(KINDS)]
+    return [os.path.join(d, f) for top in DEFAULT_DIRS
+            for d, _, fs in os.walk(os.path.join(root, top)) for f in fs if f.endswith(KINDS)]
 
 
 def generated(text):

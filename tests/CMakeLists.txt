@@ -68,3 +68,11 @@ add_test(NAME lint_live_page_script
   COMMAND sh -c "if [ ! -x \"$0\" ]; then echo 'node not found: skipped'; exit 77; fi; \"$0\" --check \"$1\""
           "${AZIMUTH_NODE}" ${PROJECT_SOURCE_DIR}/src/live/page/live.js)
 set_tests_properties(lint_live_page_script PROPERTIES LABELS lint SKIP_RETURN_CODE 77)
+
+# No function of the tree over 80 lines (generated files aside): scripts/function-lengths.py.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME lint_function_lengths
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function-lengths.py --limit 80)
+  set_tests_properties(lint_function_lengths PROPERTIES LABELS lint)
+endif()

@@ -26,12 +26,15 @@
 #include "azimuth/core/params.hpp"
 #include "azimuth/core/parts/attitude_kf.hpp"
 #include "azimuth/core/parts/gyro_saturation.hpp"
-#include "azimuth/core/parts/hard_iron.hpp"
+#include "azimuth/core/parts/hard_iron_gate.hpp"
 #include "azimuth/core/parts/heading_measurement.hpp"
 #include "azimuth/core/parts/mag_reference.hpp"
+#include "azimuth/core/parts/measurement_interval.hpp"
 #include "azimuth/core/parts/rest_detector.hpp"
+#include "azimuth/core/parts/rest_gate.hpp"
 #include "azimuth/core/parts/sample_clock.hpp"
 #include "azimuth/core/parts/tilt_measurement.hpp"
+#include "azimuth/core/parts/unseen_rotation.hpp"
 
 namespace azimuth {
 
@@ -121,52 +124,21 @@ struct QkfCoefficients {
   typename parts::GyroSaturation<T>::Params saturation;
 };
 
-/// What the samples of one measurement interval gathered (time-weighted sums).
-template <typename T>
-struct QkfInterval {
-  int samples = 0;
-  T dt = T(0);                      ///< [s]
-  Mat3<T> G = Mat3<T>::Zero();      ///< sum R dt [s]
-  T q_att = T(0);                   ///< attitude noise gathered [rad^2]
-  Vec3<T> acc_n = Vec3<T>::Zero();  ///< sum R f dt
-  T acc_dt = T(0);
-  Vec3<T> mag_n = Vec3<T>::Zero();  ///< sum R m dt
-  Mat3<T> G_mag = Mat3<T>::Zero();  ///< sum R dt over the samples with a field
-  T mag_dt = T(0);
-  Vec3<T> mag_b = Vec3<T>::Zero();  ///< last field sample (body frame)
-  // Rest detector inputs.
-  Vec3<T> gyr = Vec3<T>::Zero(), acc = Vec3<T>::Zero(), mag = Vec3<T>::Zero();
-  T rest_n = T(0), mag_n_count = T(0);
-  T acc_dev2 = T(0);
-  bool rest_usable = true;  ///< no sample of the interval was missing a gyro or saturated
-  bool gap = false;
-  bool blind = false;    ///< the gyro was clipped or missing, or samples were lost
-  bool restart = false;  ///< restart the tilt low-pass (the attitude may be off by a lot)
-};
-
 template <typename T>
 struct QkfState {
   parts::AttitudeKf<T> kf;
-  QkfInterval<T> interval;
+  parts::MeasurementInterval<T> interval;
   typename parts::SampleClock<T>::State clock;
   typename parts::GyroSaturation<T>::State saturation;
+  typename parts::UnseenRotation<T>::State unseen;
   typename parts::RestDetector<T>::State rest;
   typename parts::TiltMeasurement<T>::State tilt;
   typename parts::MagReference<T>::State mag;
+  typename parts::HardIronGate<T>::State hard_iron;
   typename parts::HeadingMeasurement<T>::State heading;
-  // Hard iron.
-  parts::HardIronEstimator<T> hard_iron;
-  Vec3<T> mag_offset_b = Vec3<T>::Zero();  ///< offset in use [input unit]
-  bool offset_in_use = false;
-  T raw_norm = T(0), raw_sin_dip = T(0);  ///< low-passed raw field (offset not subtracted)
-  T raw_clean_time = T(0);
-  T raw_disturbed_age = T(1e30);     ///< time since the field last failed a test [s]
   Vec3<T> last_w = Vec3<T>::Zero();  ///< last bias-corrected rate [rad/s] (held over a dropout)
-  T blind_time = T(0);   ///< length of the current stretch with the gyro clipped or missing [s]
-  T blind_rate2 = T(0);  ///< the rate's uncertainty over it [rad^2/s^2]
-  bool restart_pending = false;  ///< restart the tilt low-pass when the gyro sees again
-  std::uint32_t decisions = 0;   ///< status bits of the last measurement interval
-  bool mag_disturbed = false;    ///< the last interval's field failed the reference test
+  std::uint32_t decisions = 0;       ///< status bits of the last measurement interval
+  bool mag_disturbed = false;        ///< the last interval's field failed the reference test
   bool initialised = false;
   bool heading_known = false;
 };
@@ -199,8 +171,6 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   /// Initial heading uncertainty with a magnetometer [rad]; without one, pi.
   static constexpr T kInitHeadingSigma = deg2rad(T(10));
   static constexpr T kUnknownSigma = kPi<T>;
-  /// Rate uncertainty over a gap or a gyro dropout [rad/s] (hand-held motion), on top of |w|.
-  static constexpr T kUnknownRate = T(1);
   /// A clipped gyro may miss up to this fraction of its range.
   static constexpr T kSaturationExcess = T(1);
   /// Status bits that mark an event of one sample; the others describe a state that holds
@@ -208,21 +178,6 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   static constexpr std::uint32_t kEventFlags = kStatusInitialised | kStatusMagNewField |
                                                kStatusTiltReacquired | kStatusHeadingReacquired |
                                                kStatusNumericalError | kStatusNotInitialised;
-  /// An attitude possibly off by more than this [rad] restarts the tilt low-pass.
-  static constexpr T kRestartAngle = deg2rad(T(3));
-  /// Memory of the hard-iron sphere fit [s].
-  static constexpr T kHardIronTau = T(5);
-  /// Hard-iron fit accepted when, relative to the field's norm, its offset sigma, residual and
-  /// the radius's departure from the learnt norm are below these.
-  static constexpr T kHardIronMaxSigma = T(0.011);
-  static constexpr T kHardIronMaxResidual = T(0.045);
-  static constexpr T kHardIronRadiusTolerance = T(0.05);
-  /// An offset this large (relative to the field) from a sound fit is subtracted, within
-  /// kHardIronSuspectTime [s] of a disturbance.
-  static constexpr T kHardIronMinOffset = T(0.05);
-  static constexpr T kHardIronSuspectTime = T(60);
-  /// The dip tells of a magnet only while the tilt's sigma is below this [rad].
-  static constexpr T kHardIronMaxTiltSigma = deg2rad(T(1));
   /// The bias estimate is kept within this many bias sigmas per axis (beyond, a gyro bias is not
   /// credible: the state constraint of the Gauss-Markov model).
   static constexpr T kBiasBoundSigmas = T(5);
@@ -230,8 +185,6 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   static constexpr T kRestBiasSigmas = T(3);
   static constexpr T kRestMinGyrThreshold = deg2rad(T(2));
   static constexpr T kRestAccThreshold = T(0.5);  ///< [m/s^2] ... and shakes less than this.
-  /// A rest measurement beyond this many sigmas of the bias's spread is not one.
-  static constexpr T kRestGateSigmas = T(4);
   /// Direction tolerances of the rest test: this many sigmas of the low-passed direction noise.
   static constexpr T kRestDirSigmas = T(6);
 
@@ -260,9 +213,22 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
 
  private:
   void initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag);
-  /// The measurement step at the end of an interval: covariance prediction, rest, tilt, field.
+  // The steps of update(), in order.
+  std::uint32_t refuseImplausibleField(const Vec3<T>& mag_b, SampleUse<T>& use) const;
+  std::uint32_t start(const Vec3<T>& acc_b, const Vec3<T>& mag_b, const SampleUse<T>& use,
+                      std::uint32_t flags);
+  std::uint32_t skip(T dt, std::uint32_t flags);
+  std::uint32_t strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                          const SampleUse<T>& use, bool gap, T dt);
+  std::uint32_t sampleFlags(const SampleUse<T>& use) const;
+  // The steps of measure(), at the end of an interval, in order.
   std::uint32_t measure();
-  void hardIron(const Vec3<T>& h_raw, bool corrected_disturbed, T dt);
+  std::uint32_t predict();
+  std::uint32_t restStep();
+  std::uint32_t tiltStep();
+  std::uint32_t fieldStep();
+  std::uint32_t headingStep(const Vec3<T>& h_n);
+  std::uint32_t commit();
   Coefficients coeffs_;
 };
 
@@ -339,53 +305,75 @@ void Qkf<T>::initialise(const Vec3<T>& acc_b, const Vec3<T>& mag_b, bool use_mag
 template <typename T>
 std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
                              T dt) {
-  using namespace parts;
   State& s = state_;
   SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
-  std::uint32_t flags = use.flags & ~std::uint32_t(kStatusBadDt);
-  // A field far beyond the learnt norm is implausible (a reading of a broken sensor).
-  if (use.mag && s.mag.known &&
-      !(mag_b.squaredNorm() <= PlausibleLimits<T>::kMaxMagFactor *
-                                   PlausibleLimits<T>::kMaxMagFactor * s.mag.ref_norm *
-                                   s.mag.ref_norm)) {
-    use.mag = false;
-    flags |= kStatusMagMissing | kStatusImplausible;
-  }
-
-  // Clock.
-  const auto clock = SampleClock<T>::update(s.clock, dt);
+  std::uint32_t flags =
+      (use.flags & ~std::uint32_t(kStatusBadDt)) | refuseImplausibleField(mag_b, use);
+  const auto clock = parts::SampleClock<T>::update(s.clock, dt);
   if (!clock.valid && s.initialised && dt != T(0)) flags |= kStatusBadDt;
   if (clock.retune || !coeffs_.ready) setup(s.clock.nominal > T(0) ? s.clock.nominal : T(0.01));
-
-  if (!s.initialised) {
-    if (!use.acc) return this->finish(flags | kStatusNotInitialised);
-    initialise(acc_b, mag_b, use.mag);
-    return this->finish(flags | kStatusInitialised |
-                        (s.heading_known ? 0u : std::uint32_t{kStatusHeadingUnknown}));
+  if (!s.initialised) return start(acc_b, mag_b, use, flags);
+  if (!clock.valid) return skip(dt, flags);
+  flags |= strapdown(gyr_b, acc_b, mag_b, use, clock.gap, dt);
+  if (s.interval.samples >= coeffs_.interval || s.interval.gap) {
+    const std::uint32_t m = measure();
+    flags |= m & kEventFlags;
+    s.decisions = m & ~kEventFlags;
   }
-  QkfInterval<T>& iv = s.interval;
-  if (!clock.valid) {
-    if (dt > DtLimits<T>::kMax) {
-      // Too long to integrate over: the attitude is re-acquired from the sensors.
-      s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
-      s.kf.resetHeading(kUnknownSigma * kUnknownSigma);
-      TiltMeasurement<T>::restart(s.tilt);
-      renew(s.rest);
-      renew(iv);
-      flags |= kStatusGap | kStatusTiltReacquired | kStatusHeadingReacquired;
-    }
-    if (!s.heading_known) flags |= kStatusHeadingUnknown;
-    return this->finish(flags);
-  }
+  return this->finish(flags | sampleFlags(use));
+}
 
-  // Strapdown step. What this sample leaves unknown is added to the attitude variance: while the
-  // gyro is clipped or missing ("blind"), the rate is wrong by up to blind_rate for the whole
-  // stretch, an error that accumulates linearly (variance (blind_rate T)^2 after T), not as noise;
-  // over a gap of length dt, by kUnknownRate and |w|.
+/// A field far beyond the learnt norm is implausible (a reading of a broken sensor).
+template <typename T>
+std::uint32_t Qkf<T>::refuseImplausibleField(const Vec3<T>& mag_b, SampleUse<T>& use) const {
+  const auto& ref = state_.mag;
+  const T limit = PlausibleLimits<T>::kMaxMagFactor;
+  if (!use.mag || !ref.known || mag_b.squaredNorm() <= limit * limit * ref.ref_norm * ref.ref_norm)
+    return 0;
+  use.mag = false;
+  return kStatusMagMissing | kStatusImplausible;
+}
+
+/// The first usable accelerometer sample initialises the attitude.
+template <typename T>
+std::uint32_t Qkf<T>::start(const Vec3<T>& acc_b, const Vec3<T>& mag_b, const SampleUse<T>& use,
+                            std::uint32_t flags) {
+  if (!use.acc) return this->finish(flags | kStatusNotInitialised);
+  initialise(acc_b, mag_b, use.mag);
+  return this->finish(flags | kStatusInitialised |
+                      (state_.heading_known ? 0u : std::uint32_t{kStatusHeadingUnknown}));
+}
+
+/// A dt that cannot be integrated over: no prediction; one too long to integrate over makes the
+/// attitude be re-acquired from the sensors.
+template <typename T>
+std::uint32_t Qkf<T>::skip(T dt, std::uint32_t flags) {
+  State& s = state_;
+  if (dt > DtLimits<T>::kMax) {
+    s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
+    s.kf.resetHeading(kUnknownSigma * kUnknownSigma);
+    parts::TiltMeasurement<T>::restart(s.tilt);
+    renew(s.rest);
+    renew(s.interval);
+    flags |= kStatusGap | kStatusTiltReacquired | kStatusHeadingReacquired;
+  }
+  if (!s.heading_known) flags |= kStatusHeadingUnknown;
+  return this->finish(flags);
+}
+
+/// The strapdown step and what the sample adds to the interval. The attitude variance grows
+/// with the gyro's noise, its scale error times |w|, and what the sample leaves unseen (a
+/// clipped or missing gyro, a gap: parts/unseen_rotation.hpp).
+template <typename T>
+std::uint32_t Qkf<T>::strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                                const SampleUse<T>& use, bool gap, T dt) {
+  using namespace parts;
+  State& s = state_;
+  std::uint32_t flags = 0;
   Vec3<T> w = s.last_w;
-  T extra_var = T(0);  // [rad^2]
   bool saturated = false, blind = !use.gyr;
-  T blind_rate2 = kUnknownRate * kUnknownRate + w.squaredNorm();
+  T blind_rate2 =
+      UnseenRotation<T>::kUnknownRate * UnseenRotation<T>::kUnknownRate + w.squaredNorm();
   if (use.gyr) {
     saturated = GyroSaturation<T>::update(coeffs_.saturation, s.saturation, gyr_b);
     w = gyr_b - s.kf.bias_b;
@@ -397,271 +385,191 @@ std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
       flags |= kStatusGyrSaturated;
     }
   }
-  if (blind) {
-    s.blind_rate2 = std::max(s.blind_rate2, blind_rate2);
-    const T t1 = s.blind_time + dt;
-    extra_var += s.blind_rate2 * (t1 * t1 - s.blind_time * s.blind_time);
-    s.blind_time = t1;
-    iv.blind = true;
-    // Once the attitude may be off by more than kRestartAngle, the low-passed specific force is
-    // held in a frame no longer known: start it again.
-    if (s.blind_rate2 * t1 * t1 > kRestartAngle * kRestartAngle) s.restart_pending = true;
-  } else {
-    s.blind_time = s.blind_rate2 = T(0);
-    // The gyro sees again: the low-pass starts over once, in the frame the attitude has now.
-    if (s.restart_pending) iv.restart = true;
-    s.restart_pending = false;
-  }
-  if (clock.gap) {
-    const T gap_var = (kUnknownRate * kUnknownRate + w.squaredNorm()) * dt * dt;
-    extra_var += gap_var;
+  const auto unseen =
+      UnseenRotation<T>::update(s.unseen, blind, blind_rate2, gap, w.squaredNorm(), dt);
+  MeasurementInterval<T>& iv = s.interval;
+  iv.blind = iv.blind || unseen.blind;
+  iv.restart = iv.restart || unseen.restart;
+  if (gap) {
     iv.gap = true;
-    iv.blind = true;
-    if (gap_var > kRestartAngle * kRestartAngle) iv.restart = true;
     flags |= kStatusGap;
   }
   // Over a gap the rate is known at both ends only: the trapezoid of the two is the best guess
   // of the rotation (exact at a constant rate, about zero for an oscillation that turned back).
-  const Mat3<T> R = s.kf.integrate(clock.gap ? Vec3<T>(T(0.5) * (w + s.last_w)) : w, dt);
+  const Mat3<T> R = s.kf.integrate(gap ? Vec3<T>(T(0.5) * (w + s.last_w)) : w, dt);
   s.last_w = w;
   const T n2 = params_.gyr_noise * params_.gyr_noise +
                params_.gyr_scale_noise * params_.gyr_scale_noise * w.squaredNorm();
+  iv.add(R, dt, n2 * dt + unseen.extra_var, use.gyr && !saturated ? &gyr_b : nullptr,
+         use.acc ? &acc_b : nullptr, use.mag ? &mag_b : nullptr, s.rest.acc_lp);
+  return flags;
+}
 
-  // Gather the interval.
-  iv.samples += 1;
-  iv.dt += dt;
-  iv.G += dt * R;
-  iv.q_att += n2 * dt + extra_var;
-  if (use.acc) {
-    iv.acc_n += dt * (R * acc_b);
-    iv.acc_dt += dt;
-    iv.acc += acc_b;
-    iv.acc_dev2 = std::max(iv.acc_dev2, (acc_b - s.rest.acc_lp).squaredNorm());
-  }
-  if (use.gyr && !saturated) {
-    iv.gyr += gyr_b;
-  } else {
-    iv.rest_usable = false;
-  }
-  if (use.mag && use.acc) {
-    iv.mag_n += dt * (R * mag_b);
-    iv.G_mag += dt * R;
-    iv.mag_dt += dt;
-    iv.mag_b = mag_b;
-    iv.mag += mag_b;
-    iv.mag_n_count += T(1);
-  }
-  if (use.acc) iv.rest_n += T(1);
-  if (iv.samples >= coeffs_.interval || iv.gap) {
-    const std::uint32_t m = measure();
-    flags |= m & kEventFlags;
-    s.decisions = m & ~kEventFlags;
-  }
-  // The decisions of the last interval hold for every sample until the next one. A sample shows
-  // the tilt (heading) update when its own accelerometer (magnetometer) reading goes into the
-  // interval's measurement and the last interval did not reject that sensor.
-  std::uint32_t sticky = s.decisions & ~std::uint32_t(kStatusTiltUpdate | kStatusHeadingUpdate);
+/// The decisions of the last interval hold for every sample until the next one. A sample shows
+/// the tilt (heading) update when its own accelerometer (magnetometer) reading goes into the
+/// interval's measurement and the last interval did not reject that sensor.
+template <typename T>
+std::uint32_t Qkf<T>::sampleFlags(const SampleUse<T>& use) const {
+  std::uint32_t sticky =
+      state_.decisions & ~std::uint32_t(kStatusTiltUpdate | kStatusHeadingUpdate);
   if (!use.acc) sticky &= ~std::uint32_t(kStatusAccRejected | kStatusRest | kStatusAccUnusable);
   if (!(use.mag && use.acc))
     sticky &= ~std::uint32_t(kStatusMagRejected | kStatusMagUnusable | kStatusHardIron);
   if (use.acc && !(sticky & (kStatusAccRejected | kStatusAccUnusable))) sticky |= kStatusTiltUpdate;
   if (use.mag && use.acc && !(sticky & (kStatusMagRejected | kStatusMagUnusable)))
     sticky |= kStatusHeadingUpdate;
-  flags |= sticky;
-  if (!s.heading_known) flags |= kStatusHeadingUnknown;
-  return this->finish(flags);
+  if (!state_.heading_known) sticky |= kStatusHeadingUnknown;
+  return sticky;
 }
 
 template <typename T>
 std::uint32_t Qkf<T>::measure() {
-  using namespace parts;
-  State& s = state_;
-  QkfInterval<T>& iv = s.interval;
-  std::uint32_t flags = 0;
   diag_.rest = diag_.acc_rejected = diag_.mag_rejected = false;
   diag_.tilt_weight = T(1);
-  const T di = iv.dt;
+  std::uint32_t flags = predict();
+  flags |= restStep();
+  flags |= tiltStep();
+  flags |= fieldStep();
+  return flags | commit();
+}
+
+/// The covariance prediction over the interval, and what its gaps and restarts forget.
+template <typename T>
+std::uint32_t Qkf<T>::predict() {
+  State& s = state_;
+  const auto& iv = s.interval;
   s.kf.predictCovariance(iv.G, iv.q_att, coeffs_.phi, coeffs_.q_bias);
-  if (iv.restart) TiltMeasurement<T>::restart(s.tilt);
+  if (iv.restart) parts::TiltMeasurement<T>::restart(s.tilt);
   s.kf.capAttitudeVariance(kUnknownSigma * kUnknownSigma);
   if (iv.gap || iv.restart) renew(s.rest);
-  const bool have_acc = iv.acc_dt > T(0) && static_cast<int>(iv.rest_n) == iv.samples;
+  return 0;
+}
 
-  // Rest: a bias measurement.
-  if (params_.rest_detection && have_acc && iv.rest_usable && !iv.gap) {
-    const T n = static_cast<T>(iv.samples);
-    const bool use_mag = iv.mag_n_count == n && !s.mag_disturbed;
-    const auto r = RestDetector<T>::update(coeffs_.rest, coeffs_.rest_c, s.rest, iv.gyr / n,
-                                           iv.acc / n, iv.acc_dev2, iv.mag / n, use_mag, n, di);
-    if (r.rest) {
-      diag_.rest = true;
-      flags |= kStatusRest;
-    }
-    if (r.measurement) {
-      const T noise =
-          params_.gyr_noise * params_.gyr_noise * (r.samples / di) / (r.samples * r.samples);
-      // Scalar measurements along the vertical and two horizontal axes (body frame), each with
-      // the rotation its direction test cannot exclude.
-      Vec3<T> axis[3];
-      axis[0] = r.vertical_b;
-      axis[1] = r.vertical_b.unitOrthogonal();
-      axis[2] = axis[0].cross(axis[1]);
-      const T sigma[3] = {r.vertical_sigma, r.horizontal_sigma, r.horizontal_sigma};
-      // A rest measurement far outside what the bias can be is a slow rotation the direction test
-      // has not seen yet: not a bias (gate on the normalised innovation of each axis).
-      const Vec3<T> b = s.kf.bias_b + s.kf.dx_bias;
-      bool plausible = true;
-      for (int i = 0; i < 3; ++i) {
-        const T y = axis[i].dot(r.mean_gyr - b);
-        const T spread = axis[i].dot(s.kf.C * axis[i]) + noise + sigma[i] * sigma[i];
-        plausible = plausible && y * y < kRestGateSigmas * kRestGateSigmas * spread;
-      }
-      if (!plausible) {
-        s.rest.time = T(0);
-      } else {
-        for (int i = 0; i < 3; ++i)
-          if (!s.kf.biasUpdate(axis[i], axis[i].dot(r.mean_gyr), noise + sigma[i] * sigma[i]))
-            flags |= kStatusNumericalError;
-      }
-    }
-  } else if (!iv.rest_usable || iv.gap) {
-    s.rest.time = T(0);
+/// Rest: a bias measurement (parts/rest_gate.hpp).
+template <typename T>
+std::uint32_t Qkf<T>::restStep() {
+  State& s = state_;
+  const auto& iv = s.interval;
+  if (!(params_.rest_detection && iv.fullAcc() && iv.rest_usable && !iv.gap)) {
+    if (!iv.rest_usable || iv.gap) s.rest.time = T(0);
+    return 0;
   }
-
-  // Tilt.
-  if (iv.acc_dt > T(0)) {
-    const T tilt_var = T(0.5) * (s.kf.A(0, 0) + s.kf.A(1, 1));
-    const auto t = TiltMeasurement<T>::update(coeffs_.tilt, coeffs_.tilt_c, s.tilt,
-                                              Vec3<T>(iv.acc_n / iv.acc_dt), iv.G, tilt_var, di);
-    if (t.lost) {
-      s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
-      flags |= kStatusTiltReacquired;
-    }
-    if (t.warming_up) {
-      // While the low-pass warms up the tilt is uncertain, and so is the heading measured with
-      // it: neither settles before the tilt has.
-      const T floor = kInitTiltSigma * kInitTiltSigma;
-      for (int i = 0; i < 3; ++i) s.kf.A(i, i) = std::max(s.kf.A(i, i), floor);
-    }
-    diag_.tilt_weight = t.weight;
-    if (t.rejected) {
-      diag_.acc_rejected = true;
-      flags |= kStatusAccRejected;
-    }
-    if (t.usable) {
-      // Tilt innovations of an interval the gyro was blind in are no evidence of a bias.
-      // The low-passed vector averages the attitude of the last lowpass_tau or so, which has
-      // random-walked with the gyro's noise since: an error of the measurement of the present
-      // attitude of variance q tau, correlated over tau, white-equivalent to 2 q tau^2 / dt.
-      const T tau = t.warming_up ? s.tilt.elapsed * TiltMeasurement<T>::kWarmupSlope
-                                 : params_.acc_lowpass_tau;
-      const T r_lag = T(2) * (iv.q_att / di) * tau * tau / di;
-      if (s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
-                          t.learn_bias && !iv.blind))
-        flags |= kStatusTiltUpdate;
-      else
-        flags |= kStatusNumericalError;
-    } else if (!t.rejected) {
-      flags |= kStatusAccUnusable;
-    }
+  const auto r =
+      parts::RestGate<T>::update(coeffs_.rest, coeffs_.rest_c, s.rest, iv, s.mag_disturbed,
+                                 params_.gyr_noise, Vec3<T>(s.kf.bias_b + s.kf.dx_bias), s.kf.C);
+  std::uint32_t flags = 0;
+  if (r.rest) {
+    diag_.rest = true;
+    flags |= kStatusRest;
   }
-
-  // Magnetic field: reference and disturbance, hard iron, heading.
-  if (iv.mag_dt > T(0)) {
-    const Vec3<T> h_raw = iv.mag_n / iv.mag_dt;
-    const Vec3<T> h_n =
-        s.offset_in_use ? Vec3<T>(h_raw - (iv.G_mag * s.mag_offset_b) / iv.mag_dt) : h_raw;
-    const auto m = MagReference<T>::update(coeffs_.mag, coeffs_.mag_c, s.mag, h_n, s.last_w.norm(),
-                                           tiltSigma(), di);
-    if (m.new_field) flags |= kStatusMagNewField;
-    if (params_.hard_iron) {
-      hardIron(h_raw, m.disturbed, di);
-      if (s.offset_in_use) flags |= kStatusHardIron;
-      diag_.mag_offset_b = s.mag_offset_b;
-    }
-    s.mag_disturbed = m.disturbed;
-    if (m.disturbed) {
-      diag_.mag_rejected = true;
-      flags |= kStatusMagRejected;
-    } else {
-      const auto& kf = s.kf;
-      const auto h = HeadingMeasurement<T>::update(
-          coeffs_.heading, coeffs_.heading_c, s.heading, h_n,
-          [&kf](T hx, T hy) { return kf.headingVariance(hx, hy); }, s.mag.clean_time, di);
-      if (h.lost) {
-        s.kf.resetHeading(kInitHeadingSigma * kInitHeadingSigma);
-        flags |= kStatusHeadingReacquired;
-      }
-      diag_.heading_innovation = h.y;
-      if (h.usable) {
-        const T r =
-            h.r * (coeffs_.interval_dt * iv.mag_dt > T(0) ? coeffs_.interval_dt / iv.mag_dt : T(1));
-        if (s.kf.headingUpdate(h.y, h.hx, h.hy, r)) {
-          s.heading_known = true;
-          flags |= kStatusHeadingUpdate;
-        } else {
-          flags |= kStatusNumericalError;
-        }
-      } else {
-        flags |= kStatusMagUnusable;
-      }
-    }
-  }
-  // Apply the interval's corrections; the tilt low-pass's memory turns with the estimate.
-  TiltMeasurement<T>::rotate(coeffs_.tilt, s.tilt,
-                             s.kf.commit(kBiasBoundSigmas * params_.bias_sigma));
-  renew(iv);
-  if (!s.kf.healthy()) {
-    // Never propagate a broken state: start again from the next usable sample.
-    reset();
-    flags |= kStatusNumericalError | kStatusNotInitialised;
-  }
+  for (int i = 0; i < r.count; ++i)
+    if (!s.kf.biasUpdate(r.axis[i], r.z[i], r.r[i])) flags |= kStatusNumericalError;
   return flags;
 }
 
+/// Tilt: the low-passed specific force (parts/tilt_measurement.hpp).
 template <typename T>
-void Qkf<T>::hardIron(const Vec3<T>& h_raw, bool corrected_disturbed, T dt) {
+std::uint32_t Qkf<T>::tiltStep() {
+  using parts::TiltMeasurement;
+  State& s = state_;
+  const auto& iv = s.interval;
+  if (!(iv.acc_dt > T(0))) return 0;
+  const T di = iv.dt;
+  std::uint32_t flags = 0;
+  const T tilt_var = T(0.5) * (s.kf.A(0, 0) + s.kf.A(1, 1));
+  const auto t = TiltMeasurement<T>::update(coeffs_.tilt, coeffs_.tilt_c, s.tilt,
+                                            Vec3<T>(iv.acc_n / iv.acc_dt), iv.G, tilt_var, di);
+  if (t.lost) {
+    s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
+    flags |= kStatusTiltReacquired;
+  }
+  if (t.warming_up) {
+    // While the low-pass warms up the tilt is uncertain, and so is the heading measured with
+    // it: neither settles before the tilt has.
+    const T floor = kInitTiltSigma * kInitTiltSigma;
+    for (int i = 0; i < 3; ++i) s.kf.A(i, i) = std::max(s.kf.A(i, i), floor);
+  }
+  diag_.tilt_weight = t.weight;
+  if (t.rejected) {
+    diag_.acc_rejected = true;
+    flags |= kStatusAccRejected;
+  }
+  if (!t.usable) return t.rejected ? flags : flags | kStatusAccUnusable;
+  // Tilt innovations of an interval the gyro was blind in are no evidence of a bias.
+  // The low-passed vector averages the attitude of the last lowpass_tau or so, which has
+  // random-walked with the gyro's noise since: an error of the measurement of the present
+  // attitude of variance q tau, correlated over tau, white-equivalent to 2 q tau^2 / dt.
+  const T tau =
+      t.warming_up ? s.tilt.elapsed * TiltMeasurement<T>::kWarmupSlope : params_.acc_lowpass_tau;
+  const T r_lag = T(2) * (iv.q_att / di) * tau * tau / di;
+  if (s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
+                      t.learn_bias && !iv.blind))
+    return flags | kStatusTiltUpdate;
+  return flags | kStatusNumericalError;
+}
+
+/// The magnetic field: reference and disturbance (parts/mag_reference.hpp), hard iron
+/// (parts/hard_iron_gate.hpp), then the heading.
+template <typename T>
+std::uint32_t Qkf<T>::fieldStep() {
   using namespace parts;
   State& s = state_;
-  if (!s.mag.known) return;
-  // The raw field's norm and dip, low-passed like the reference's current field.
-  const T rn = h_raw.norm();
-  const T k = coeffs_.mag_c.k_cur;
-  if (!(s.raw_norm > T(0))) {
-    s.raw_norm = rn;
-    s.raw_sin_dip = h_raw.z() / rn;
+  const auto& iv = s.interval;
+  if (!(iv.mag_dt > T(0))) return 0;
+  const T di = iv.dt;
+  std::uint32_t flags = 0;
+  const Vec3<T> h_raw = iv.mag_n / iv.mag_dt;
+  const Vec3<T> h_n =
+      s.hard_iron.in_use ? Vec3<T>(h_raw - (iv.G_mag * s.hard_iron.offset_b) / iv.mag_dt) : h_raw;
+  const auto m = MagReference<T>::update(coeffs_.mag, coeffs_.mag_c, s.mag, h_n, s.last_w.norm(),
+                                         tiltSigma(), di);
+  if (m.new_field) flags |= kStatusMagNewField;
+  if (params_.hard_iron) {
+    HardIronGate<T>::update(s.hard_iron, s.mag, coeffs_.mag_c.k_cur, h_raw, iv.mag_b, m.disturbed,
+                            s.mag_disturbed, tiltSigma(), di);
+    if (s.hard_iron.in_use) flags |= kStatusHardIron;
+    diag_.mag_offset_b = s.hard_iron.offset_b;
   }
-  s.raw_norm += k * (rn - s.raw_norm);
-  s.raw_sin_dip += k * (h_raw.z() / rn - s.raw_sin_dip);
-  const T ref = s.mag.ref_norm;
-  // The norm, and the dip only while the tilt is sure: an error of the attitude must not pass for
-  // a magnet.
-  const bool raw_disturbed =
-      std::fabs(s.raw_norm - ref) > MagReference<T>::kNormThreshold * ref ||
-      (tiltSigma() < kHardIronMaxTiltSigma &&
-       MagReference<T>::departs(s.raw_norm, s.raw_sin_dip, ref, s.mag.ref_sin_dip));
-  // A magnet arriving after a clean spell longer than the fit's memory: fit anew.
-  if (raw_disturbed && !s.offset_in_use && s.raw_clean_time > kHardIronTau) s.hard_iron.reset();
-  s.raw_clean_time = raw_disturbed ? T(0) : s.raw_clean_time + dt;
-  s.raw_disturbed_age = raw_disturbed || s.mag_disturbed ? T(0) : s.raw_disturbed_age + dt;
-  s.hard_iron.setScale(ref);
-  s.hard_iron.update(s.interval.mag_b, kHardIronTau, dt);
-  const auto f = s.hard_iron.fit();
-  const bool fit_ok = f.offset_sigma < kHardIronMaxSigma * ref &&
-                      f.residual_rms < kHardIronMaxResidual * ref &&
-                      std::fabs(f.radius - ref) < kHardIronRadiusTolerance * ref;
-  // A significant offset of a sound fit, once the field has been disturbed lately, is a magnet,
-  // whether or not it keeps the field out of the reference's band (a small one does not, and the
-  // reference would learn it).
-  const bool significant =
-      f.offset_b.norm() > kHardIronMinOffset * ref && s.raw_disturbed_age < kHardIronSuspectTime;
-  if (s.offset_in_use && corrected_disturbed && !raw_disturbed) {
-    s.offset_in_use = false;  // the magnet is gone
-    s.mag_offset_b.setZero();
-  } else if (fit_ok && (s.offset_in_use || raw_disturbed || significant)) {
-    s.mag_offset_b = f.offset_b;
-    s.offset_in_use = true;
+  s.mag_disturbed = m.disturbed;
+  if (!m.disturbed) return flags | headingStep(h_n);
+  diag_.mag_rejected = true;
+  return flags | kStatusMagRejected;
+}
+
+/// The heading: the tilt-compensated field azimuth (parts/heading_measurement.hpp).
+template <typename T>
+std::uint32_t Qkf<T>::headingStep(const Vec3<T>& h_n) {
+  State& s = state_;
+  const auto& iv = s.interval;
+  std::uint32_t flags = 0;
+  const auto& kf = s.kf;
+  const auto h = parts::HeadingMeasurement<T>::update(
+      coeffs_.heading, coeffs_.heading_c, s.heading, h_n,
+      [&kf](T hx, T hy) { return kf.headingVariance(hx, hy); }, s.mag.clean_time, iv.dt);
+  if (h.lost) {
+    s.kf.resetHeading(kInitHeadingSigma * kInitHeadingSigma);
+    flags |= kStatusHeadingReacquired;
   }
+  diag_.heading_innovation = h.y;
+  if (!h.usable) return flags | kStatusMagUnusable;
+  const T r =
+      h.r * (coeffs_.interval_dt * iv.mag_dt > T(0) ? coeffs_.interval_dt / iv.mag_dt : T(1));
+  if (!s.kf.headingUpdate(h.y, h.hx, h.hy, r)) return flags | kStatusNumericalError;
+  s.heading_known = true;
+  return flags | kStatusHeadingUpdate;
+}
+
+/// Applies the interval's corrections; the tilt low-pass's memory turns with the estimate. A
+/// broken state is never propagated: the filter starts again from the next usable sample.
+template <typename T>
+std::uint32_t Qkf<T>::commit() {
+  State& s = state_;
+  parts::TiltMeasurement<T>::rotate(coeffs_.tilt, s.tilt,
+                                    s.kf.commit(kBiasBoundSigmas * params_.bias_sigma));
+  renew(s.interval);
+  if (s.kf.healthy()) return 0;
+  reset();
+  return kStatusNumericalError | kStatusNotInitialised;
 }
 
 extern template class Qkf<float>;

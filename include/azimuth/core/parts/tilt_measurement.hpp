@@ -130,54 +130,15 @@ struct TiltMeasurement {
   AZIMUTH_INLINE static Decision update(const Params& p, const Coefficients& c, State& s,
                                         const Vec3<T>& acc_n, const Mat3<T>& G, T tilt_var, T dt) {
     Decision d;
-    Vec3<T> f = acc_n;
-    const Eigen::Matrix<T, 2, 3> Gh = G.template topRows<2>();
     d.warming_up = warmingUp(p, s);
-    if (d.warming_up) {
-      if (!s.started) {  // the low-pass starts at this sample: no lag yet
-        s.warm = acc_n;
-        s.J.setZero();
-      } else {
-        const T k = std::min(T(1), dt / std::max(kWarmupTau, s.elapsed * kWarmupSlope));
-        s.warm += k * (acc_n - s.warm);
-        s.J = (T(1) - k) * (s.J + Gh);
-      }
-      f = s.warm;
-      if (s.elapsed * kWarmupSlope >= p.lowpass_tau) {
-        // The Butterworth starts from the warm-up's output as if its whole past had been that,
-        // so its lag is the warm-up's: in steady state at that past, plus the step from it to
-        // the present, J, which its first step takes as an increment.
-        s.lp.reset(c.lp, s.warm);
-        s.js1.setZero();
-        s.js2.setZero();
-        s.J_pending = s.J;
-        s.warm_done = true;
-      }
-    } else if (p.lowpass_tau > T(0)) {
-      f = s.lp.filter(c.lp, acc_n);
-      const Eigen::Matrix<T, 2, 3> inc = Gh + s.J_pending;
-      s.J_pending.setZero();
-      const Eigen::Matrix<T, 2, 3> J = (T(1) - c.lp.b0) * inc - s.js1;
-      s.js1 = c.lp.a1 * J - (c.lp.b2 - c.lp.a2) * inc + s.js2;
-      s.js2 = c.lp.a2 * J;
-      s.J = J;
-    }
+    const Vec3<T> f = lowpass(p, c, s, acc_n, G, dt);
     d.J = s.J;
     s.started = true;
     s.elapsed += dt;
     const T n2 = f.squaredNorm();
     const T g2 = kStandardGravity<T> * kStandardGravity<T>;
     if (!(n2 > kMinGravityFraction * kMinGravityFraction * g2)) return d;
-    const T inv_n = T(1) / std::sqrt(n2);
-    const Vec3<T> u = f * inv_n;
-    // Rotation taking u onto up = (0, 0, -1): axis u x up = (-u_y, u_x, 0), angle acos(-u_z).
-    const T sn = std::sqrt(u.x() * u.x() + u.y() * u.y());
-    // Below kSeriesCos's angle (2.6 deg), angle / sin(angle) = 1 + sin^2 / 6 to 1e-7.
-    const T scale = (-u.z() > kSeriesCos) ? T(1) + sn * sn / T(6)
-                                          : (sn > T(0) ? fastAtan2(sn, -u.z()) / sn : T(1));
-    d.y << -u.y() * scale, u.x() * scale;
-    d.r = c.noise_var * inv_n * inv_n;
-    d.usable = true;
+    const T inv_n = innovation(c, f, n2, d);
     // The warm-up follows the accelerometer closely; what it sees is no evidence of a bias.
     d.learn_bias = !d.warming_up;
     const T norm = T(1) / inv_n;
@@ -190,6 +151,69 @@ struct TiltMeasurement {
       s.g_ref = norm;
       return d;
     }
+    judge(p, c, s, norm, tilt_var, dt, d);
+    return d;
+  }
+
+ private:
+  /// The low-passed specific force: the warm-up's first-order low-pass, then the Butterworth;
+  /// the lag Jacobian J follows each (see the file's comment).
+  AZIMUTH_INLINE static Vec3<T> lowpass(const Params& p, const Coefficients& c, State& s,
+                                        const Vec3<T>& acc_n, const Mat3<T>& G, T dt) {
+    const Eigen::Matrix<T, 2, 3> Gh = G.template topRows<2>();
+    if (warmingUp(p, s)) {
+      if (!s.started) {  // the low-pass starts at this sample: no lag yet
+        s.warm = acc_n;
+        s.J.setZero();
+      } else {
+        const T k = std::min(T(1), dt / std::max(kWarmupTau, s.elapsed * kWarmupSlope));
+        s.warm += k * (acc_n - s.warm);
+        s.J = (T(1) - k) * (s.J + Gh);
+      }
+      const Vec3<T> f = s.warm;
+      if (s.elapsed * kWarmupSlope >= p.lowpass_tau) {
+        // The Butterworth starts from the warm-up's output as if its whole past had been that,
+        // so its lag is the warm-up's: in steady state at that past, plus the step from it to
+        // the present, J, which its first step takes as an increment.
+        s.lp.reset(c.lp, s.warm);
+        s.js1.setZero();
+        s.js2.setZero();
+        s.J_pending = s.J;
+        s.warm_done = true;
+      }
+      return f;
+    }
+    if (!(p.lowpass_tau > T(0))) return acc_n;
+    const Vec3<T> f = s.lp.filter(c.lp, acc_n);
+    const Eigen::Matrix<T, 2, 3> inc = Gh + s.J_pending;
+    s.J_pending.setZero();
+    const Eigen::Matrix<T, 2, 3> J = (T(1) - c.lp.b0) * inc - s.js1;
+    s.js1 = c.lp.a1 * J - (c.lp.b2 - c.lp.a2) * inc + s.js2;
+    s.js2 = c.lp.a2 * J;
+    s.J = J;
+    return f;
+  }
+
+  /// The rotation taking f's direction onto up (y) and its white-noise variance (r); returns
+  /// 1 / |f| (n2 = |f|^2).
+  AZIMUTH_INLINE static T innovation(const Coefficients& c, const Vec3<T>& f, T n2, Decision& d) {
+    const T inv_n = T(1) / std::sqrt(n2);
+    const Vec3<T> u = f * inv_n;
+    // Rotation taking u onto up = (0, 0, -1): axis u x up = (-u_y, u_x, 0), angle acos(-u_z).
+    const T sn = std::sqrt(u.x() * u.x() + u.y() * u.y());
+    // Below kSeriesCos's angle (2.6 deg), angle / sin(angle) = 1 + sin^2 / 6 to 1e-7.
+    const T scale = (-u.z() > kSeriesCos) ? T(1) + sn * sn / T(6)
+                                          : (sn > T(0) ? fastAtan2(sn, -u.z()) / sn : T(1));
+    d.y << -u.y() * scale, u.x() * scale;
+    d.r = c.noise_var * inv_n * inv_n;
+    d.usable = true;
+    return inv_n;
+  }
+
+  /// The robust weight, rejection of a sustained acceleration and the lost tilt (bounded lives),
+  /// and the learning of g_ref while the innovation is small.
+  AZIMUTH_INLINE static void judge(const Params& p, const Coefficients& c, State& s, T norm,
+                                   T tilt_var, T dt, Decision& d) {
     bool large = false;
     if (p.robust) {
       const T spread2 = T(2) * (tilt_var + d.r + p.error_scale * p.error_scale);
@@ -222,9 +246,9 @@ struct TiltMeasurement {
       s.error_time = T(0);
     }
     if (!large) s.g_ref += c.k_norm * (norm - s.g_ref);
-    return d;
   }
 
+ public:
   /// The filter turned its attitude by the small rotation vector d_n [rad]: turn the low-pass's
   /// memory with it, so that it keeps holding the specific force in the corrected frame.
   static void rotate(const Params& p, State& s, const Vec3<T>& d_n) {

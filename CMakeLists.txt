@@ -129,7 +129,8 @@ if(AZIMUTH_BUILD_APPS)
 endif()
 
 # ---------------------------------------------------------------------------
-install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval azimuth_sim azimuth_calib azimuth_paper EXPORT azimuthTargets
+install(TARGETS azimuth_core azimuth_io azimuth_run azimuth_eval azimuth_sim azimuth_calib azimuth_paper
+  azimuth_live EXPORT azimuthTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

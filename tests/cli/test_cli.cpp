@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "azimuth/core/status.hpp"
 #include "cli_support.hpp"
 
@@ -262,6 +264,11 @@ TEST(Cli, SimulateIsDeterministicAndListsItsScenarios) {
   EXPECT_NE(runCli("simulate nope").code, 0);
 }
 
+// `azimuth paper` writes its page and data, and the numbers are the paper's where the simulator
+// carries the paper's values as its truth (the fits recover them), and hold the paper's claims
+// where it measured its own sensor: error separation beats the printed Table 4 figures, the
+// q-KF reduces the measured attitude's heading error several-fold in every mode of Table 5. The
+// page shows the figures summary.json holds.
 TEST(Cli, PaperWritesItsReport) {
   const fs::path out = tmp("paper");
   const Result r = runCli("paper --out " + out.string());
@@ -272,6 +279,33 @@ TEST(Cli, PaperWritesItsReport) {
        {"index.html", "plots/fig1.svg", "plots/fig2.svg", "plots/fig3_yaw.svg",
         "plots/fig4_yaw.svg", "plots/fig5_roll.svg", "fig1_characteristic_curves.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream js(out / "summary.json");
+  ASSERT_TRUE(js.good());
+  const auto j = nlohmann::json::parse(js);
+  const auto& shown = j.at("shown");
+  const auto num = [&](const char* k) { return std::stod(shown.at(k).get<std::string>()); };
+  EXPECT_NEAR(num("table1_k_x"), 1751.15, 1.0);       // Table 1's k_x [LSB per H_e]
+  EXPECT_NEAR(num("table3_A10"), -0.0155254, 5e-4);   // Table 3's A10 [g]
+  EXPECT_NEAR(num("eq17_K0_x"), -2.3843363, 0.02);    // eq. 17's bias of x [deg/s]
+  EXPECT_LT(num("table4_error_separation_level"), 0.2);  // printed: 0.2 deg when level
+  for (const char* mode : {"mode1-static", "mode2b-pitch", "mode2a-roll"}) {
+    const auto& t5 = j.at("table5").at(mode);
+    const double measured = t5.at("measured").get<double>();
+    for (const char* f : {"qkf-paper", "ekf", "cf", "qkf"}) {
+      const double e = t5.at(f).get<double>();
+      EXPECT_TRUE(std::isfinite(e) && e > 0) << mode << " " << f;
+      EXPECT_LT(2 * e, measured) << mode << " " << f << ": not better than acc + mag alone";
+    }
+  }
+  std::ifstream page(out / "index.html");
+  std::stringstream html;
+  html << page.rdbuf();
+  for (const auto& [k, v] : shown.items()) {
+    const std::string cell = ">" + v.get<std::string>();  // a cell's text, maybe with its mark
+    const bool found = html.str().find(cell + "<") != std::string::npos ||
+                       html.str().find(cell + " <span class='mark'") != std::string::npos;
+    EXPECT_TRUE(found) << k << " = " << v << " is not on the page";
+  }
 }
 
 // docs/parameters.md is the output of `azimuth filters --markdown`: the docs cannot drift from

@@ -1,5 +1,5 @@
 # Installs the build tree into a scratch prefix, then configures and builds a tiny consumer
-# that uses find_package(azimuth) and links azimuth::core.
+# that uses find_package(azimuth) and links azimuth::core, and one that links azimuth::live.
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE rc)
@@ -19,4 +19,9 @@ execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc OUTPUT_VAR
 message(STATUS "consumer said: ${out}")
 if(rc)
   message(FATAL_ERROR "consumer run failed: ${rc}")
+endif()
+execute_process(COMMAND ${WORK_DIR}/build/consumer_live RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+message(STATUS "consumer_live said: ${out}")
+if(rc)
+  message(FATAL_ERROR "consumer_live run failed: ${rc}")
 endif()

@@ -38,19 +38,24 @@ std::vector<fs::path> trials() {
 }
 }  // namespace
 
+// The path a user runs (`azimuth fuse --frame enu`, run::fuseStream with the default filter) on
+// every recording: every row finite and initialised, and each trial scored against its ENU
+// reference within 1 deg of VQF's published figure for that trial (a frame or sign error, NED
+// for ENU or q for q^-1, gives 90-180 deg), the mean below VQF's published mean.
 TEST(Broad, FuseEnuRunsOnEveryRecordingAndScores) {
   const auto files = trials();
   if (files.empty()) GTEST_SKIP() << "BROAD data not found at " << broadDir() << ": skipped";
   EXPECT_EQ(files.size(), trialLimit() > 0 ? std::min<std::size_t>(trialLimit(), 20) : 20u);
-  double sum_total = 0;
+  const auto baselines = eval::loadBaselines((broadDir() / "baselines.csv").string());
+  const auto& vqf = baselines.at("vqf");
+  double sum_total = 0, sum_vqf = 0;
   for (const auto& file : files) {
     io::ImuCsvReader in(file.string());
     ASSERT_TRUE(in.hasMag());
     ASSERT_TRUE(in.hasReference());
-    auto filter = run::makeFilter("qkf-paper");
+    auto filter = run::makeFilter("qkf");
     run::FuseOptions opt;
     opt.frame = NavFrame::kEnu;
-    opt.rate_hz = 2000.0 / 7.0;
     eval::ErrorStats stats;
     long non_finite = 0;
     const auto sum = run::fuseStream(in, *filter, opt, [&](const run::FusedRow& r) {
@@ -61,18 +66,18 @@ TEST(Broad, FuseEnuRunsOnEveryRecordingAndScores) {
     EXPECT_GT(sum.rows, 40000) << file;
     EXPECT_EQ(sum.not_initialised, 0) << file;
     const auto e = stats.rmse();
-    std::printf("%-48s total %6.2f heading %6.2f inclination %6.2f deg\n",
+    const std::string trial = eval::trialName(file.string());
+    ASSERT_EQ(vqf.count(trial), 1u) << trial;
+    const double published = vqf.at(trial).total;
+    std::printf("%-48s total %6.2f heading %6.2f inclination %6.2f deg (VQF published %.2f)\n",
                 file.filename().string().c_str(), rad2deg(e.total), rad2deg(e.heading),
-                rad2deg(e.inclination));
-    EXPECT_TRUE(std::isfinite(e.total));
-    // Even the plain paper filter keeps every trial below 60 deg RMSE; a frame or sign error
-    // (NED vs ENU, q vs q^-1) gives errors near 90-180 deg.
-    EXPECT_LT(rad2deg(e.total), 60.0) << file;
+                rad2deg(e.inclination), published);
+    EXPECT_LT(rad2deg(e.total), published + 1.0) << trial;
     sum_total += rad2deg(e.total);
+    sum_vqf += published;
   }
-  const double mean = sum_total / static_cast<double>(files.size());
-  std::printf("plain q-KF mean total RMSE over %zu trials: %.2f deg\n", files.size(), mean);
-  EXPECT_LT(mean, 15.0);
+  if (trialLimit() > 0) return;
+  EXPECT_LT(sum_total, sum_vqf) << "mean total above VQF's published mean";
 }
 
 TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {

@@ -235,16 +235,32 @@ TEST(DefaultFilter, TheMagnetometersUnitDoesNotMatter) {
 
 // The same motion at 50-1000 Hz with the same sensor (noise densities): the accuracy does not
 // depend on the rate (the coefficients and the measurement intervals follow it).
+// The same motion and the same sensor (the same noise densities) sampled at 50 Hz to 1 kHz: the
+// measurement intervals average k samples into one, which for white noise is the information of
+// the k samples, so the accuracy does not depend on the rate. The RMSE of each rate, averaged
+// over 4 noise seeds, is within 0.5 deg, and no rate is more than 40 % from the mean of all.
 TEST(DefaultFilter, AccuracyIsTheSameAtEveryRate) {
+  std::vector<double> rmse;
   for (double rate : {50.0, 100.0, 286.0, 1000.0}) {
-    auto c = config(60, rate);
-    const auto xs = synth::simulate(restThen(5, synth::smoothRotation(40, 40, 30)), c);
-    const Trace r = fuse(xs, rate);
-    eval::ErrorStats s;
-    for (size_t k = 0; k < r.t.size(); ++k)
-      if (r.t[k] > 10) s.add(r.e[k]);
-    EXPECT_LT(rad2deg(s.rmse().total), 0.5) << rate;
+    double sum = 0;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      auto c = config(60, rate);
+      c.seed = seed;
+      const auto xs = synth::simulate(restThen(5, synth::smoothRotation(40, 40, 30)), c);
+      const Trace r = fuse(xs, rate);
+      eval::ErrorStats s;
+      for (size_t k = 0; k < r.t.size(); ++k)
+        if (r.t[k] > 10) s.add(r.e[k]);
+      sum += rad2deg(s.rmse().total) / 4;
+    }
+    rmse.push_back(sum);
+    EXPECT_LT(rmse.back(), 0.5) << rate;
   }
+  double mean = 0;
+  for (double e : rmse) mean += e / static_cast<double>(rmse.size());
+  for (std::size_t i = 0; i < rmse.size(); ++i)
+    EXPECT_NEAR(rmse[i], mean, 0.3 * mean)
+        << "rate " << i << ": " << rmse[i] << " deg against a mean of " << mean;
 }
 
 // Timestamp jitter (dt varying by 20 %) is not a gap and costs nothing.

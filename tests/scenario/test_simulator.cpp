@@ -2,6 +2,11 @@
 // seeds reproduce, every named scenario runs.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+#include <string>
+#include <tuple>
+
 #include "azimuth/core/math/euler.hpp"
 #include "azimuth/paper/values.hpp"
 #include "azimuth/sim/simulator.hpp"
@@ -51,19 +56,63 @@ TEST(Simulator, TheSameSeedGivesTheSameSamples) {
   EXPECT_NE(a.samples[10].mag_raw, c.samples[10].mag_raw);
 }
 
+// Every named scenario runs and holds what its description says: 100 Hz samples with unit
+// truth quaternions; the calibration sessions their procedure's annotations (the turntable's 108
+// held attitudes with encoder angles, the six labelled positions, 18 constant-rate runs of three
+// axes at +-20, +-100, +-300 deg/s), a motion scenario the duration asked for (a session refuses
+// one), the static mode a constant attitude, the magnet scenario its disturbance from 40 to 60 s.
 TEST(Simulator, EveryScenarioRuns) {
+  const auto sensors = paper::sensors();
   for (const auto& [name, desc] : sim::scenarioList()) {
+    EXPECT_FALSE(desc.empty());
     const bool session = name == "mag-turntable" || name == "mag-free-rotation" ||
                          name == "accel-six-position" || name == "gyro-rates";
-    // A calibration session's length is its procedure's: a duration is refused for it.
     if (session) {
-      EXPECT_THROW(sim::runScenario(name, paper::sensors(), {}, 5), std::invalid_argument);
+      EXPECT_THROW(sim::runScenario(name, sensors, {}, 5), std::invalid_argument);
     }
-    const auto sc = sim::runScenario(name, paper::sensors(), {}, session ? 0.0 : 5.0);
-    EXPECT_GT(sc.samples.size(), 100u) << name;
-    EXPECT_FALSE(desc.empty());
+    const auto sc =
+        sim::runScenario(name, sensors, {}, session || name == "magnet" ? 0.0 : 5.0);
+    ASSERT_GT(sc.samples.size(), 100u) << name;
+    for (std::size_t k = 0; k < sc.samples.size(); ++k) {
+      ASSERT_NEAR(sc.samples[k].q_nb.norm(), 1.0, 1e-12) << name;
+      if (k > 0) {
+        ASSERT_NEAR(sc.samples[k].t - sc.samples[k - 1].t, 0.01, 1e-9) << name;
+      }
+    }
+    if (!session && name != "magnet") {
+      EXPECT_EQ(sc.samples.size(), 501u) << name;
+    }
+    std::set<std::tuple<long, long, long>> held;
+    std::set<std::string> positions;
+    std::set<std::pair<std::string, long>> runs;
+    for (const auto& x : sc.samples) {
+      if (x.platform_deg.allFinite())
+        held.insert({std::lround(x.platform_deg(0)), std::lround(x.platform_deg(1)),
+                     std::lround(x.platform_deg(2))});
+      if (!x.position.empty()) positions.insert(x.position);
+      if (std::isfinite(x.rate_dps)) runs.insert({x.axis, std::lround(x.rate_dps)});
+    }
+    EXPECT_EQ(held.size(), name == "mag-turntable" ? 108u : 0u) << name;
+    EXPECT_EQ(positions.size(), name == "accel-six-position" ? 6u : 0u) << name;
+    EXPECT_EQ(runs.size(), name == "gyro-rates" ? 18u : 0u) << name;
+    for (const auto& [axis, rate] : runs) {
+      EXPECT_TRUE(axis == "x" || axis == "y" || axis == "z") << axis;
+      EXPECT_TRUE(std::labs(rate) == 20 || std::labs(rate) == 100 || std::labs(rate) == 300)
+          << rate;
+    }
+    if (name == "mode1-static") {
+      EXPECT_LT((sc.samples.back().q_nb * sc.samples.front().q_nb.conjugate()).angle(), 1e-12);
+    }
+    if (name == "magnet") {
+      const double earth = sim::EarthField().magnitude_uT;
+      for (const auto& x : sc.samples) {
+        const bool inside = x.t >= 40 && x.t < 60;
+        EXPECT_EQ(std::fabs(x.mag_b.norm() - earth) > 1.0, inside) << "t " << x.t;
+        if (std::fabs(x.mag_b.norm() - earth) > 1.0 && !inside) break;
+      }
+    }
   }
-  EXPECT_THROW(sim::runScenario("nope", paper::sensors(), {}), std::invalid_argument);
+  EXPECT_THROW(sim::runScenario("nope", sensors, {}), std::invalid_argument);
 }
 
 TEST(Simulator, HandMotionFeelsItsLeverArm) {

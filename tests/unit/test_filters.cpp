@@ -72,16 +72,29 @@ TEST(Jacobian, MadgwickGradientIsTheGradientOfTheObjective) {
   }
 }
 
+// The registry holds exactly the filters docs/filters.md lists, the default first; each is made
+// by its name, takes every parameter of its table at its default (the value read back is the
+// value set), and refuses an unknown filter or parameter.
 TEST(Filters, RegistryNamesEveryFilterAndRejectsUnknowns) {
   std::vector<std::string> names;
   for (const auto& f : run::availableFilters()) names.push_back(f.name);
-  for (const char* n : {"qkf", "ekf", "cf", "madgwick", "mahony"}) {
-    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
-    auto f = run::makeFilter(n);
-    EXPECT_EQ(f->name(), n);
+  const std::vector<std::string> expected = {"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"};
+  EXPECT_EQ(names, expected);
+  for (const auto& info : run::availableFilters()) {
+    auto f = run::makeFilter(info.name);
+    EXPECT_EQ(f->name(), info.name);
+    EXPECT_FALSE(info.params.empty()) << info.name;
+    for (const auto& p : info.params) {
+      auto g = run::makeFilter(info.name, {{p.name, p.default_value}});
+      ASSERT_EQ(g->parameters().count(p.name), 1u) << info.name << " " << p.name;
+      EXPECT_NEAR(g->parameters().at(p.name), p.default_value,
+                  1e-12 * std::max(1.0, std::fabs(p.default_value)))
+          << info.name << " " << p.name;
+    }
+    EXPECT_THROW(run::makeFilter(info.name, {{"no_such_parameter", 1.0}}), std::invalid_argument)
+        << info.name;
   }
   EXPECT_THROW(run::makeFilter("vqf"), std::invalid_argument);
-  EXPECT_THROW(run::makeFilter("madgwick", {{"gain", 1.0}}), std::invalid_argument);
   auto m = run::makeFilter("madgwick", {{"beta", 0.3}});
   EXPECT_DOUBLE_EQ(m->parameters().at("beta"), 0.3);
 }

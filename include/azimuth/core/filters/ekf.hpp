@@ -74,7 +74,8 @@ class Ekf : public AZIMUTH_FILTER_BASE(Ekf) {
   void learnField(const Vec3<T>& mag_b);
   template <int N>
   bool correct(const Eigen::Matrix<T, N, 1>& y, const Eigen::Matrix<T, N, 1>& h,
-               const Eigen::Matrix<T, N, 4>& H, const Eigen::Matrix<T, N, 1>& r_diag);
+               const Eigen::Matrix<T, N, 4>& H, const Eigen::Matrix<T, N, 1>& r_diag,
+               bool tilt_only = false);
 };
 
 template <typename T>
@@ -98,16 +99,26 @@ void Ekf<T>::learnField(const Vec3<T>& mag_b) {
   state_.field_known = true;
 }
 
+// With tilt_only (gravity alone, no field: 6D) the gain is confined to the tilt: its component
+// along the heading direction of q (v = Psi(q) e_z / 2, a rotation about the vertical) is
+// removed, and the Joseph form gives the covariance of that gain. Gravity carries no information
+// about the heading, but through the correlations of a quaternion covariance linearised over an
+// unknown heading the optimal gain would move it.
 template <typename T>
 template <int N>
 bool Ekf<T>::correct(const Eigen::Matrix<T, N, 1>& y, const Eigen::Matrix<T, N, 1>& h,
-                     const Eigen::Matrix<T, N, 4>& H, const Eigen::Matrix<T, N, 1>& r_diag) {
+                     const Eigen::Matrix<T, N, 4>& H, const Eigen::Matrix<T, N, 1>& r_diag,
+                     bool tilt_only) {
   Mat4<T>& P = state_.P;
   const Eigen::Matrix<T, N, N> S =
       H * P * H.transpose() + Eigen::Matrix<T, N, N>(r_diag.asDiagonal());
   Eigen::Matrix<T, N, 4> Kt = H * P;  // K^T = S^-1 H P
   if (!choleskySolve(S, Kt)) return false;
-  const Eigen::Matrix<T, 4, N> K = Kt.transpose();
+  Eigen::Matrix<T, 4, N> K = Kt.transpose();
+  if (tilt_only) {
+    const Vec4<T> v = psiMatrix(state_.q_nb).col(2).normalized();
+    K -= v * (v.transpose() * K);
+  }
   const Eigen::Matrix<T, N, 1> innovation = y - h;
   state_.q_nb = Quaternion<T>::fromWxyz(state_.q_nb.wxyz() + K * innovation);
   const Mat4<T> IKH = Mat4<T>::Identity() - K * H;
@@ -163,7 +174,8 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
       flags |= kStatusTiltUpdate | kStatusHeadingUpdate;
     } else {
       const Vec3<T> y = acc_b / acc_b.norm();
-      ok = correct<3>(y, h.template head<3>(), H.template topRows<3>(), Vec3<T>::Constant(ra));
+      ok = correct<3>(y, h.template head<3>(), H.template topRows<3>(), Vec3<T>::Constant(ra),
+                      true);
       flags |= kStatusTiltUpdate;
     }
     if (!ok)

@@ -209,7 +209,7 @@ class FilterBase {
 /// Start of an update of the filters whose field reference lies in the magnetic north-down plane
 /// (Madgwick, Mahony): the first usable sample initialises the attitude, expressed relative to
 /// magnetic north. Returns true when the update ends here (initialised now, not possible yet, or
-/// a bad dt), with `flags` completed.
+/// a bad dt), with `flags` completed. State::heading_known says whether a field gave the heading.
 template <typename T, typename State>
 bool magneticStartUp(State& state, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
                      const SampleUse<T>& use, T declination, std::uint32_t& flags) {
@@ -222,10 +222,13 @@ bool magneticStartUp(State& state, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
     }
     state.q_nb = Quaternion<T>::exp(Vec3<T>(T(0), T(0), -declination)) * state.q_nb;
     state.initialised = true;
-    flags |= kStatusInitialised;
+    state.heading_known = heading_known;
+    flags |= kStatusInitialised | (heading_known ? 0u : std::uint32_t{kStatusHeadingUnknown});
     return true;
   }
-  return (flags & kStatusBadDt) != 0;
+  if (!(flags & kStatusBadDt)) return false;
+  if (!state.heading_known) flags |= kStatusHeadingUnknown;
+  return true;
 }
 
 }  // namespace azimuth

@@ -32,6 +32,7 @@ template <typename T>
 struct MadgwickState {
   Quaternion<T> q_nb = Quaternion<T>::identity();
   bool initialised = false;
+  bool heading_known = false;  ///< a magnetometer sample was fused (or initialised the heading)
 };
 
 template <typename T>
@@ -80,8 +81,10 @@ class Madgwick : public AZIMUTH_FILTER_BASE(Madgwick) {
       diag_.objective = f.norm();
       if (grad.norm() > T(0)) qdot -= params_.beta * grad.normalized();
       flags |= kStatusTiltUpdate | (use_mag ? std::uint32_t{kStatusHeadingUpdate} : 0u);
+      state_.heading_known = state_.heading_known || use_mag;
     }
     q = Quaternion<T>::fromWxyz(q.wxyz() + qdot * dt).normalized();
+    if (!state_.heading_known) flags |= kStatusHeadingUnknown;
     return this->finish(flags);
   }
 

@@ -31,6 +31,7 @@ struct MahonyState {
   Quaternion<T> q_nb = Quaternion<T>::identity();
   Vec3<T> integral = Vec3<T>::Zero();  ///< Ki integral(e) [rad/s]: minus the gyro bias
   bool initialised = false;
+  bool heading_known = false;  ///< a magnetometer sample was fused (or initialised the heading)
 };
 
 template <typename T>
@@ -63,12 +64,14 @@ class Mahony : public AZIMUTH_FILTER_BASE(Mahony) {
         const Vec3<T> b(std::hypot(h.x(), h.y()), T(0), h.z());
         e += m.cross(q.conjugate().rotate(b));
         flags |= kStatusHeadingUpdate;
+        state_.heading_known = true;
       }
       state_.integral += params_.ki * e * dt;
     }
     diag_.error = e;
     w += params_.kp * e + state_.integral;
     q = (q * Quaternion<T>::exp(w * dt)).normalized();
+    if (!state_.heading_known) flags |= kStatusHeadingUnknown;
     return this->finish(flags);
   }
 

@@ -7,7 +7,8 @@
 // Exp(d) is the rotation by |d| rad about d / |d| (d a rotation vector), Log its inverse with the
 // angle in [0, pi]. Jacobians: Exp(d + e) ~ Exp(d) Exp(Jr(d) e) ~ Exp(Jl(d) e) Exp(d) for small e,
 //   Jr(d) = I - (1 - cos a) / a^2 [d]x + (a - sin a) / a^3 [d]x^2,  Jl(d) = Jr(-d) = Jr(d)^T,
-// and their inverses. Every filter of the core perturbs and corrects its attitude through these.
+// and their inverses. The default filter (Qkf, parts/attitude_kf.hpp) perturbs, integrates and
+// corrects its attitude through these.
 #pragma once
 
 #include <type_traits>

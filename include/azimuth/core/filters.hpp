@@ -1,4 +1,4 @@
-// All orientation filters of the core. Each follows the interface of filter_common.hpp.
+// All orientation filters of the core. Each follows the interface of filters/filter_base.hpp.
 #pragma once
 
 #include "azimuth/core/filters/complementary.hpp"

@@ -37,6 +37,15 @@ double tickStep(double range, int target) {
 struct Frame {
   double l = 70, r = 215, t = 40, b = 50;
 };
+
+// The SVG element, its white background and the chart's title.
+void openSvg(std::ostringstream& o, double width, double height, const std::string& title) {
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width << "' height='" << height
+    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
+       "fill='white'/>\n";
+  o << "<text x='" << width / 2 << "' y='20' text-anchor='middle' font-size='14'>" << esc(title)
+    << "</text>\n";
+}
 }  // namespace
 
 std::string toSvg(const LineChart& c) {
@@ -60,11 +69,7 @@ std::string toSvg(const LineChart& c) {
   auto X = [&](double x) { return f.l + (x - x0) / (x1 - x0) * pw; };
   auto Y = [&](double y) { return f.t + (1 - (y - y0) / (y1 - y0)) * ph; };
   std::ostringstream o;
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << c.width << "' height='" << c.height
-    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
-       "fill='white'/>\n";
-  o << "<text x='" << c.width / 2 << "' y='20' text-anchor='middle' font-size='14'>" << esc(c.title)
-    << "</text>\n";
+  openSvg(o, c.width, c.height, c.title);
   const double xs = tickStep(x1 - x0, 8), ys = tickStep(y1 - y0, 6);
   for (double v = std::ceil(x0 / xs) * xs; v <= x1 + 1e-9; v += xs)
     o << "<line x1='" << X(v) << "' y1='" << f.t << "' x2='" << X(v) << "' y2='" << f.t + ph
@@ -126,11 +131,7 @@ std::string toSvg(const BarChart& c) {
   const double pw = c.width - f.l - f.r, ph = c.height - f.t - f.b - 30;
   auto Y = [&](double y) { return f.t + (1 - y / y1) * ph; };
   std::ostringstream o;
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << c.width << "' height='" << c.height
-    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
-       "fill='white'/>\n";
-  o << "<text x='" << c.width / 2 << "' y='20' text-anchor='middle' font-size='14'>" << esc(c.title)
-    << "</text>\n";
+  openSvg(o, c.width, c.height, c.title);
   const double ys = tickStep(y1, 6);
   for (double v = 0; v <= y1 + 1e-9; v += ys)
     o << "<line x1='" << f.l << "' y1='" << Y(v) << "' x2='" << f.l + pw << "' y2='" << Y(v)

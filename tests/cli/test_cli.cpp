@@ -32,6 +32,19 @@ fs::path writeFile(const std::string& name, const std::string& text) {
   std::ofstream(p) << text;
   return p;
 }
+
+// docs/NAME is the output of `azimuth ARGS`, byte for byte: the docs cannot drift from the code.
+Result expectGeneratedDoc(const std::string& name, const std::string& args) {
+  const Result md = runCli(args);
+  EXPECT_EQ(md.code, 0) << md.out;
+  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / "docs" / name);
+  EXPECT_TRUE(f.good()) << name;
+  std::stringstream doc;
+  doc << f.rdbuf();
+  EXPECT_EQ(doc.str(), md.out) << "docs/" << name << " is stale: regenerate it with azimuth "
+                               << args << " > docs/" << name;
+  return md;
+}
 }  // namespace
 
 TEST(Cli, FuseWritesOneRowPerInputRow) {
@@ -311,14 +324,7 @@ TEST(Cli, PaperWritesItsReport) {
 // docs/parameters.md is the output of `azimuth filters --markdown`: the docs cannot drift from
 // the parameter tables of the core. Every filter and every parameter of `azimuth filters` is in it.
 TEST(Cli, ParameterDocsAreGeneratedFromTheCoreTables) {
-  const Result md = runCli("filters --markdown");
-  ASSERT_EQ(md.code, 0) << md.out;
-  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / "docs" / "parameters.md");
-  ASSERT_TRUE(f.good());
-  std::stringstream doc;
-  doc << f.rdbuf();
-  EXPECT_EQ(doc.str(), md.out)
-      << "docs/parameters.md is stale: regenerate it with azimuth filters --markdown";
+  const Result md = expectGeneratedDoc("parameters.md", "filters --markdown");
   const Result plain = runCli("filters");
   for (const auto& l : lines(plain.out)) {
     if (l.rfind("    ", 0) != 0) continue;  // parameter lines: "    name = default unit  help"
@@ -330,14 +336,7 @@ TEST(Cli, ParameterDocsAreGeneratedFromTheCoreTables) {
 // docs/status.md is `azimuth filters --status --markdown`, and the plain help lists every bit of
 // the core's table with its name and text: the bits are described in one place.
 TEST(Cli, StatusDocsAndHelpAreTheCoreTable) {
-  const Result md = runCli("filters --status --markdown");
-  ASSERT_EQ(md.code, 0) << md.out;
-  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / "docs" / "status.md");
-  ASSERT_TRUE(f.good());
-  std::stringstream doc;
-  doc << f.rdbuf();
-  EXPECT_EQ(doc.str(), md.out)
-      << "docs/status.md is stale: regenerate it with azimuth filters --status --markdown";
+  expectGeneratedDoc("status.md", "filters --status --markdown");
   const Result plain = runCli("filters --status");
   ASSERT_EQ(plain.code, 0);
   std::uint32_t all = 0;

@@ -168,6 +168,19 @@ TEST(Calibration, GyroscopeThreePositionsSixRatesRecoversEq17) {
   }
 }
 
+namespace {
+// fit() must throw a CalibrationError whose message contains `needle`.
+template <typename Fit>
+void expectRefusal(const Fit& fit, const std::string& needle) {
+  try {
+    fit();
+    ADD_FAILURE() << "accepted; expected an error with '" << needle << "'";
+  } catch (const calib::CalibrationError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+}  // namespace
+
 TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
   const sim::SensorConfig s = paper::sensors(field());
   // Accelerometer: a position missing.
@@ -178,12 +191,7 @@ TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
       a.raw.push_back(x.acc_raw);
       a.position.push_back(x.position);
     }
-  try {
-    calib::calibrateAccel(a);
-    FAIL();
-  } catch (const calib::CalibrationError& e) {
-    EXPECT_NE(std::string(e.what()).find("position 'x_up' missing"), std::string::npos) << e.what();
-  }
+  expectRefusal([&] { calib::calibrateAccel(a); }, "position 'x_up' missing");
   // Too few samples in a position.
   calib::AccelSession few;
   for (const auto& x : sc.samples) {
@@ -194,17 +202,7 @@ TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
     few.raw.push_back(x.acc_raw);
     few.position.push_back(x.position);
   }
-  EXPECT_THROW(
-      {
-        try {
-          calib::calibrateAccel(few);
-        } catch (const calib::CalibrationError& e) {
-          EXPECT_NE(std::string(e.what()).find("'y_down' has 40 samples"), std::string::npos)
-              << e.what();
-          throw;
-        }
-      },
-      calib::CalibrationError);
+  expectRefusal([&] { calib::calibrateAccel(few); }, "'y_down' has 40 samples");
   // Saturated readings.
   calib::AccelSession sat = a;
   for (const auto& x : sc.samples)
@@ -212,12 +210,7 @@ TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
       sat.raw.push_back(V(32767, x.acc_raw.y(), x.acc_raw.z()));
       sat.position.push_back("x_up");
     }
-  try {
-    calib::calibrateAccel(sat);
-    FAIL();
-  } catch (const calib::CalibrationError& e) {
-    EXPECT_NE(std::string(e.what()).find("saturated"), std::string::npos) << e.what();
-  }
+  expectRefusal([&] { calib::calibrateAccel(sat); }, "saturated");
   // All samples at one attitude: the magnetometer methods refuse.
   calib::MagSession one;
   for (int i = 0; i < 500; ++i) {
@@ -236,13 +229,7 @@ TEST(Calibration, DegenerateSessionsNameWhatIsMissing) {
       g.rate_dps.push_back(x.axis.empty() ? std::nan("") : x.rate_dps);
       g.axis.push_back(x.axis);
     }
-  try {
-    calib::calibrateGyro(g);
-    FAIL();
-  } catch (const calib::CalibrationError& e) {
-    EXPECT_NE(std::string(e.what()).find("no spin about the z axis"), std::string::npos)
-        << e.what();
-  }
+  expectRefusal([&] { calib::calibrateGyro(g); }, "no spin about the z axis");
 }
 
 TEST(Calibration, FileRoundTripAndInvalidFilesNameTheField) {
@@ -255,12 +242,7 @@ TEST(Calibration, FileRoundTripAndInvalidFilesNameTheField) {
   EXPECT_TRUE(c.has_mag && c.has_acc && !c.has_gyr);
   EXPECT_TRUE(c.mag.M.isApprox(mag.linear.M, 1e-12));
   auto bad = [&](const std::string& text, const std::string& needle) {
-    try {
-      calib::parseCalibration(text, "cal.json");
-      ADD_FAILURE() << "accepted: " << text;
-    } catch (const calib::CalibrationError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    expectRefusal([&] { calib::parseCalibration(text, "cal.json"); }, needle);
   };
   bad("{", "not valid JSON");
   bad(R"({"schema":"azimuth-calibration","version":1,"gyroscope":{"o":[-5.8e29964,0,0]}})",

@@ -32,6 +32,12 @@ M6 randomCovariance(std::mt19937& rng) {
     for (int j = 0; j < 6; ++j) L(i, j) = n(rng) * (i < 3 ? 0.02 : 0.003);
   return L * L.transpose() + M6::Identity() * 1e-6;
 }
+// A filter with a random covariance (the states' magnitudes of the default filter).
+Kf randomKf(std::mt19937& rng) {
+  Kf kf;
+  setDense(kf, randomCovariance(rng));
+  return kf;
+}
 Quaternion<double> randomQ(std::mt19937& rng) {
   std::normal_distribution<double> n(0, 1);
   return Quaternion<double>(n(rng), n(rng), n(rng), n(rng)).normalized();
@@ -48,8 +54,7 @@ M6 joseph(const M6& P, const Eigen::Matrix<double, N, 6>& H, const Eigen::Matrix
 TEST(AttitudeKf, IntervalPredictionIsFPFtPlusQ) {
   std::mt19937 rng(1);
   for (int trial = 0; trial < 20; ++trial) {
-    Kf kf;
-    setDense(kf, randomCovariance(rng));
+    Kf kf = randomKf(rng);
     const M6 P0 = dense(kf);
     Mat3<double> G = Mat3<double>::Zero();
     for (int k = 0; k < 3; ++k) G += 0.01 * randomQ(rng).toRotationMatrix();
@@ -146,8 +151,7 @@ TEST(AttitudeKf, HeadingUpdateIsTheJosephFormOfItsConfinedGain) {
   std::mt19937 rng(4);
   std::normal_distribution<double> n(0, 1);
   for (int trial = 0; trial < 20; ++trial) {
-    Kf kf;
-    setDense(kf, randomCovariance(rng));
+    Kf kf = randomKf(rng);
     const M6 P = dense(kf);
     const double hx = n(rng), hy = n(rng), r = 1e-4, y = 0.02 * n(rng);
     Eigen::Matrix<double, 1, 6> H = Eigen::Matrix<double, 1, 6>::Zero();
@@ -171,8 +175,7 @@ TEST(AttitudeKf, BiasUpdateIsTheOptimalUpdate) {
   std::mt19937 rng(5);
   std::normal_distribution<double> n(0, 1);
   for (int trial = 0; trial < 20; ++trial) {
-    Kf kf;
-    setDense(kf, randomCovariance(rng));
+    Kf kf = randomKf(rng);
     const M6 P = dense(kf);
     const Vec3<double> z(0.01 * n(rng), 0.01 * n(rng), 0.01 * n(rng));
     const double r = 1e-6;

@@ -139,6 +139,15 @@ constexpr double kDegPerRad = 57.295779513082320876798154814105;
                            : ::azimuth::Propagation::kExponential;                        \
         }                                                                                  \
   }
+/// The entries of VectorFilterParams (filters/filter_base.hpp).
+#define AZ_VECTOR_FILTER_PARAMS(P)                                                            \
+  AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false,                                     \
+           "gyro white noise per sample, sigma_g of eq. 26"),                                 \
+      AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,                                \
+               "accelerometer noise per sample and axis"),                                    \
+      AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,                             \
+               "magnetometer noise per sample and axis, in the unit of the input"),           \
+      AZ_DECLINATION(P), AZ_PROPAGATION(P, propagation)
 #define AZ_SWITCH(P, field, adv, help)                                                          \
   ::azimuth::ParamInfo<P> {                                                                   \
     #field, "-", 0.0, 1.0, false, ::azimuth::ParamKind::kSwitch, adv, help,                   \

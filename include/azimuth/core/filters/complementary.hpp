@@ -30,11 +30,7 @@ struct ComplementaryParams {
 };
 
 template <typename T>
-struct ComplementaryState {
-  Quaternion<T> q_nb = Quaternion<T>::identity();
-  bool initialised = false;
-  bool heading_known = false;
-};
+struct ComplementaryState : AttitudeOnlyState<T> {};
 
 template <typename T>
 struct ComplementaryDiagnostics {

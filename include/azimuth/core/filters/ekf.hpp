@@ -17,24 +17,13 @@
 namespace azimuth {
 
 template <typename T>
-struct EkfParams {
-  T gyr_noise = T(0.0019);  ///< sigma_g [rad/s] per sample
-  T acc_noise = T(0.05);    ///< [m/s^2] per sample and axis
-  T mag_noise = T(0.7);     ///< [uT] per sample and axis
-  T declination = T(0);     ///< [rad], east positive
-  Propagation propagation = Propagation::kExponential;
+struct EkfParams : VectorFilterParams<T> {
   T initial_heading_variance = T(100);  ///< [rad^2] when starting without a magnetometer
 
   static const auto& table() {
     using P = EkfParams;
     static constexpr ParamTable<P, 6> t{{
-        AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false, "gyro white noise per sample"),
-        AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,
-                 "accelerometer noise per sample and axis"),
-        AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,
-                 "magnetometer noise per sample and axis, in the unit of the input"),
-        AZ_DECLINATION(P),
-        AZ_PROPAGATION(P, propagation),
+        AZ_VECTOR_FILTER_PARAMS(P),
         AZ_PARAM(P, initial_heading_variance, "rad^2", 1e-3, 1e6, false, true,
                  "heading variance when starting without a magnetometer"),
     }};

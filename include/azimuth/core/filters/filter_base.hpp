@@ -25,6 +25,33 @@ enum class Propagation : std::uint8_t {
   kFirstOrder,   ///< eq. 24 as printed: q_k = (I + Omega[w] dt) q_{k-1}
 };
 
+/// The parameters the two vector-measurement filters share (the paper's q-KF and the EKF it is
+/// compared with): the sensors' noise per sample, the declination and the prediction of eqs.
+/// 18-24. AZ_VECTOR_FILTER_PARAMS(P) gives their table entries.
+template <typename T>
+struct VectorFilterParams {
+  /// sigma_g of eq. 26 [rad/s]: standard deviation of the gyro's white noise per sample.
+  T gyr_noise = T(0.0019);
+  /// Standard deviation of the accelerometer noise per sample and axis [m/s^2].
+  T acc_noise = T(0.05);
+  /// Standard deviation of the magnetometer noise per sample and axis, in the unit of the
+  /// magnetometer input [uT].
+  T mag_noise = T(0.7);
+  /// Magnetic declination [rad], east positive. 0: the navigation x axis is magnetic north.
+  T declination = T(0);
+  Propagation propagation = Propagation::kExponential;
+};
+
+/// The state of the filters that hold a unit quaternion and nothing of its uncertainty
+/// (complementary, Madgwick, Mahony): the attitude, whether it is initialised, and whether a
+/// magnetometer has given it its heading.
+template <typename T>
+struct AttitudeOnlyState {
+  Quaternion<T> q_nb = Quaternion<T>::identity();
+  bool initialised = false;
+  bool heading_known = false;  ///< a magnetometer sample was fused (or initialised the heading)
+};
+
 /// Compile-time check that F follows the filter interface.
 template <typename F, typename = void>
 struct isOrientationFilter : std::false_type {};
@@ -208,11 +235,15 @@ class FilterBase {
 
 /// Start of an update of the filters whose field reference lies in the magnetic north-down plane
 /// (Madgwick, Mahony): the first usable sample initialises the attitude, expressed relative to
-/// magnetic north. Returns true when the update ends here (initialised now, not possible yet, or
-/// a bad dt), with `flags` completed. State::heading_known says whether a field gave the heading.
+/// magnetic north. Checks the sample (use, flags). Returns true when the update ends here
+/// (initialised now, not possible yet, or a bad dt), with `flags` completed.
+/// State::heading_known says whether a field gave the heading.
 template <typename T, typename State>
-bool magneticStartUp(State& state, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
-                     const SampleUse<T>& use, T declination, std::uint32_t& flags) {
+bool magneticStartUp(State& state, const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
+                     const Vec3<T>& mag_b, T dt, T declination, SampleUse<T>& use,
+                     std::uint32_t& flags) {
+  use = checkSample(gyr_b, acc_b, mag_b, dt);
+  flags = use.flags;
   if (!state.initialised) {
     bool heading_known = false;
     if (!initialAttitude(acc_b, mag_b, use.mag, declination, kMinHorizontalFieldRatio<T>,

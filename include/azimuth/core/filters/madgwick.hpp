@@ -29,11 +29,7 @@ struct MadgwickParams {
 };
 
 template <typename T>
-struct MadgwickState {
-  Quaternion<T> q_nb = Quaternion<T>::identity();
-  bool initialised = false;
-  bool heading_known = false;  ///< a magnetometer sample was fused (or initialised the heading)
-};
+struct MadgwickState : AttitudeOnlyState<T> {};
 
 template <typename T>
 struct MadgwickDiagnostics {
@@ -64,9 +60,9 @@ class Madgwick : public AZIMUTH_FILTER_BASE(Madgwick) {
   }
 
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
-    const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
-    std::uint32_t flags = use.flags;
-    if (magneticStartUp(state_, acc_b, mag_b, use, params_.declination, flags))
+    SampleUse<T> use;
+    std::uint32_t flags = 0;
+    if (magneticStartUp(state_, gyr_b, acc_b, mag_b, dt, params_.declination, use, flags))
       return this->finish(flags);
     const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
     Quaternion<T>& q = state_.q_nb;

@@ -27,11 +27,8 @@ struct MahonyParams {
 };
 
 template <typename T>
-struct MahonyState {
-  Quaternion<T> q_nb = Quaternion<T>::identity();
+struct MahonyState : AttitudeOnlyState<T> {
   Vec3<T> integral = Vec3<T>::Zero();  ///< Ki integral(e) [rad/s]: minus the gyro bias
-  bool initialised = false;
-  bool heading_known = false;  ///< a magnetometer sample was fused (or initialised the heading)
 };
 
 template <typename T>
@@ -46,9 +43,9 @@ class Mahony : public AZIMUTH_FILTER_BASE(Mahony) {
 
  public:
   std::uint32_t update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b, T dt) {
-    const SampleUse<T> use = checkSample(gyr_b, acc_b, mag_b, dt);
-    std::uint32_t flags = use.flags;
-    if (magneticStartUp(state_, acc_b, mag_b, use, params_.declination, flags))
+    SampleUse<T> use;
+    std::uint32_t flags = 0;
+    if (magneticStartUp(state_, gyr_b, acc_b, mag_b, dt, params_.declination, use, flags))
       return this->finish(flags);
     const bool use_mag = use.mag;  // 6D when the magnetometer sample is NaN
     Quaternion<T>& q = state_.q_nb;

@@ -25,17 +25,7 @@
 namespace azimuth {
 
 template <typename T>
-struct PaperQkfParams {
-  /// sigma_g of eq. 26 [rad/s]: standard deviation of the gyro's white noise per sample.
-  T gyr_noise = T(0.0019);
-  /// Standard deviation of the accelerometer noise per sample and axis [m/s^2].
-  T acc_noise = T(0.05);
-  /// Standard deviation of the magnetometer noise per sample and axis, in the unit of the
-  /// magnetometer input [uT].
-  T mag_noise = T(0.7);
-  /// Magnetic declination [rad], east positive. 0: the navigation x axis is magnetic north.
-  T declination = T(0);
-  Propagation propagation = Propagation::kExponential;
+struct PaperQkfParams : VectorFilterParams<T> {
   /// Variance given to R along the measured quaternion itself [-] (R has rank 3 otherwise).
   T radial_variance = T(1);
   /// Heading variance [rad^2] of the tilt-only update (and of P's heading after an acc-only
@@ -49,14 +39,7 @@ struct PaperQkfParams {
   static const auto& table() {
     using P = PaperQkfParams;
     static constexpr ParamTable<P, 9> t{{
-        AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false,
-                 "gyro white noise per sample, sigma_g of eq. 26"),
-        AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,
-                 "accelerometer noise per sample and axis"),
-        AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,
-                 "magnetometer noise per sample and axis, in the unit of the input"),
-        AZ_DECLINATION(P),
-        AZ_PROPAGATION(P, propagation),
+        AZ_VECTOR_FILTER_PARAMS(P),
         AZ_PARAM(P, radial_variance, "-", 1e-6, 1e3, false, true,
                  "variance of R along the measured quaternion (R has rank 3 otherwise)"),
         AZ_PARAM(P, free_heading_variance, "rad^2", 1e-3, 1e6, false, true,

@@ -30,6 +30,7 @@
 #include "azimuth/core/parts/heading_measurement.hpp"
 #include "azimuth/core/parts/mag_reference.hpp"
 #include "azimuth/core/parts/measurement_interval.hpp"
+#include "azimuth/core/parts/part.hpp"
 #include "azimuth/core/parts/rest_detector.hpp"
 #include "azimuth/core/parts/rest_gate.hpp"
 #include "azimuth/core/parts/sample_clock.hpp"
@@ -113,14 +114,10 @@ struct QkfCoefficients {
   T interval_dt = T(0);  ///< the interval's nominal length [s]
   T phi = T(1);          ///< bias Gauss-Markov decay over an interval
   T q_bias = T(0);       ///< bias variance added per interval [rad^2/s^2]
-  typename parts::RestDetector<T>::Params rest;
-  typename parts::RestDetector<T>::Coefficients rest_c;
-  typename parts::TiltMeasurement<T>::Params tilt;
-  typename parts::TiltMeasurement<T>::Coefficients tilt_c;
-  typename parts::MagReference<T>::Params mag;
-  typename parts::MagReference<T>::Coefficients mag_c;
-  typename parts::HeadingMeasurement<T>::Params heading;
-  typename parts::HeadingMeasurement<T>::Coefficients heading_c;
+  parts::Setup<parts::RestDetector<T>> rest;
+  parts::Setup<parts::TiltMeasurement<T>> tilt;
+  parts::Setup<parts::MagReference<T>> mag;
+  parts::Setup<parts::HeadingMeasurement<T>> heading;
   typename parts::GyroSaturation<T>::Params saturation;
 };
 
@@ -259,25 +256,25 @@ void Qkf<T>::setup(T dt) {
   // Rest: thresholds from the bias spread and the direction noise of the low-passed signals
   // (white noise of density N through a first-order low-pass of time constant tau has the
   // standard deviation N / sqrt(2 tau)).
-  c.rest.gyr_threshold = std::max(kRestMinGyrThreshold, kRestBiasSigmas * p.bias_sigma);
-  c.rest.acc_threshold = kRestAccThreshold;
-  c.rest.min_time = p.rest_min_time;
+  c.rest.p.gyr_threshold = std::max(kRestMinGyrThreshold, kRestBiasSigmas * p.bias_sigma);
+  c.rest.p.acc_threshold = kRestAccThreshold;
+  c.rest.p.min_time = p.rest_min_time;
   const T lp_sigma = T(1) / std::sqrt(T(2) * RestDetector<T>::kLowpassTau);
-  c.rest.acc_dir_tolerance = kRestDirSigmas * p.acc_noise / kStandardGravity<T> * lp_sigma;
-  c.rest.mag_dir_tolerance = kRestDirSigmas * p.mag_noise * lp_sigma;
-  c.rest_c = RestDetector<T>::setup(di);
-  c.tilt.lowpass_tau = p.acc_lowpass_tau;
-  c.tilt.noise_density = p.acc_noise;
-  c.tilt.robust = p.acc_rejection;
-  c.tilt_c = TiltMeasurement<T>::setup(c.tilt, di);
-  c.mag.rejection = p.mag_rejection;
-  c.mag_c = MagReference<T>::setup(di);
-  c.heading.noise_density = p.mag_noise;
-  c.heading.declination = p.declination;
-  c.heading.error_scale = p.heading_error;
-  c.heading_c = HeadingMeasurement<T>::setup(c.heading, di);
+  c.rest.p.acc_dir_tolerance = kRestDirSigmas * p.acc_noise / kStandardGravity<T> * lp_sigma;
+  c.rest.p.mag_dir_tolerance = kRestDirSigmas * p.mag_noise * lp_sigma;
+  c.rest.c = RestDetector<T>::setup(di);
+  c.tilt.p.lowpass_tau = p.acc_lowpass_tau;
+  c.tilt.p.noise_density = p.acc_noise;
+  c.tilt.p.robust = p.acc_rejection;
+  c.tilt.c = TiltMeasurement<T>::setup(c.tilt.p, di);
+  c.mag.p.rejection = p.mag_rejection;
+  c.mag.c = MagReference<T>::setup(di);
+  c.heading.p.noise_density = p.mag_noise;
+  c.heading.p.declination = p.declination;
+  c.heading.p.error_scale = p.heading_error;
+  c.heading.c = HeadingMeasurement<T>::setup(c.heading.p, di);
   c.saturation.range = p.gyr_range;
-  if (c.ready) TiltMeasurement<T>::adapt(c.tilt_c, state_.tilt);
+  if (c.ready) TiltMeasurement<T>::adapt(c.tilt.c, state_.tilt);
   c.ready = true;
 }
 
@@ -455,7 +452,7 @@ std::uint32_t Qkf<T>::restStep() {
     return 0;
   }
   const auto r =
-      parts::RestGate<T>::update(coeffs_.rest, coeffs_.rest_c, s.rest, iv, s.mag_disturbed,
+      parts::RestGate<T>::update(coeffs_.rest.p, coeffs_.rest.c, s.rest, iv, s.mag_disturbed,
                                  params_.gyr_noise, Vec3<T>(s.kf.bias_b + s.kf.dx_bias), s.kf.C);
   std::uint32_t flags = 0;
   if (r.rest) {
@@ -477,7 +474,7 @@ std::uint32_t Qkf<T>::tiltStep() {
   const T di = iv.dt;
   std::uint32_t flags = 0;
   const T tilt_var = T(0.5) * (s.kf.A(0, 0) + s.kf.A(1, 1));
-  const auto t = TiltMeasurement<T>::update(coeffs_.tilt, coeffs_.tilt_c, s.tilt,
+  const auto t = TiltMeasurement<T>::update(coeffs_.tilt.p, coeffs_.tilt.c, s.tilt,
                                             Vec3<T>(iv.acc_n / iv.acc_dt), iv.G, tilt_var, di);
   if (t.lost) {
     s.kf.resetTilt(kInitTiltSigma * kInitTiltSigma);
@@ -521,11 +518,11 @@ std::uint32_t Qkf<T>::fieldStep() {
   const Vec3<T> h_raw = iv.mag_n / iv.mag_dt;
   const Vec3<T> h_n =
       s.hard_iron.in_use ? Vec3<T>(h_raw - (iv.G_mag * s.hard_iron.offset_b) / iv.mag_dt) : h_raw;
-  const auto m = MagReference<T>::update(coeffs_.mag, coeffs_.mag_c, s.mag, h_n, s.last_w.norm(),
+  const auto m = MagReference<T>::update(coeffs_.mag.p, coeffs_.mag.c, s.mag, h_n, s.last_w.norm(),
                                          tiltSigma(), di);
   if (m.new_field) flags |= kStatusMagNewField;
   if (params_.hard_iron) {
-    HardIronGate<T>::update(s.hard_iron, s.mag, coeffs_.mag_c.k_cur, h_raw, iv.mag_b, m.disturbed,
+    HardIronGate<T>::update(s.hard_iron, s.mag, coeffs_.mag.c.k_cur, h_raw, iv.mag_b, m.disturbed,
                             s.mag_disturbed, tiltSigma(), di);
     if (s.hard_iron.in_use) flags |= kStatusHardIron;
     diag_.mag_offset_b = s.hard_iron.offset_b;
@@ -544,7 +541,7 @@ std::uint32_t Qkf<T>::headingStep(const Vec3<T>& h_n) {
   std::uint32_t flags = 0;
   const auto& kf = s.kf;
   const auto h = parts::HeadingMeasurement<T>::update(
-      coeffs_.heading, coeffs_.heading_c, s.heading, h_n,
+      coeffs_.heading.p, coeffs_.heading.c, s.heading, h_n,
       [&kf](T hx, T hy) { return kf.headingVariance(hx, hy); }, s.mag.clean_time, iv.dt);
   if (h.lost) {
     s.kf.resetHeading(kInitHeadingSigma * kInitHeadingSigma);
@@ -564,7 +561,7 @@ std::uint32_t Qkf<T>::headingStep(const Vec3<T>& h_n) {
 template <typename T>
 std::uint32_t Qkf<T>::commit() {
   State& s = state_;
-  parts::TiltMeasurement<T>::rotate(coeffs_.tilt, s.tilt,
+  parts::TiltMeasurement<T>::rotate(coeffs_.tilt.p, s.tilt,
                                     s.kf.commit(kBiasBoundSigmas * params_.bias_sigma));
   renew(s.interval);
   if (s.kf.healthy()) return 0;

@@ -4,6 +4,9 @@
 // (w, x, y, z) = (q4, q1, q2, q3) of the paper.
 #pragma once
 
+#include <type_traits>
+
+#include "azimuth/core/math/fmath.hpp"
 #include "azimuth/core/math/types.hpp"
 
 namespace azimuth {
@@ -92,12 +95,24 @@ struct Quaternion {
 
   /// Exp(r): rotation by |r| rad about r/|r| (the exponential map of a rotation vector r; the
   /// quaternion exponential of the pure quaternion (0, r / 2)).
+  /// The one exponential of the library (so3::exp is this one). Near zero the fourth-order
+  /// series of cos(a/2) and sin(a/2)/a, exact to the precision of T below the threshold (the next
+  /// terms are below a^6 / 46080); above it fmath's sin and cos (libm for double, its own float
+  /// functions, so that no libm trigonometry reaches a microcontroller).
   static Quaternion exp(const Vec3<T>& r) {
-    const T a = r.norm();
-    const T half = T(0.5) * a;
-    // sin(a/2)/a, with its Taylor series near zero.
-    const T k = a < T(1e-4) ? T(0.5) - a * a / T(48) : std::sin(half) / a;
-    return Quaternion(std::cos(half), k * r.x(), k * r.y(), k * r.z());
+    const T a2 = r.squaredNorm();
+    constexpr T kSeriesAngle2 = std::is_same<T, float>::value ? T(1e-2) : T(1e-4);
+    T c, k;
+    if (a2 < kSeriesAngle2) {
+      c = T(1) - a2 / T(8) + a2 * a2 / T(384);
+      k = T(0.5) - a2 / T(48) + a2 * a2 / T(3840);
+    } else {
+      const T a = std::sqrt(a2);
+      T s;
+      fmath::sincos(T(0.5) * a, s, c);
+      k = s / a;
+    }
+    return Quaternion(c, k * r.x(), k * r.y(), k * r.z());
   }
   static Quaternion fromAxisAngle(const Vec3<T>& unit_axis, T angle) {
     return exp(unit_axis * angle);

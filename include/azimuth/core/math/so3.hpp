@@ -18,25 +18,10 @@
 
 namespace azimuth::so3 {
 
-/// Exp: rotation vector [rad] -> unit quaternion. Series near zero: exact to rounding for float
-/// and double over the whole range.
+/// Exp: rotation vector [rad] -> unit quaternion (Quaternion::exp, the library's one exponential).
 template <typename T>
 AZIMUTH_INLINE Quaternion<T> exp(const Vec3<T>& d) {
-  const T a2 = d.squaredNorm();
-  // Below this squared angle the fourth-order series of cos(a/2) and sin(a/2)/a is exact to the
-  // precision of T (the next terms are below a^6 / 46080).
-  constexpr T kSeriesAngle2 = std::is_same<T, float>::value ? T(1e-2) : T(1e-4);
-  T c, k;
-  if (a2 < kSeriesAngle2) {
-    c = T(1) - a2 / T(8) + a2 * a2 / T(384);
-    k = T(0.5) - a2 / T(48) + a2 * a2 / T(3840);
-  } else {
-    const T a = std::sqrt(a2);
-    T s;
-    fmath::sincos(T(0.5) * a, s, c);
-    k = s / a;
-  }
-  return Quaternion<T>(c, k * d.x(), k * d.y(), k * d.z());
+  return Quaternion<T>::exp(d);
 }
 
 /// Log: unit quaternion -> rotation vector of the shorter of q and -q (angle in [0, pi]).

@@ -32,6 +32,10 @@ std::string fmt(const char* f, double a, double b, double c) {
   std::snprintf(buf, sizeof(buf), f, a, b, c);
   return buf;
 }
+// JSON has no NaN: a number, or null where there is none.
+nlohmann::json jsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 std::string fmt1(const char* f, double a) {
   char buf[48];
   std::snprintf(buf, sizeof(buf), f, a);
@@ -108,7 +112,9 @@ std::vector<GroupMean> groupMeans(const std::vector<TrialResult>& results,
 
 void printTables(std::ostream& os, const std::vector<TrialResult>& results,
                  const std::vector<GroupMean>& means, const Baselines& baselines) {
-  os << "Per trial: RMSE total / heading / inclination, max total [deg]\n";
+  os << "Per trial: RMSE total / heading / inclination, max total [deg]; for filters that have\n"
+        "them the mean normalised innovation squared per degree of freedom of the tilt and\n"
+        "heading updates (about 1 when the filter's covariance is honest)\n";
   std::string last;
   for (const auto& r : results) {
     if (r.trial != last) {
@@ -124,10 +130,15 @@ void printTables(std::ostream& os, const std::vector<TrialResult>& results,
       }
     }
     char buf[200];
-    std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f %7.2f\n", r.filter.c_str(),
+    std::snprintf(buf, sizeof(buf), "  %-40s %7.2f %7.2f %7.2f %7.2f", r.filter.c_str(),
                   deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination),
                   deg(r.max.total));
     os << buf;
+    if (std::isfinite(r.tilt_nis) || std::isfinite(r.heading_nis)) {
+      std::snprintf(buf, sizeof(buf), "   NIS tilt %.2f heading %.2f", r.tilt_nis, r.heading_nis);
+      os << buf;
+    }
+    os << "\n";
   }
   os << "\nPer group: mean of per-trial RMSE, total / heading / inclination [deg]\n";
   last.clear();
@@ -183,13 +194,15 @@ void writeResultsCsv(const std::string& dir, const std::vector<TrialResult>& res
   {
     std::ostringstream f;
     f << "trial,filter,total_rmse_deg,heading_rmse_deg,inclination_rmse_deg,total_max_deg,"
-         "heading_max_deg,inclination_max_deg,tilt_excursion_s,scored_samples,rows\n";
+         "heading_max_deg,inclination_max_deg,tilt_excursion_s,scored_samples,rows,tilt_nis,"
+         "heading_nis\n";
     for (const auto& r : results) {
       f << csvField(r.trial) << "," << csvField(r.filter) << ","
         << fmt("%.4f,%.4f,%.4f", deg(r.rmse.total), deg(r.rmse.heading), deg(r.rmse.inclination))
         << ","
         << fmt("%.4f,%.4f,%.4f", deg(r.max.total), deg(r.max.heading), deg(r.max.inclination))
-        << "," << fmt1("%.3f", r.tilt_excursion_s) << "," << r.scored << "," << r.rows << "\n";
+        << "," << fmt1("%.3f", r.tilt_excursion_s) << "," << r.scored << "," << r.rows << ","
+        << fmt1("%.4f", r.tilt_nis) << "," << fmt1("%.4f", r.heading_nis) << "\n";
     }
     writeFile((fs::path(dir) / "results.csv").string(), f.str());
   }
@@ -226,7 +239,9 @@ void writeResultsJson(const std::string& dir, const std::vector<TrialResult>& re
                              {"inclination_max_deg", deg(r.max.inclination)},
                              {"tilt_excursion_s", r.tilt_excursion_s},
                              {"scored_samples", r.scored},
-                             {"rows", r.rows}});
+                             {"rows", r.rows},
+                             {"tilt_nis", jsonNumber(r.tilt_nis)},
+                             {"heading_nis", jsonNumber(r.heading_nis)}});
     for (const auto& m : means)
       j["groups"].push_back({{"group", m.group},
                              {"filter", m.filter},
@@ -331,6 +346,30 @@ HtmlTable groupTable(const std::vector<GroupMean>& means, const ReportAxes& axes
   return gt;
 }
 
+/// The filters' mean normalised innovation squared per degree of freedom, tilt / heading, per
+/// trial; empty when no filter reports them.
+HtmlTable innovationTable(const std::vector<TrialResult>& results, const ReportAxes& axes) {
+  HtmlTable t;
+  t.caption = "Mean normalised innovation squared per degree of freedom, tilt / heading (1 for an "
+              "honest covariance)";
+  std::vector<std::string> filters;
+  for (const auto& r : results)
+    if (std::isfinite(r.tilt_nis) || std::isfinite(r.heading_nis)) addUnique(filters, r.filter);
+  if (filters.empty()) return t;
+  t.header = {"trial"};
+  for (const auto& f : filters) t.header.push_back(f);
+  for (const auto& trial : axes.trials) {
+    std::vector<HtmlCell> row(filters.size() + 1);
+    row[0].text = trial;
+    for (const auto& r : results)
+      if (r.trial == trial && indexOf(filters, r.filter) < filters.size())
+        row[indexOf(filters, r.filter) + 1] = {fmt("%.2f / %.2f", r.tilt_nis, r.heading_nis, 0),
+                                               false, true, false};
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
 /// Rows = trials, columns = every filter and baseline, as groupTable.
 HtmlTable trialTable(const std::vector<TrialResult>& results, const Baselines& baselines,
                      const ReportAxes& axes) {
@@ -403,6 +442,11 @@ void writeReport(const std::string& dir, const std::vector<TrialResult>& results
                       group_pages));
   page.h2("Per trial");
   page.raw(toHtml(trialTable(results, baselines, axes)));
+  const HtmlTable nis = innovationTable(results, axes);
+  if (!nis.rows.empty()) {
+    page.h2("Self-consistency");
+    page.raw(toHtml(nis));
+  }
   page.h2("Error over time");
   page.paragraph(
       "Total orientation error of each filter, the maximum of each plotted bin; gaps where no "

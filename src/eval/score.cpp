@@ -149,6 +149,9 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
     errors.push_back(orientationError(row.q_nb, ref.q));
   });
   r.rows = static_cast<std::size_t>(sum.rows);
+  const auto nis = filter->innovations();
+  r.tilt_nis = nis.tilt_nis;
+  r.heading_nis = nis.heading_nis;
   summarise(t, errors, scored_rows, o, r);
   return r;
 }

@@ -57,6 +57,17 @@ class Adapter final : public AnyFilter {
     if constexpr (std::is_same_v<F, Mahony<double>>) return -f_.state().integral;
     return AnyFilter::gyroBias();
   }
+  Innovations innovations() const override {
+    Innovations n;
+    if constexpr (std::is_same_v<F, Qkf<double>>) {
+      const auto& d = f_.diagnostics();
+      n.tilt_updates = d.tilt_updates;
+      n.heading_updates = d.heading_updates;
+      if (d.tilt_updates > 0) n.tilt_nis = d.tilt_nis_mean;
+      if (d.heading_updates > 0) n.heading_nis = d.heading_nis_mean;
+    }
+    return n;
+  }
   const parts::SampleClock<double>::State* sampleClock() const override {
     if constexpr (std::is_same_v<F, Qkf<double>>) return &f_.state().clock;
     return nullptr;

@@ -3,6 +3,7 @@
 // taken on the samples with movement = 1 (or a named mask column) and a valid reference.
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,6 +43,9 @@ struct TrialResult {
   /// Longest stretch of scored samples with the inclination error above EvalOptions::tilt_limit
   /// [s].
   double tilt_excursion_s = 0;
+  /// The filter's mean normalised innovation squared per degree of freedom over the trial, of
+  /// its tilt and heading updates (NaN for filters without them; about 1 when consistent).
+  double tilt_nis = std::nan(""), heading_nis = std::nan("");
   std::vector<double> t, total, heading, inclination;  ///< decimated error series [s], [rad]
 };
 

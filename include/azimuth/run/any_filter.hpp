@@ -29,6 +29,13 @@ class AnyFilter {
   /// The filter's own sample clock (parts/sample_clock.hpp), for a filter that keeps one and
   /// flags its gaps itself (qkf); nullptr for the others, whose gaps the caller detects.
   virtual const parts::SampleClock<double>::State* sampleClock() const { return nullptr; }
+  /// Mean normalised innovation squared per degree of freedom of the tilt and heading updates
+  /// since the start, and their counts; NaN (count 0) for filters without them.
+  struct Innovations {
+    double tilt_nis = std::nan(""), heading_nis = std::nan("");
+    long tilt_updates = 0, heading_updates = 0;
+  };
+  virtual Innovations innovations() const { return {}; }
   virtual void reset() = 0;
   virtual std::string name() const = 0;
   /// The parameters in effect, as name -> value (SI units).

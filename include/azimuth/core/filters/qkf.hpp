@@ -143,6 +143,10 @@ struct QkfState {
 template <typename T>
 struct QkfDiagnostics {
   std::uint32_t flags = 0;
+  /// Means of the normalised innovations squared since the start, per degree of freedom (the
+  /// tilt update has 2, the heading 1), and their counts: a consistent filter's means are 1.
+  T tilt_nis_mean = T(0), heading_nis_mean = T(0);
+  std::uint32_t tilt_updates = 0, heading_updates = 0;
   bool rest = false;
   bool acc_rejected = false;
   bool mag_rejected = false;
@@ -499,10 +503,13 @@ std::uint32_t Qkf<T>::tiltStep() {
   const T tau =
       t.warming_up ? s.tilt.elapsed * TiltMeasurement<T>::kWarmupSlope : params_.acc_lowpass_tau;
   const T r_lag = T(2) * (iv.q_att / di) * tau * tau / di;
-  if (s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
-                      t.learn_bias && !iv.blind))
-    return flags | kStatusTiltUpdate;
-  return flags | kStatusNumericalError;
+  if (!s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
+                       t.learn_bias && !iv.blind))
+    return flags | kStatusNumericalError;
+  ++diag_.tilt_updates;
+  diag_.tilt_nis_mean +=
+      (T(0.5) * s.kf.tilt_nis - diag_.tilt_nis_mean) / static_cast<T>(diag_.tilt_updates);
+  return flags | kStatusTiltUpdate;
 }
 
 /// The magnetic field: reference and disturbance (parts/mag_reference.hpp), hard iron
@@ -552,6 +559,9 @@ std::uint32_t Qkf<T>::headingStep(const Vec3<T>& h_n) {
   const T r =
       h.r * (coeffs_.interval_dt * iv.mag_dt > T(0) ? coeffs_.interval_dt / iv.mag_dt : T(1));
   if (!s.kf.headingUpdate(h.y, h.hx, h.hy, r)) return flags | kStatusNumericalError;
+  ++diag_.heading_updates;
+  diag_.heading_nis_mean +=
+      (s.kf.heading_nis - diag_.heading_nis_mean) / static_cast<T>(diag_.heading_updates);
   s.heading_known = true;
   return flags | kStatusHeadingUpdate;
 }

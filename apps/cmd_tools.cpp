@@ -16,7 +16,7 @@ struct SimulateArgs {
   std::string scenario, raw_out = "raw.csv", truth_out;
   unsigned seed = 1;
   double duration = 0;
-  int zoo_count = 36;
+  int zoo_count = azimuth::sim::kZooMembers;
 };
 struct FiltersArgs {
   bool markdown = false, status = false;

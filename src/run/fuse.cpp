@@ -68,8 +68,11 @@ FusedRow Fuser::next(const io::ImuSample& s) {
   if (gap) {
     row.status |= kStatusGap;
     ++sum_.gaps;
-    sum_.gap_s += dt - nominal;
-    if (nominal > 0) sum_.lost_rows += std::max(0L, std::lround(dt / nominal) - 1);
+    // A filter's own clock knows the gap's length (it may be reported a sample late, once the
+    // samples after a stall showed it was not a burst of delayed ones).
+    const double lost = own ? own->last_gap : dt - nominal;
+    sum_.gap_s += lost;
+    if (nominal > 0) sum_.lost_rows += std::max(0L, std::lround(lost / nominal));
   }
   sum_.period_s =
       options_.rate_hz > 0 ? 1.0 / options_.rate_hz : (own ? own->nominal : clock_.nominal);

@@ -85,15 +85,21 @@ Motion handheldMotion(const ZooMember& m, std::mt19937& rng, double rest, double
   std::uniform_real_distribution<double> u(0, 1);
   Motion mo;
   mo.vibration_b = [](double) -> V { return V::Zero(); };
-  const bool fast = m.motion == "handheld-fast";
+  // Fast rotation (the consumer members): turns of the wrist and arm through a few hundred
+  // degrees at up to several hundred deg/s about every axis.
+  const bool spin = m.motion == "fast-rotation" || m.motion == "fast-rotation-breaks";
+  const bool fast = m.motion == "handheld-fast" || spin;
   const double amp = deg2rad(fast ? 60.0 : 40.0);
-  const double f_hi = fast ? 1.2 : 0.4;
-  const auto yaw = wander(rng, deg2rad(180.0), 0.02, fast ? 0.5 : 0.15);
+  const double f_hi = spin ? 0.8 : fast ? 1.2 : 0.4;
+  const auto yaw = wander(rng, deg2rad(spin ? 300.0 : 180.0), 0.02,
+                          spin   ? 0.35
+                          : fast ? 0.5
+                                 : 0.15);
   const auto pitch = wander(rng, amp, 0.05, f_hi);
   const auto roll = wander(rng, amp, 0.05, f_hi);
   // Motion time: advances (smoothly gated) only while moving; with breaks, 8 s moving and 4 s
   // resting in turn.
-  const bool breaks = m.motion == "breaks";
+  const bool breaks = m.motion == "breaks" || m.motion == "fast-rotation-breaks";
   auto gate = [=](double t) {
     const double g = smoothStep(t, rest, 2.0);
     if (!breaks || t < rest) return g;
@@ -254,7 +260,8 @@ Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0, 1);
   const double rest = 2.0 + 3.0 * u(rng);  // every motion starts at rest for 2-5 s
   const double yaw0 = 2 * kPi<double> * u(rng);
-  if (m.motion == "handheld-slow" || m.motion == "handheld-fast" || m.motion == "breaks")
+  if (m.motion == "handheld-slow" || m.motion == "handheld-fast" || m.motion == "breaks" ||
+      m.motion == "fast-rotation" || m.motion == "fast-rotation-breaks")
     return handheldMotion(m, rng, rest, yaw0);
   if (m.motion == "slow-turn") return slowTurnMotion(rng, rest, yaw0);
   if (m.motion == "vehicle") return vehicleMotion(m, rng, rest, yaw0);
@@ -274,8 +281,51 @@ const Unit kUnits[] = {{"uT", 1},  {"nT", 1000}, {"G", 0.01},
 
 }  // namespace
 
+namespace {
+// Members kRandomMembers + 1 ... : consumer-grade gyros under fast rotation, each with gyro scale
+// errors of 0.5-2 % per axis, axis misalignments of 0.5-1 deg and its magnetometer sampled 1-3 ms
+// before or after its gyro: the errors of fast motion that the heading must be corrected for.
+ZooMember consumerMember(unsigned seed, int index) {
+  ZooMember m;
+  m.index = index;
+  m.seed = seed * 7919u + static_cast<unsigned>(index) * 104729u + 17u;
+  std::mt19937 rng(m.seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  m.motion = index % 2 ? "fast-rotation" : "fast-rotation-breaks";
+  const double rates[] = {100, 200, 286, 400};
+  m.rate_hz = rates[static_cast<int>(4 * u(rng)) % 4];
+  m.duration_s = 90;
+  m.field.magnitude_uT = 25 + 35 * u(rng);
+  m.field.dip_deg = 20 + 50 * u(rng);
+  m.mag_per_uT = 1;
+  m.gyr_noise_dps = logUniform(rng, 0.005, 0.015);
+  m.acc_noise = logUniform(rng, 100e-6, 300e-6) * kStandardGravity<double>;
+  m.mag_noise_uT = logUniform(rng, 0.03, 0.2);
+  for (int k = 0; k < 3; ++k) m.gyr_bias_dps(k) = -0.5 + u(rng);
+  m.gyr_scale_error = 0.02;
+  m.gyr_scale_floor = 0.005;
+  m.gyr_misalignment_deg = 1.0;
+  m.gyr_misalignment_floor_deg = 0.5;
+  m.mag_skew_s = (1e-3 + 2e-3 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+  m.acc_scale_error = 0.005 * u(rng);
+  m.acc_offset = 0.03 * u(rng);
+  m.mag_soft_iron = 0.01 * u(rng);
+  m.mag_hard_iron = 0.005 * u(rng);
+  m.gyr_range_dps = 2000;
+  char name[96];
+  std::snprintf(name, sizeof(name), "%02d_%s_%.0fhz_consumer", m.index, m.motion.c_str(),
+                m.rate_hz);
+  m.name = name;
+  return m;
+}
+}  // namespace
+
 std::vector<ZooMember> zooMembers(unsigned seed, int count) {
   std::vector<ZooMember> out;
+  for (int i = kRandomZooMembers; i < count; ++i) out.push_back(consumerMember(seed, i + 1));
+  if (count > kRandomZooMembers) count = kRandomZooMembers;
+  std::vector<ZooMember> consumer = std::move(out);
+  out.clear();
   for (int i = 0; i < count; ++i) {
     ZooMember m;
     m.index = i + 1;
@@ -320,6 +370,7 @@ std::vector<ZooMember> zooMembers(unsigned seed, int count) {
     m.name = name;
     out.push_back(m);
   }
+  out.insert(out.end(), consumer.begin(), consumer.end());
   return out;
 }
 
@@ -342,8 +393,22 @@ SensorErrors drawSensorErrors(const ZooMember& m, std::mt19937& rng) {
   };
   SensorErrors e;
   e.Mg = Mat3<double>::Identity();
-  for (int i = 0; i < 3; ++i) e.Mg(i, i) += m.gyr_scale_error * (2 * u(rng) - 1);
-  e.Mg += smallMatrix(deg2rad(m.gyr_misalignment_deg));
+  if (m.gyr_scale_floor > 0) {
+    // Errors of a size between the floor and the maximum, of either sign.
+    const auto sized = [&](double lo, double hi) {
+      const double size = lo + (hi - lo) * u(rng);
+      return u(rng) < 0.5 ? -size : size;
+    };
+    for (int i = 0; i < 3; ++i) e.Mg(i, i) += sized(m.gyr_scale_floor, m.gyr_scale_error);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (i != j)
+          e.Mg(i, j) +=
+              sized(deg2rad(m.gyr_misalignment_floor_deg), deg2rad(m.gyr_misalignment_deg));
+  } else {
+    for (int i = 0; i < 3; ++i) e.Mg(i, i) += m.gyr_scale_error * (2 * u(rng) - 1);
+    e.Mg += smallMatrix(deg2rad(m.gyr_misalignment_deg));
+  }
   e.Ma = Mat3<double>::Identity();
   for (int i = 0; i < 3; ++i) e.Ma(i, i) += m.acc_scale_error * (2 * u(rng) - 1);
   e.oa = m.acc_offset * (2 * detail::draw3(u, rng).array() - 1).matrix();
@@ -460,7 +525,10 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
     V acc = e.Ma * f_b + e.oa + sa * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i) acc(i) = quantise(acc(i), acc_lsb);
     const V h = m.magnet_beside ? d.withMagnetBeside(t, h_n) : h_n;
-    V mb = e.soft * q_bn.rotate(h) + e.hard;
+    // A magnetometer sampled mag_skew_s before (positive) or after its gyro sees the attitude of
+    // that time.
+    const Q q_bn_mag = m.mag_skew_s != 0 ? mo.attitude(t - m.mag_skew_s).conjugate() : q_bn;
+    V mb = e.soft * q_bn_mag.rotate(h) + e.hard;
     if (m.magnet_attached) mb += d.attached(t) * d.magnet;
     mb += sm * detail::draw3(n01, rng);
     for (int i = 0; i < 3; ++i) mb(i) = quantise(mb(i), mag_lsb);

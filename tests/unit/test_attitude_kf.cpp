@@ -140,7 +140,8 @@ TEST(AttitudeKf, TiltUpdateIsTwoScalarJosephUpdatesOfTheirConfinedGains) {
         H2(0, 0) = H2(1, 1) = 1;
         H2.rightCols<3>() = J;
         const Eigen::Vector2d yv(y0, y1);
-        const double joint = yv.dot((H2 * P * H2.transpose() + Eigen::Matrix2d::Identity() * r).inverse() * yv);
+        const double joint =
+            yv.dot((H2 * P * H2.transpose() + Eigen::Matrix2d::Identity() * r).inverse() * yv);
         EXPECT_NEAR(kf.tilt_nis, joint, 1e-9 * joint);
       }
     }
@@ -183,7 +184,8 @@ TEST(AttitudeKf, BiasUpdateIsTheOptimalUpdate) {
     Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
     H.rightCols<3>().setIdentity();
     const Mat3<double> Rm = Mat3<double>::Identity() * r;
-    const Eigen::Matrix<double, 6, 3> K = P * H.transpose() * (H * P * H.transpose() + Rm).inverse();
+    const Eigen::Matrix<double, 6, 3> K =
+        P * H.transpose() * (H * P * H.transpose() + Rm).inverse();
     EXPECT_LT((dense(kf) - joseph<3>(P, H, Rm, K)).norm(), 1e-12 * P.norm());
     const V6 dx = K * z;  // the bias estimate is 0
     EXPECT_LT((kf.dx_att - dx.head<3>()).norm(), 1e-12);

@@ -4,8 +4,9 @@
 
 #include <random>
 
+#include "azimuth/core/math/euler.hpp"
 #include "azimuth/core/math/quaternion.hpp"
-#include "azimuth/core/parts/hard_iron.hpp"
+#include "azimuth/core/parts/hard_iron_gate.hpp"
 
 using namespace azimuth;
 using parts::HardIronEstimator;
@@ -97,4 +98,58 @@ TEST(HardIron, ForgetsAnOffsetThatChanged) {
   // And reset() starts afresh.
   est.reset();
   EXPECT_GT(est.fit().offset_sigma, 1e6);
+}
+
+// ---- HardIronGate: the decision -------------------------------------------------------------
+
+namespace {
+using V = Vec3<double>;
+using Gate = parts::HardIronGate<double>;
+using Ref = parts::MagReference<double>;
+
+// 40 Hz intervals of a body turning through all directions in a 50 uT field (dip 60), with an
+// offset attached to the sensor from t_on to t_off; the reference learns the clean field first
+// unless `corrupt` scales the first 20 samples' field by 0.2.
+struct GateRun {
+  bool ever_on = false, on_at_end = false;
+  double first_on = -1;
+};
+GateRun runGate(const V& offset, double t_on, double t_off, bool corrupt) {
+  const double dt = 0.025;
+  const auto rc = Ref::setup(dt);
+  Ref::Params rp;
+  Ref::State ref;
+  Gate::State g;
+  const V h_n(25, 0, 43.3);
+  GateRun out;
+  for (int k = 0; k < 40 * 120; ++k) {
+    const double t = k * dt;
+    const Quaternion<double> q =
+        quatFromEuler(0.7 * t, 0.6 * std::sin(0.3 * t), 0.5 * std::sin(0.23 * t + 1));
+    V m_b = q.conjugate().rotate(h_n);
+    if (corrupt && k < 20) m_b *= 0.2;
+    if (t >= t_on && t < t_off) m_b += offset;
+    const V h_raw = q.rotate(m_b);
+    const V h_corr = g.in_use ? V(h_raw - q.rotate(g.offset_b)) : h_raw;
+    const auto d = Ref::update(rp, rc, ref, h_corr, 0.7, 0.001, dt);
+    const bool was = false;
+    Gate::update(g, ref, rc.k_cur, h_raw, m_b, d.disturbed, was, 0.001, dt);
+    out.ever_on = out.ever_on || g.in_use;
+    if (g.in_use && out.first_on < 0) out.first_on = t;
+  }
+  out.on_at_end = g.in_use;
+  return out;
+}
+}  // namespace
+
+// A magnet attached while turning is found and subtracted; once it is removed the subtraction is
+// dropped; corrupt first samples (the field at a fifth) switch nothing on.
+TEST(HardIronGate, AMagnetIsSubtractedWhileAttachedAndCorruptFirstSamplesAreNotOne) {
+  const auto magnet = runGate(V(12, -8, 5), 40, 80, false);
+  EXPECT_TRUE(magnet.ever_on);
+  EXPECT_GT(magnet.first_on, 40.0);
+  EXPECT_LT(magnet.first_on, 60.0);
+  EXPECT_FALSE(magnet.on_at_end);  // removed at 80 s
+  EXPECT_FALSE(runGate(V::Zero(), 0, 0, false).ever_on);
+  EXPECT_FALSE(runGate(V::Zero(), 0, 0, true).ever_on);
 }

@@ -13,6 +13,7 @@
 #include "azimuth/core/parts/gyro_saturation.hpp"
 #include "azimuth/core/parts/heading_measurement.hpp"
 #include "azimuth/core/parts/mag_reference.hpp"
+#include "azimuth/core/parts/noise_levels.hpp"
 #include "azimuth/core/parts/rest_detector.hpp"
 #include "azimuth/core/parts/sample_clock.hpp"
 #include "azimuth/core/parts/tilt_measurement.hpp"
@@ -66,6 +67,80 @@ TEST(SampleClock, FollowsAJitteredRateFlagsGapsAndRetunesOnARateChange) {
   EXPECT_EQ(gaps, k - 1);
   EXPECT_DOUBLE_EQ(s.nominal, 0.02);
   EXPECT_FALSE(SampleClock<double>::update(s, 0.02).gap);
+}
+
+// A logger that delivers in bursts: a 125 Hz sensor's samples are stamped when they arrive; the
+// link stalls for 0.1-0.6 s now and then, and the samples queued meanwhile arrive 2 ms apart
+// until the queue is empty. No gap; every sample is integrated over about one period, and the
+// integrated time keeps up with the stamps. A stall that is not made up is a gap of its length,
+// reported (unseen, the motion over it unknown) on the first sample that comes at the rate.
+TEST(SampleClock, BurstsAfterAStallAreDeliveryNotGaps) {
+  const double T = 0.008;
+  SampleClock<double>::State s;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> stall(0.1, 0.6);
+  double delivered = 0, blocked_until = 0, t_step = 0;
+  double next_stall = 2.0;
+  for (int k = 1; k < 125 * 60; ++k) {
+    const double taken = k * T;
+    if (taken >= next_stall) {
+      blocked_until = taken + stall(rng);
+      next_stall = blocked_until + 3.0;
+    }
+    const double arrives = std::max({taken, blocked_until, delivered + 0.002});
+    const auto d = SampleClock<double>::update(s, k == 1 ? T : arrives - delivered);
+    EXPECT_TRUE(d.valid);
+    EXPECT_FALSE(d.gap) << "t " << taken;
+    if (k > 1) t_step += d.step;
+    delivered = arrives;
+  }
+  EXPECT_NEAR(t_step, delivered - T, 2 * T);  // the integrated time keeps up with the stamps
+  EXPECT_NEAR(s.nominal, T, 0.01 * T);
+  // A stall of 1 s followed by samples at the rate: a gap of 1 s - T, reported one sample late.
+  EXPECT_FALSE(SampleClock<double>::update(s, 1.0).gap);
+  const auto d = SampleClock<double>::update(s, T);
+  EXPECT_TRUE(d.gap);
+  EXPECT_NEAR(d.unseen, 1.0 - T, 1e-9);
+  EXPECT_DOUBLE_EQ(d.step, T);
+}
+
+// ---- NoiseLevels ----------------------------------------------------------------------------
+
+// The gyro's level grows only when both channels' innovations exceed their spread (a gyro error
+// turns the estimate about every axis); an excess in the heading alone is a magnetometer error
+// (learnt as sigma_e, its variance), in the tilt alone an acceleration: beta stays 1.
+TEST(NoiseLevels, TheGyroIsBlamedOnlyWhenBothChannelsExceed) {
+  using NL = NoiseLevels<double>;
+  const NL::Params p;
+  const auto c = NL::setup(0.025);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n01(0, 1);
+  const auto run = [&](double tilt_scale, double heading_scale) {
+    NL::State s;
+    for (int k = 0; k < 40 * 120; ++k) {  // 120 s of 40 Hz updates
+      const double a = tilt_scale * n01(rng), b = tilt_scale * n01(rng);
+      NL::tilt(p, c, s, 0.5 * (a * a + b * b), 1e-6 * (a * a + b * b), 1e-6);
+      NL::heading(p, c, s, 1e-3 * heading_scale * n01(rng), 1e-6);
+    }
+    return s;
+  };
+  const auto consistent = run(1, 1), mag = run(1, 3), acc = run(3, 1), gyro = run(3, 3);
+  EXPECT_NEAR(consistent.beta(), 1.0, 1e-9);
+  EXPECT_NEAR(mag.beta(), 1.0, 1e-9);
+  EXPECT_NEAR(acc.beta(), 1.0, 1e-9);
+  // Both channels exceed: the gyro is blamed (sigma_e^2 absorbs the heading's share as it learns,
+  // so beta settles at a few, not at the full excess).
+  EXPECT_GT(gyro.beta(), 3.0);
+  // sigma_e^2 learns the heading's excess: 3^2 - 1 of the spread.
+  EXPECT_NEAR(mag.sigma_e2, 8e-6, 2e-6);
+  EXPECT_LT(consistent.sigma_e2, 1e-6);
+  // Off: nothing is learnt.
+  NL::Params off;
+  off.learn = false;
+  NL::State s;
+  NL::heading(off, c, s, 1.0, 1e-6);
+  EXPECT_EQ(s.beta(), 1.0);
+  EXPECT_EQ(s.sigma_e2, 0.0);
 }
 
 // ---- GyroSaturation -------------------------------------------------------------------------

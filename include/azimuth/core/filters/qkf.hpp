@@ -30,6 +30,7 @@
 #include "azimuth/core/parts/heading_measurement.hpp"
 #include "azimuth/core/parts/mag_reference.hpp"
 #include "azimuth/core/parts/measurement_interval.hpp"
+#include "azimuth/core/parts/noise_levels.hpp"
 #include "azimuth/core/parts/part.hpp"
 #include "azimuth/core/parts/rest_detector.hpp"
 #include "azimuth/core/parts/rest_gate.hpp"
@@ -68,6 +69,7 @@ struct QkfParams {
       true;  ///< down-weight, and for a bounded time reject, sustained accelerations
   bool mag_rejection = true;  ///< reject a field whose norm or dip departs from the reference
   bool hard_iron = true;      ///< estimate and subtract a magnet attached to the sensor
+  bool learn_noise = true;    ///< learn the noise levels from the innovations (self-consistency)
   /// Heading errors of the magnetometer that are not noise [rad]: residual calibration errors,
   /// nearby iron. Innovations beyond it are weighted down (Cauchy) and, persisting while the field
   /// is clean, make the filter re-acquire its heading. 0 = plain Kalman weights.
@@ -75,7 +77,7 @@ struct QkfParams {
 
   static const auto& table() {
     using P = QkfParams;
-    static constexpr ParamTable<P, 15> t{{
+    static constexpr ParamTable<P, 16> t{{
         AZ_PARAM_DEG(P, gyr_noise, "gyr_noise_deg", "deg/s/sqrt(Hz)", 1e-5, 10, false, false,
                      "gyro white-noise density"),
         AZ_PARAM(P, gyr_scale_noise, "1/sqrt(Hz)", 1e-6, 0.1, true, true,
@@ -99,6 +101,8 @@ struct QkfParams {
         AZ_SWITCH(P, acc_rejection, false, "down-weight and reject sustained accelerations"),
         AZ_SWITCH(P, mag_rejection, false, "reject a field whose norm or dip changed"),
         AZ_SWITCH(P, hard_iron, false, "estimate and subtract a magnet attached to the sensor"),
+        AZ_SWITCH(P, learn_noise, false,
+                  "learn the noise levels from the innovations (a worse gyro is trusted less)"),
         AZ_PARAM_DEG(P, heading_error, "heading_error_deg", "deg", 0.1, 45, true, true,
                      "non-white magnetometer heading error (robust weight); 0 = off"),
     }};
@@ -118,6 +122,7 @@ struct QkfCoefficients {
   parts::Setup<parts::TiltMeasurement<T>> tilt;
   parts::Setup<parts::MagReference<T>> mag;
   parts::Setup<parts::HeadingMeasurement<T>> heading;
+  parts::Setup<parts::NoiseLevels<T>> noise;
   typename parts::GyroSaturation<T>::Params saturation;
 };
 
@@ -133,6 +138,7 @@ struct QkfState {
   typename parts::MagReference<T>::State mag;
   typename parts::HardIronGate<T>::State hard_iron;
   typename parts::HeadingMeasurement<T>::State heading;
+  typename parts::NoiseLevels<T>::State noise;
   Vec3<T> last_w = Vec3<T>::Zero();  ///< last bias-corrected rate [rad/s] (held over a dropout)
   std::uint32_t decisions = 0;       ///< status bits of the last measurement interval
   bool mag_disturbed = false;        ///< the last interval's field failed the reference test
@@ -169,6 +175,8 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   static constexpr T kMaxMeasurementRate = T(40);
   /// Initial tilt uncertainty [rad], and its floor while the low-pass warms up.
   static constexpr T kInitTiltSigma = deg2rad(T(10));
+  /// A start of up to this long may be corrupt [s] (a sensor settling, a logger's first rows).
+  static constexpr T kStartCorruptTime = T(0.1);
   /// Initial heading uncertainty with a magnetometer [rad]; without one, pi.
   static constexpr T kInitHeadingSigma = deg2rad(T(10));
   static constexpr T kUnknownSigma = kPi<T>;
@@ -220,7 +228,8 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
                       std::uint32_t flags);
   std::uint32_t skip(T dt, std::uint32_t flags);
   std::uint32_t strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
-                          const SampleUse<T>& use, bool gap, T dt);
+                          const SampleUse<T>& use,
+                          const typename parts::SampleClock<T>::Decision& clock, T dt);
   std::uint32_t sampleFlags(const SampleUse<T>& use) const;
   // The steps of measure(), at the end of an interval, in order.
   std::uint32_t measure();
@@ -277,6 +286,8 @@ void Qkf<T>::setup(T dt) {
   c.heading.p.declination = p.declination;
   c.heading.p.error_scale = p.heading_error;
   c.heading.c = HeadingMeasurement<T>::setup(c.heading.p, di);
+  c.noise.p.learn = p.learn_noise;
+  c.noise.c = NoiseLevels<T>::setup(di);
   c.saturation.range = p.gyr_range;
   if (c.ready) TiltMeasurement<T>::adapt(c.tilt.c, state_.tilt);
   c.ready = true;
@@ -315,7 +326,7 @@ std::uint32_t Qkf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
   if (clock.retune || !coeffs_.ready) setup(s.clock.nominal > T(0) ? s.clock.nominal : T(0.01));
   if (!s.initialised) return start(acc_b, mag_b, use, flags);
   if (!clock.valid) return skip(dt, flags);
-  flags |= strapdown(gyr_b, acc_b, mag_b, use, clock.gap, dt);
+  flags |= strapdown(gyr_b, acc_b, mag_b, use, clock, clock.step);
   if (s.interval.samples >= coeffs_.interval || s.interval.gap) {
     const std::uint32_t m = measure();
     flags |= m & kEventFlags;
@@ -367,7 +378,8 @@ std::uint32_t Qkf<T>::skip(T dt, std::uint32_t flags) {
 /// clipped or missing gyro, a gap: parts/unseen_rotation.hpp).
 template <typename T>
 std::uint32_t Qkf<T>::strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
-                                const SampleUse<T>& use, bool gap, T dt) {
+                                const SampleUse<T>& use,
+                                const typename parts::SampleClock<T>::Decision& clock, T dt) {
   using namespace parts;
   State& s = state_;
   std::uint32_t flags = 0;
@@ -386,8 +398,12 @@ std::uint32_t Qkf<T>::strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, cons
       flags |= kStatusGyrSaturated;
     }
   }
+  // A gap: bridged over dt, or (a long one, reported a sample late) over the unseen time before
+  // this sample's own dt.
+  const bool gap = clock.gap;
+  const T gap_time = clock.unseen > T(0) ? clock.unseen : dt;
   const auto unseen =
-      UnseenRotation<T>::update(s.unseen, blind, blind_rate2, gap, w.squaredNorm(), dt);
+      UnseenRotation<T>::update(s.unseen, blind, blind_rate2, gap, w.squaredNorm(), gap_time);
   MeasurementInterval<T>& iv = s.interval;
   iv.blind = iv.blind || unseen.blind;
   iv.restart = iv.restart || unseen.restart;
@@ -395,13 +411,18 @@ std::uint32_t Qkf<T>::strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, cons
     iv.gap = true;
     flags |= kStatusGap;
   }
-  // Over a gap the rate is known at both ends only: the trapezoid of the two is the best guess
-  // of the rotation (exact at a constant rate, about zero for an oscillation that turned back).
-  const Mat3<T> R = s.kf.integrate(gap ? Vec3<T>(T(0.5) * (w + s.last_w)) : w, dt);
+  // Over a gap the rate is known at both ends only: the trapezoid of the two, for as long as a
+  // rate keeps (UnseenRotation::rotationTime), is the best guess of the rotation: exact at a
+  // constant rate over a short gap; over a long one no rate is extrapolated beyond its memory.
+  // A long gap's unseen time and this sample's own dt turn about the same axis: one rotation.
+  const bool unseen_gap = clock.unseen > T(0);
+  const T bridge =
+      UnseenRotation<T>::rotationTime(unseen_gap ? clock.unseen : dt) + (unseen_gap ? dt : T(0));
+  const Mat3<T> R = s.kf.integrate(gap ? Vec3<T>(T(0.5) * (w + s.last_w) * (bridge / dt)) : w, dt);
   s.last_w = w;
   const T n2 = params_.gyr_noise * params_.gyr_noise +
                params_.gyr_scale_noise * params_.gyr_scale_noise * w.squaredNorm();
-  iv.add(R, dt, n2 * dt + unseen.extra_var, use.gyr && !saturated ? &gyr_b : nullptr,
+  iv.add(R, dt, n2 * dt, unseen.extra_var, use.gyr && !saturated ? &gyr_b : nullptr,
          use.acc ? &acc_b : nullptr, use.mag ? &mag_b : nullptr, s.rest.acc_lp);
   return flags;
 }
@@ -438,9 +459,13 @@ std::uint32_t Qkf<T>::measure() {
 template <typename T>
 std::uint32_t Qkf<T>::predict() {
   State& s = state_;
-  const auto& iv = s.interval;
+  auto& iv = s.interval;
+  // The gyro's noise at the level learnt (parts/noise_levels.hpp); what gaps and a blind gyro
+  // left unknown as it is.
+  iv.q_att = s.noise.beta() * iv.q_gyro + iv.q_unseen;
   s.kf.predictCovariance(iv.G, iv.q_att, coeffs_.phi, coeffs_.q_bias);
   if (iv.restart) parts::TiltMeasurement<T>::restart(s.tilt);
+  if (iv.restart && iv.gap) parts::MagReference<T>::forget(s.mag);  // the field was not seen
   s.kf.capAttitudeVariance(kUnknownSigma * kUnknownSigma);
   if (iv.gap || iv.restart) renew(s.rest);
   return 0;
@@ -485,9 +510,12 @@ std::uint32_t Qkf<T>::tiltStep() {
     flags |= kStatusTiltReacquired;
   }
   if (t.warming_up) {
-    // While the low-pass warms up the tilt is uncertain, and so is the heading measured with
-    // it: neither settles before the tilt has.
-    const T floor = kInitTiltSigma * kInitTiltSigma;
+    // The first kStartCorruptTime of samples may be corrupt; the warm-up low-pass weighs them
+    // (T_c / t)^2 at time t (parts/tilt_measurement.hpp): the tilt, and the heading measured
+    // with it, keep that share of the initial uncertainty.
+    const T ratio = kStartCorruptTime / std::max(kStartCorruptTime, s.tilt.elapsed);
+    const T share = ratio * ratio;
+    const T floor = kInitTiltSigma * kInitTiltSigma * share * share;
     for (int i = 0; i < 3; ++i) s.kf.A(i, i) = std::max(s.kf.A(i, i), floor);
   }
   diag_.tilt_weight = t.weight;
@@ -502,13 +530,20 @@ std::uint32_t Qkf<T>::tiltStep() {
   // attitude of variance q tau, correlated over tau, white-equivalent to 2 q tau^2 / dt.
   const T tau =
       t.warming_up ? s.tilt.elapsed * TiltMeasurement<T>::kWarmupSlope : params_.acc_lowpass_tau;
-  const T r_lag = T(2) * (iv.q_att / di) * tau * tau / di;
+  const T q_rate = iv.q_att / di;  // [rad^2/s], as predict() used it
+  const T r_lag = T(2) * q_rate * tau * tau / di;
   if (!s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
                        t.learn_bias && !iv.blind))
     return flags | kStatusNumericalError;
+  // The innovation's own variance: the low-passed white noise (N^2 / 2 tau), the linear
+  // acceleration the norm shows, the attitude's random walk over the low-pass's memory (q tau).
+  const T r_own = (t.r - t.r_excess) * (coeffs_.interval_dt / di) * di / (T(2) * tau) + t.r_excess +
+                  q_rate * tau;
+  const T nis =
+      parts::NoiseLevels<T>::tilt(coeffs_.noise.p, coeffs_.noise.c, s.noise, T(0.5) * s.kf.tilt_nis,
+                                  t.y.squaredNorm(), tilt_var + r_own);
   ++diag_.tilt_updates;
-  diag_.tilt_nis_mean +=
-      (T(0.5) * s.kf.tilt_nis - diag_.tilt_nis_mean) / static_cast<T>(diag_.tilt_updates);
+  diag_.tilt_nis_mean += (nis - diag_.tilt_nis_mean) / static_cast<T>(diag_.tilt_updates);
   return flags | kStatusTiltUpdate;
 }
 
@@ -559,9 +594,10 @@ std::uint32_t Qkf<T>::headingStep(const Vec3<T>& h_n) {
   const T r =
       h.r * (coeffs_.interval_dt * iv.mag_dt > T(0) ? coeffs_.interval_dt / iv.mag_dt : T(1));
   if (!s.kf.headingUpdate(h.y, h.hx, h.hy, r)) return flags | kStatusNumericalError;
+  const T nis = parts::NoiseLevels<T>::heading(coeffs_.noise.p, coeffs_.noise.c, s.noise,
+                                               s.kf.last_y, s.kf.last_s);
   ++diag_.heading_updates;
-  diag_.heading_nis_mean +=
-      (s.kf.heading_nis - diag_.heading_nis_mean) / static_cast<T>(diag_.heading_updates);
+  diag_.heading_nis_mean += (nis - diag_.heading_nis_mean) / static_cast<T>(diag_.heading_updates);
   s.heading_known = true;
   return flags | kStatusHeadingUpdate;
 }

@@ -43,6 +43,7 @@ struct AttitudeKf {
   Mat3<T> A = Mat3<T>::Zero(), B = Mat3<T>::Zero(), C = Mat3<T>::Zero();
   Vec3<T> dx_att = Vec3<T>::Zero(), dx_bias = Vec3<T>::Zero();  ///< corrections not yet applied
   T tilt_nis = T(0), heading_nis = T(0);  ///< y^T S^-1 y of the last tilt and heading updates
+  T last_y = T(0), last_s = T(0);         ///< innovation and its variance of the last scalar update
 
   /// Starts at q with attitude variances (tilt, tilt, heading) [rad^2] and bias variance
   /// [rad^2/s^2].
@@ -73,10 +74,9 @@ struct AttitudeKf {
     const Mat3<T> Bpre = B - G * C;
     const Mat3<T> M = G * B.transpose() + Bpre * G.transpose();
     // M is symmetric in exact arithmetic; its two halves are averaged.
-    const T qa = q_att;
-    A(0, 0) -= M(0, 0) - qa;
-    A(1, 1) -= M(1, 1) - qa;
-    A(2, 2) -= M(2, 2) - qa;
+    A(0, 0) -= M(0, 0) - q_att;
+    A(1, 1) -= M(1, 1) - q_att;
+    A(2, 2) -= M(2, 2) - q_att;
     A(0, 1) = A(1, 0) = A(0, 1) - T(0.5) * (M(0, 1) + M(1, 0));
     A(0, 2) = A(2, 0) = A(0, 2) - T(0.5) * (M(0, 2) + M(2, 0));
     A(1, 2) = A(2, 1) = A(1, 2) - T(0.5) * (M(1, 2) + M(2, 1));
@@ -160,6 +160,8 @@ struct AttitudeKf {
         }
     for (int i = 0; i < 6; ++i)
       if ((mask >> i) & 1u) dx(i) += u[i] * inv * y;
+    last_y = y;
+    last_s = s;
     return y * y * inv;
   }
 

@@ -7,6 +7,7 @@
 // and kRadiusTolerance, relative to the norm) and either the raw field fails the test or the
 // offset is significant (above kMinOffset) with a disturbance seen within kSuspectTime. It is
 // dropped when the corrected field fails the test while the raw one passes: the magnet is gone.
+// Nothing is decided while the reference is warming up (corrupt first samples are not a magnet).
 #pragma once
 
 #include "azimuth/core/parts/hard_iron.hpp"
@@ -54,16 +55,20 @@ struct HardIronGate {
     s.raw_norm += k_cur * (rn - s.raw_norm);
     s.raw_sin_dip += k_cur * (h_raw.z() / rn - s.raw_sin_dip);
     const T n = ref.ref_norm;
+    // While the reference is still being learnt (its warm-up) a raw field off it is no evidence
+    // of a magnet: the first samples may be corrupt, and the reference learns from them.
+    const bool warming_up = ref.elapsed < MagReference<T>::kWarmupTime;
     const bool raw_disturbed =
-        std::fabs(s.raw_norm - n) > MagReference<T>::kNormThreshold * n ||
-        (tilt_sigma < kMaxTiltSigma &&
-         MagReference<T>::departs(s.raw_norm, s.raw_sin_dip, n, ref.ref_sin_dip));
+        !warming_up && (std::fabs(s.raw_norm - n) > MagReference<T>::kNormThreshold * n ||
+                        (tilt_sigma < kMaxTiltSigma &&
+                         MagReference<T>::departs(s.raw_norm, s.raw_sin_dip, n, ref.ref_sin_dip)));
     // A magnet arriving after a clean spell longer than the fit's memory: fit anew.
     if (raw_disturbed && !s.in_use && s.raw_clean_time > kFitTau) s.fit.reset();
-    s.raw_clean_time = raw_disturbed ? T(0) : s.raw_clean_time + dt;
-    s.raw_disturbed_age = raw_disturbed || was_disturbed ? T(0) : s.raw_disturbed_age + dt;
     s.fit.setScale(n);
     s.fit.update(mag_b, kFitTau, dt);
+    if (warming_up) return;
+    s.raw_clean_time = raw_disturbed ? T(0) : s.raw_clean_time + dt;
+    s.raw_disturbed_age = raw_disturbed || was_disturbed ? T(0) : s.raw_disturbed_age + dt;
     const auto f = s.fit.fit();
     const bool fit_ok = f.offset_sigma < kMaxSigma * n && f.residual_rms < kMaxResidual * n &&
                         std::fabs(f.radius - n) < kRadiusTolerance * n;

@@ -32,8 +32,10 @@ struct MagReference {
   static constexpr T kMaxRejectTime = T(60);             ///< [s]
   /// Smallest cos(dip) used to scale the dip threshold (near the magnetic poles).
   static constexpr T kMinCosDip = T(0.1);
-  /// The dip's band widens by this many tilt sigmas.
+  /// The dip's band widens by this many tilt sigmas, of a tilt sigma of at most kMaxTiltSigma
+  /// [rad]: a tilt being re-acquired (after a gap) does not open the band to any field.
   static constexpr T kTiltSigmas = T(3);
+  static constexpr T kMaxTiltSigma = deg2rad(T(2));
 
   struct Params {
     bool rejection = true;  ///< false: learn the reference, reject nothing
@@ -47,6 +49,7 @@ struct MagReference {
     T cur_norm = T(0), cur_sin_dip = T(0);  ///< the low-passed current field
     T cand_norm = T(0), cand_sin_dip = T(0), cand_time = T(0);
     T elapsed = T(0), clean_time = T(0), reject_time = T(0);
+    bool restart_current = false;  ///< the current field starts again from the next sample
   };
   struct Decision {
     bool disturbed = false;  ///< do not fuse this sample
@@ -58,12 +61,22 @@ struct MagReference {
             T(1) - fmath::exp(-dt / kCurrentTau)};
   }
 
+  /// The attitude is lost (a long gap, a blind gyro): the low-passed current field, held in n
+  /// with the old attitude, starts again from the next sample, and the field is fused only once
+  /// it has been clean for kCleanTime, as after a disturbance: what the field was doing over the
+  /// gap is unknown, and a field re-acquired at once would be believed whatever it is.
+  static void forget(State& s) {
+    s.restart_current = s.known;
+    if (s.elapsed >= kWarmupTime) s.clean_time = T(0);
+  }
+
   /// True when (norm, sin dip) departs from the reference (ref_n, ref_s); tilt_sigma [rad], the
   /// filter's tilt uncertainty, widens the dip's band (the dip is measured with that tilt).
   static bool departs(T norm, T sin_dip, T ref_n, T ref_s, T tilt_sigma = T(0)) {
     const T cos_dip = std::max(kMinCosDip, std::sqrt(std::max(T(0), T(1) - ref_s * ref_s)));
     return std::fabs(norm - ref_n) > kNormThreshold * ref_n ||
-           std::fabs(sin_dip - ref_s) > (kDipThreshold + kTiltSigmas * tilt_sigma) * cos_dip;
+           std::fabs(sin_dip - ref_s) >
+               (kDipThreshold + kTiltSigmas * std::min(tilt_sigma, kMaxTiltSigma)) * cos_dip;
   }
 
   /// h_n: the field in n (any unit); rate [rad/s]: |w| of the body; tilt_sigma [rad]; dt [s].
@@ -80,6 +93,11 @@ struct MagReference {
       s.ref_norm = s.cur_norm = s.cand_norm = norm;
       s.ref_sin_dip = s.cur_sin_dip = s.cand_sin_dip = sin_dip;
       s.known = true;
+    }
+    if (s.restart_current) {
+      s.cur_norm = norm;
+      s.cur_sin_dip = sin_dip;
+      s.restart_current = false;
     }
     s.cur_norm += c.k_cur * (norm - s.cur_norm);
     s.cur_sin_dip += c.k_cur * (sin_dip - s.cur_sin_dip);

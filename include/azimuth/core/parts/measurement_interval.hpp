@@ -14,9 +14,11 @@ namespace azimuth::parts {
 template <typename T>
 struct MeasurementInterval {
   int samples = 0;
-  T dt = T(0);                      ///< [s]
-  Mat3<T> G = Mat3<T>::Zero();      ///< sum R dt [s]
-  T q_att = T(0);                   ///< attitude noise gathered [rad^2]
+  T dt = T(0);                  ///< [s]
+  Mat3<T> G = Mat3<T>::Zero();  ///< sum R dt [s]
+  T q_gyro = T(0);  ///< attitude noise of the gyro's errors (white, rotation-proportional) [rad^2]
+  T q_unseen = T(0);  ///< attitude noise of what gaps and a blind gyro left unknown [rad^2]
+  T q_att = T(0);     ///< the interval's attitude noise as predicted (NoiseLevels' beta applied)
   Vec3<T> acc_n = Vec3<T>::Zero();  ///< sum R f dt
   T acc_dt = T(0);
   Vec3<T> mag_n = Vec3<T>::Zero();  ///< sum R m dt
@@ -32,16 +34,17 @@ struct MeasurementInterval {
   bool blind = false;    ///< the gyro was clipped or missing, or samples were lost
   bool restart = false;  ///< restart the tilt low-pass (the attitude may be off by a lot)
 
-  /// One sample over dt [s]: R = R(q_nb) after its strapdown step, q_att [rad^2] the attitude
-  /// noise it adds, the readings that are usable (the gyro only when not clipped; null when not),
-  /// body frame, acc_lp the rest
-  /// detector's low-passed accelerometer (the shake is measured against it).
-  AZIMUTH_INLINE void add(const Mat3<T>& R, T dt_s, T q_att_s, const Vec3<T>* gyr_s,
+  /// One sample over dt [s]: R = R(q_nb) after its strapdown step, the attitude noise it adds
+  /// [rad^2] (the gyro's errors, what is unseen), the readings that are usable (the gyro only
+  /// when not clipped; null when not), body frame, acc_lp the rest detector's low-passed
+  /// accelerometer (the shake is measured against it).
+  AZIMUTH_INLINE void add(const Mat3<T>& R, T dt_s, T q_gyro_s, T q_unseen_s, const Vec3<T>* gyr_s,
                           const Vec3<T>* acc_s, const Vec3<T>* mag_s, const Vec3<T>& acc_lp) {
     samples += 1;
     dt += dt_s;
     G += dt_s * R;
-    q_att += q_att_s;
+    q_gyro += q_gyro_s;
+    q_unseen += q_unseen_s;
     if (acc_s) {
       acc_n += dt_s * (R * *acc_s);
       acc_dt += dt_s;

@@ -61,6 +61,7 @@ struct RestDetector {
     bool measurement = false;               ///< a segment completed: mean_gyr is a bias measurement
     Vec3<T> mean_gyr = Vec3<T>::Zero();     ///< [rad/s]
     T samples = T(0);                       ///< in the segment
+    T duration = T(0);                      ///< of the segment [s]
     Vec3<T> vertical_b = Vec3<T>::UnitZ();  ///< gravity's direction in the body frame (unit)
     /// Rates the direction tests cannot exclude over the rest so far [rad/s], about the vertical
     /// and about the horizontal axes.
@@ -125,6 +126,7 @@ struct RestDetector {
       d.measurement = true;
       d.mean_gyr = s.sum / s.n;
       d.samples = s.n;
+      d.duration = s.segment;
       d.vertical_b = s.anchor_acc;
       // A rotation that stays below a tolerance b over T is, for all the test knows, anywhere
       // within it: uniform, a rate of sigma b / (sqrt(3) T). The vertical one shows in the

@@ -40,7 +40,9 @@ struct RestGate {
         Detector::update(p, c, s, iv.gyr / n, iv.acc / n, iv.acc_dev2, iv.mag / n, use_mag, n, di);
     d.rest = r.rest;
     if (!r.measurement) return d;
-    const T noise = gyr_noise * gyr_noise * (r.samples / di) / (r.samples * r.samples);
+    // The mean of the segment's gyro readings, white noise of density N over its duration T:
+    // variance N^2 / T.
+    const T noise = gyr_noise * gyr_noise / r.duration;
     d.axis[0] = r.vertical_b;
     d.axis[1] = r.vertical_b.unitOrthogonal();
     d.axis[2] = d.axis[0].cross(d.axis[1]);

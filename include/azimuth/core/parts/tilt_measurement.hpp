@@ -96,7 +96,8 @@ struct TiltMeasurement {
     Eigen::Matrix<T, 2, 1> y = Eigen::Matrix<T, 2, 1>::Zero();  ///< (d + J e)_xy [rad]
     Eigen::Matrix<T, 2, 3> J = Eigen::Matrix<T, 2, 3>::Zero();  ///< bias columns of H [s]
     T r = T(0);                                                 ///< variance per axis [rad^2]
-    T weight = T(1);                                            ///< 1 / the factor on r
+    T r_excess = T(0);  ///< of it, the linear acceleration the low-passed norm shows [rad^2]
+    T weight = T(1);    ///< 1 / the factor on r
   };
 
   static Coefficients setup(const Params& p, T dt) {
@@ -146,7 +147,8 @@ struct TiltMeasurement {
     // A low-passed vector whose norm is not gravity's still holds that much linear acceleration,
     // and about as much across it: a per-axis variance the measurement cannot be better than.
     const T excess = (norm - s.g_ref) / s.g_ref;
-    d.r += excess * excess;
+    d.r_excess = excess * excess;
+    d.r += d.r_excess;
     if (d.warming_up) {
       s.g_ref = norm;
       return d;

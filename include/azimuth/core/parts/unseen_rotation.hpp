@@ -16,6 +16,13 @@ struct UnseenRotation {
   static constexpr T kUnknownRate = T(1);
   /// An attitude possibly off by more than this [rad] restarts the tilt low-pass.
   static constexpr T kRestartAngle = deg2rad(T(3));
+  /// How long a rate keeps [s]: hand-held and body motion reverses within a fraction of a second,
+  /// so the rotation a rate predicts over a gap of length T is that of tau (1 - exp(-T / tau)),
+  /// the mean of a rate that decorrelates with this time constant.
+  static constexpr T kRateMemory = T(0.3);
+
+  /// The time over which a gap's bracketing rate is integrated [s] (about T for T << tau).
+  static T rotationTime(T gap) { return kRateMemory * (T(1) - fmath::exp(-gap / kRateMemory)); }
 
   struct State {
     T blind_time = T(0);   ///< length of the current stretch with the gyro clipped or missing [s]

@@ -14,7 +14,8 @@ namespace azimuth_cli {
 
 namespace {
 struct EvalArgs {
-  std::string data, out = "eval-output", baselines, groups_file, mask, ref_frame = "enu";
+  std::string data, out = "eval-output", baselines, groups_file, split_file, mask,
+                    ref_frame = "enu";
   std::vector<std::string> filters, group_rules, params;
   double rate = 0;
   unsigned jobs = 0, imu_lag = 0, late_reference = 0;
@@ -82,12 +83,15 @@ Scored score(const EvalArgs& a, const std::vector<std::string>& files,
   return out;
 }
 
-// The groups of each trial: from --groups FILE and the --group NAME=PATTERN rules.
+// The groups of each trial: from --groups FILE, --split FILE and the --group NAME=PATTERN rules.
 std::map<std::string, std::vector<std::string>> groupsOf(const EvalArgs& a,
                                                          const std::vector<std::string>& files) {
   namespace ev = azimuth::eval;
   std::map<std::string, std::vector<std::string>> groups;
   if (!a.groups_file.empty()) groups = ev::loadGroups(a.groups_file);
+  if (!a.split_file.empty())
+    for (const auto& [t, g] : ev::loadSplit(a.split_file))
+      groups[t].insert(groups[t].end(), g.begin(), g.end());
   std::vector<std::string> trials;
   for (const auto& f : files) trials.push_back(ev::trialName(f));
   for (const auto& [t, g] : ev::groupsFromPatterns(trials, a.group_rules))
@@ -106,12 +110,13 @@ int runEval(const EvalArgs& a) {
   o.jobs = a.jobs;
   o.imu_lag = a.imu_lag;
   o.progress = true;
+  const auto groups = groupsOf(a, files);  // before scoring: a bad groups file fails at once
   // Every file that can be scored is; every failure is reported (file and reason), in the
   // summary and results.json, and makes the exit status non-zero.
   const Scored s = score(a, files, specs, o);
   ev::Baselines baselines;
   if (!a.baselines.empty()) baselines = ev::loadBaselines(a.baselines);
-  const auto means = ev::groupMeans(s.results, groupsOf(a, files), baselines);
+  const auto means = ev::groupMeans(s.results, groups, baselines);
   ev::printTables(std::cout, s.results, means, baselines);
   ev::writeReport(a.out, s.results, means, baselines, s.failures);
   std::cout << "\nwrote " << a.out
@@ -152,6 +157,9 @@ Command addEval(CLI::App& app) {
   evalc->add_option("--baselines", ea.baselines,
                     "CSV of published per-trial figures (<filter>_total_deg, ...) to show beside");
   evalc->add_option("--groups", ea.groups_file, "CSV with columns trial, groups ('|'-separated)");
+  evalc->add_option("--split", ea.split_file,
+                    "CSV with columns trial, half: each half becomes a group 'half N' (the tuning "
+                    "split: tune on one half, validate on the other)");
   evalc->add_option(
       "--group", ea.group_rules,
       "group rule NAME=PATTERN, a glob on trial names such as magnets=*magnet* (repeatable)");

@@ -5,7 +5,7 @@
 # so that everything the update pulls in (Eigen, libm, the C library) counts. Fails when the
 # default filter's exceeds its budget (AZIMUTH_M4F_BUDGET bytes, 17408 unless set). The budget was
 # 16384 until the filter learnt its noise levels and bridged gaps (issue 24, which asks for 16 kB:
-# 17128 bytes measured, not met; the budget keeps the size from growing further unnoticed).
+# 17136 bytes measured, not met; the budget keeps the size from growing further unnoticed).
 # Exit 77 (skipped) when the cross compiler is not installed.
 set -euo pipefail
 out=${1:-build/cortex-m4f}

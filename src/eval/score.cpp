@@ -57,7 +57,8 @@ std::vector<std::string> listRecordings(const std::string& dir) {
     };
     if (e.is_regular_file() && (ends(".csv") || ends(".csv.gz"))) {
       const std::string n = trialName(p);
-      if (n != "baselines" && n != "zoo") out.push_back(p);  // metadata, not recordings
+      if (n != "baselines" && n != "zoo" && n != "splits")
+        out.push_back(p);  // metadata (published figures, zoo draws, the tuning split)
     }
   }
   std::sort(out.begin(), out.end());
@@ -252,6 +253,21 @@ std::map<std::string, std::vector<std::string>> loadGroups(const std::string& pa
       if (bar == std::string::npos) break;
       start = bar + 1;
     }
+  }
+  return out;
+}
+
+std::map<std::string, std::vector<std::string>> loadSplit(const std::string& path) {
+  io::CsvReader csv(path);
+  const int tc = csv.findColumn({"trial"}), hc = csv.findColumn({"half", "split"});
+  if (tc < 0) throw io::InputError(path, 1, "trial", "missing column");
+  if (hc < 0) throw io::InputError(path, 1, "half", "missing column");
+  std::map<std::string, std::vector<std::string>> out;
+  while (csv.next()) {
+    const std::string half(csv.field(hc)), trial(csv.field(tc));
+    if (half.empty() || trial.empty())
+      throw io::InputError(path, csv.lineNumber(), half.empty() ? "half" : "trial", "empty field");
+    out[trial].push_back("half " + half);
   }
   return out;
 }

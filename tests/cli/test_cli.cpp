@@ -167,15 +167,22 @@ TEST(Cli, RowsBeforeInitialisationAreNanAndFlagged) {
   EXPECT_NE(l[1].find("0,nan,nan,nan,nan"), std::string::npos) << l[1];
 }
 
-TEST(Cli, EvalWritesResultsForADirectory) {
-  const fs::path dir = tmp("evaldata");
-  fs::create_directories(dir);
+namespace {
+// 0.3 s of a sensor at rest with its reference (ENU): the smallest recording eval scores.
+std::string staticRecording() {
   std::string text =
       "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,movement\n";
   for (int i = 0; i < 30; ++i)
     text += std::to_string(0.01 * i) +
             ",0,0,0,0,0,-9.81,20,0,40,0,0.7071067811865476,0.7071067811865476,0,1\n";
-  std::ofstream(dir / "t1.csv") << text;
+  return text;
+}
+}  // namespace
+
+TEST(Cli, EvalWritesResultsForADirectory) {
+  const fs::path dir = tmp("evaldata");
+  fs::create_directories(dir);
+  std::ofstream(dir / "t1.csv") << staticRecording();
   const fs::path out = tmp("evalout");
   const Result r = runCli("eval --data " + dir.string() +
                           " --filter qkf --filter 'madgwick:beta=0.05' --out " + out.string());
@@ -193,6 +200,29 @@ TEST(Cli, EvalWritesResultsForADirectory) {
   const Result bad = runCli("eval --data " + dir.string() + " --filter 'qkf:nope=1'");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.out.find("no parameter 'nope'"), std::string::npos) << bad.out;
+}
+
+// --split FILE (trial, half): each half is a group of the tables; a file without the half
+// column is refused, naming it.
+TEST(Cli, EvalSplitMakesAGroupOfEachHalf) {
+  const fs::path dir = tmp("splitdata");
+  fs::create_directories(dir);
+  for (const char* t : {"a.csv", "b.csv", "c.csv"}) std::ofstream(dir / t) << staticRecording();
+  std::ofstream(dir / "split.txt") << "trial,half\na,1\nb,2\nc,2\n";
+  std::ofstream(dir / "nohalf.txt") << "trial,group\na,1\n";
+  const fs::path out = tmp("splitout");
+  const Result r = runCli("eval --data " + dir.string() + " --filter qkf --split " +
+                          (dir / "split.txt").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\nhalf 1\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(1 trials)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nhalf 2\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(2 trials)"), std::string::npos) << r.out;
+  const Result bad = runCli("eval --data " + dir.string() + " --filter qkf --split " +
+                            (dir / "nohalf.txt").string() + " --out " + out.string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("half"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("missing column"), std::string::npos) << bad.out;
 }
 
 TEST(Cli, SimulateCalibrateAndFuseRawReadingsEndToEnd) {
@@ -297,9 +327,9 @@ TEST(Cli, PaperWritesItsReport) {
   const auto j = nlohmann::json::parse(js);
   const auto& shown = j.at("shown");
   const auto num = [&](const char* k) { return std::stod(shown.at(k).get<std::string>()); };
-  EXPECT_NEAR(num("table1_k_x"), 1751.15, 1.0);       // Table 1's k_x [LSB per H_e]
-  EXPECT_NEAR(num("table3_A10"), -0.0155254, 5e-4);   // Table 3's A10 [g]
-  EXPECT_NEAR(num("eq17_K0_x"), -2.3843363, 0.02);    // eq. 17's bias of x [deg/s]
+  EXPECT_NEAR(num("table1_k_x"), 1751.15, 1.0);          // Table 1's k_x [LSB per H_e]
+  EXPECT_NEAR(num("table3_A10"), -0.0155254, 5e-4);      // Table 3's A10 [g]
+  EXPECT_NEAR(num("eq17_K0_x"), -2.3843363, 0.02);       // eq. 17's bias of x [deg/s]
   EXPECT_LT(num("table4_error_separation_level"), 0.2);  // printed: 0.2 deg when level
   for (const char* mode : {"mode1-static", "mode2b-pitch", "mode2a-roll"}) {
     const auto& t5 = j.at("table5").at(mode);

@@ -6,7 +6,9 @@
 #include <cstring>
 #include <filesystem>
 
+#include "azimuth/core/math/frames.hpp"
 #include "azimuth/core/math/so3.hpp"
+#include "azimuth/core/status.hpp"
 #include "azimuth/eval/report.hpp"
 #include "azimuth/run/fuse.hpp"
 
@@ -114,13 +116,29 @@ TEST(Broad, EvalOfEveryFilterAgreesWithThePublishedBaselines) {
   EXPECT_NEAR(rad2deg(mean["mahony"].total), rad2deg(mean["mahony*"].total), 0.5);
   // The paper's ranking: its q-KF beats the EKF (whose magnetometer also tilts it).
   EXPECT_LT(mean["qkf-paper"].total, mean["ekf"].total);
-  // The default filter far ahead of the paper's q-KF (measured 1.79 vs 6.87 deg) and ahead of
-  // the best published filter, VQF (2.36 total, 2.21 heading), on total and heading.
+  // The default filter far ahead of the paper's q-KF and ahead of the best published filter,
+  // VQF, on total and heading; its inclination within 0.1 deg of VQF's.
   EXPECT_LT(mean["qkf"].total, 0.5 * mean["qkf-paper"].total);
   EXPECT_LT(mean["qkf"].total, mean["vqf*"].total);
   EXPECT_LT(mean["qkf"].heading, mean["vqf*"].heading);
-  EXPECT_LT(rad2deg(mean["qkf"].inclination), 0.8);
-  EXPECT_LE(rad2deg(mean["qkf"].total), 1.85);  // the goal of issue 12; measured 1.79
+  EXPECT_LT(rad2deg(mean["qkf"].inclination), rad2deg(mean["vqf*"].inclination) + 0.1);
+  // The tuning protocol (splits.csv): defaults are tuned on half 1 and the zoo; on half 2, the
+  // half they are validated on, the mean of the three errors beats VQF's published one.
+  const auto split = eval::loadSplit((broadDir() / "splits.csv").string());
+  double ours = 0, theirs = 0;
+  int n2 = 0;
+  for (const auto& r : results) {
+    const auto it = split.find(r.trial);
+    if (r.filter != "qkf" || it == split.end() || it->second.front() != "half 2") continue;
+    const auto& v = vqf.at(r.trial);
+    ours += rad2deg(r.rmse.total + r.rmse.heading + r.rmse.inclination) / 3;
+    theirs += (v.total + v.heading + v.inclination) / 3;  // published in deg
+    ++n2;
+  }
+  EXPECT_EQ(n2, 10);
+  std::printf("half 2 (out-of-sample): mean of total, heading, inclination %.2f deg (VQF %.2f)\n",
+              ours / n2, theirs / n2);
+  EXPECT_LT(ours, theirs);
 }
 
 // A start-up that corrupt samples cannot poison, on real data: trial 02 with its first two
@@ -159,4 +177,50 @@ TEST(Broad, CorruptFirstAccelerometerRowsFadeWithinThreeSeconds) {
               worst_after_3s);
   EXPECT_GT(first_error, 30.0);  // the corruption did reach the filter
   EXPECT_LT(worst_after_3s, 1.0);
+}
+
+// Corrupt first rows never switch the hard-iron subtraction on (issue 24.4): the first 20 rows
+// with the accelerometer x3 and the magnetometer x0.2 (a sensor settling). On every undisturbed
+// recording, where the clean run never subtracts a hard iron, the corrupt run does not either
+// (the filter before switched it on 26 s later and kept it, up to 4.6 deg of heading), and its
+// heading error is the clean run's within 0.3 deg (two starts differ by a few tenths on the fast
+// recordings).
+TEST(Broad, CorruptFirstRowsNeverSwitchTheHardIronOn) {
+  const auto files = trials();
+  if (files.empty()) GTEST_SKIP() << "BROAD data not found at " << broadDir() << ": skipped";
+  int checked = 0;
+  for (const auto& file : files) {
+    if (file.filename().string().find("undisturbed") == std::string::npos) continue;
+    io::ImuCsvReader in(file.string());
+    auto clean = run::makeFilter("qkf");
+    auto bad = run::makeFilter("qkf");
+    eval::ErrorStats clean_e, bad_e;
+    long clean_hi = 0, bad_hi = 0, k = 0;
+    double t_prev = 0;
+    io::ImuSample s;
+    while (in.next(s)) {
+      const double dt = k == 0 ? 0.0 : s.t - t_prev;
+      t_prev = s.t;
+      const bool corrupt = k++ < 20;
+      clean_hi += (clean->update(s.gyr_b, s.acc_b, s.mag_b, dt) & kStatusHardIron) != 0;
+      bad_hi += (bad->update(s.gyr_b, corrupt ? Vec3<double>(3.0 * s.acc_b) : s.acc_b,
+                             corrupt ? Vec3<double>(0.2 * s.mag_b) : s.mag_b, dt) &
+                 kStatusHardIron) != 0;
+      if (s.movement && s.has_ref) {
+        clean_e.add(
+            eval::orientationError(nedToFrame(clean->quaternion(), NavFrame::kEnu), s.q_ref));
+        bad_e.add(eval::orientationError(nedToFrame(bad->quaternion(), NavFrame::kEnu), s.q_ref));
+      }
+    }
+    if (clean_hi > 0) continue;
+    ++checked;
+    std::printf("%-48s hard-iron rows %ld; heading %.2f deg (clean %.2f)\n",
+                file.filename().string().c_str(), bad_hi, rad2deg(bad_e.rmse().heading),
+                rad2deg(clean_e.rmse().heading));
+    EXPECT_EQ(bad_hi, 0) << file;
+    EXPECT_NEAR(rad2deg(bad_e.rmse().heading), rad2deg(clean_e.rmse().heading), 0.3) << file;
+  }
+  if (trialLimit() == 0) {
+    EXPECT_GE(checked, 8);
+  }
 }

@@ -402,3 +402,106 @@ TEST(DefaultFilter, CovarianceIsConsistentNeesAndNis) {
   EXPECT_NEAR(nis_model, 1.0, 0.05);
   EXPECT_LT(nis_defaults, 1.05);
 }
+
+// The rest measurement's noise (issue 24.5): a rest segment's mean gyro has the variance N^2 / T
+// of its whole duration T. Over a long rest the bias estimate's normalised error squared (3 dof),
+// averaged over Monte-Carlo runs, stays within the 95 % chi-square band at 286 Hz and 1 kHz; with
+// the noise of one interval instead of the segment it would be over-confident by the number of
+// intervals in a segment (8 at 286 Hz, 25 at 1 kHz). This test also found the tilt updates
+// learning the bias at rest beside the rest measurement: the same gyro noise counted twice, the
+// horizontal bias over-confident by about 2 (NEES 5-6.4).
+TEST(DefaultFilter, LongRestBiasIsConsistentAt286HzAnd1kHz) {
+  const int runs = 24;
+  const std::vector<double> times = {60, 90, 120};
+  for (double rate : {2000.0 / 7.0, 1000.0}) {
+    std::vector<double> per_time(times.size(), 0.0);
+    for (int seed = 1; seed <= runs; ++seed) {
+      auto c = config(times.back() + 1, rate);
+      c.seed = static_cast<unsigned>(seed);
+      const auto xs = synth::simulate(synth::staticAttitude(30, 10, -20), c);
+      QkfParams<double> p;
+      for (const char* k :
+           {"heading_error_deg", "acc_rejection", "gyr_scale_noise", "bias_drift_deg"})
+        EXPECT_TRUE(setParam(p, k, 0.0).ok()) << k;
+      Qkf<double> f(p);
+      size_t slot = 0;
+      for (size_t k = 0; k < xs.size() && slot < times.size(); ++k) {
+        f.update(xs[k].gyr_b, xs[k].acc_b, xs[k].mag_b, k ? 1.0 / rate : 0.0);
+        if (xs[k].t < times[slot]) continue;
+        const V e = c.gyr_bias - f.bias();
+        per_time[slot++] += e.dot(f.state().kf.C.ldlt().solve(e)) / runs;
+      }
+    }
+    // Mean of 24 chi-square(3) / 24: the 95 % band is chi2(72) / 24 = [2.10, 4.06].
+    double mean = 0;
+    for (size_t i = 0; i < times.size(); ++i) {
+      std::printf("%.0f Hz: bias NEES at %.0f s of rest %.2f\n", rate, times[i], per_time[i]);
+      EXPECT_LT(per_time[i], 4.06 * 1.3) << rate << " Hz, " << times[i] << " s";
+      mean += per_time[i] / static_cast<double>(times.size());
+    }
+    EXPECT_GT(mean, 2.10) << rate;
+    EXPECT_LT(mean, 4.06) << rate;
+  }
+}
+
+// A 2 s dropout while turning at about 5 rad/s (issue 24.3): nothing is extrapolated across it
+// (the trapezoid of the end rates over 2 s would be about 600 deg), the attitude is re-acquired
+// from the sensors, and within 5 s it is back within 1 deg of the run without the dropout.
+TEST(DefaultFilter, TwoSecondDropoutWhileTurningFastIsBackWithinFiveSeconds) {
+  const double rate = 2000.0 / 7.0;
+  auto c = config(50, rate);
+  const auto xs = synth::simulate(restThen(5, synth::smoothRotation(30, 30, 286)), c);
+  const Trace clean = fuse(xs, rate);
+  const Trace cut = fuse(xs, rate, {}, [rate](size_t, double t, V&, V&, V&, double& dt) {
+    if (t >= 30.0 && t < 32.0) return false;  // lost
+    if (t >= 32.0 && t < 32.0 + 0.5 / rate) dt = 2.0 + 1.0 / rate;
+    return true;
+  });
+  EXPECT_TRUE(cut.anyFlag(kStatusGap, 32.0, 32.01));
+  double worst = 0, peak = 0, last_off = 0;  // last_off: the last time more than 1 deg off
+  size_t j = 0;
+  for (size_t k = 0; k < cut.t.size(); ++k) {
+    while (j < clean.t.size() && clean.t[j] < cut.t[k]) ++j;
+    if (j >= clean.t.size()) break;
+    const double d = eval::orientationError(cut.q[k], clean.q[j]).total;
+    (cut.t[k] >= 37.0 ? worst : peak) = std::max(cut.t[k] >= 37.0 ? worst : peak, d);
+    if (d > deg2rad(1.0)) last_off = cut.t[k];
+  }
+  std::printf(
+      "2 s dropout: largest difference from the clean run %.1f deg in the first 5 s, %.2f "
+      "deg after; within 1 deg from %.2f s after the gap on\n",
+      rad2deg(peak), rad2deg(worst), last_off - 32.0);
+  EXPECT_GT(rad2deg(peak), 1.0);  // the dropout did matter
+  EXPECT_LT(rad2deg(worst), 1.0);
+}
+
+// A logger that delivers a 125 Hz sensor in bursts (issue 24.3): stamps as the rows arrive, a
+// stall of 0.3 s then rows 2 ms apart, while the sensor sampled at its rate. Read with these
+// stamps the error is within 10 % of the same file read at its nominal rate (the filter before
+// treated each stall as a gap and each burst as a rate change: a factor of 3-4).
+TEST(DefaultFilter, BurstStampsCostAtMostTenPercent) {
+  const double rate = 125;
+  auto c = config(90, rate);
+  const auto xs = synth::simulate(restThen(5, synth::smoothRotation(40, 40, 60)), c);
+  const Trace fixed = fuse(xs, rate);
+  const int block = 50;  // 0.4 s of samples: a stall, then 49 rows 2 ms apart
+  const Trace burst = fuse(xs, rate, {}, [&](size_t k, double t, V&, V&, V&, double& dt) {
+    if (k == 0 || t < 2.0) return true;  // regular stamps at first
+    dt = (k % block == 0) ? double(block) / rate - (block - 1) * 0.002 : 0.002;
+    return true;
+  });
+  auto rmse = [](const Trace& r) {
+    double s = 0;
+    long n = 0;
+    for (size_t k = 0; k < r.t.size(); ++k)
+      if (r.t[k] > 10) {
+        s += r.e[k].total * r.e[k].total;
+        ++n;
+      }
+    return rad2deg(std::sqrt(s / static_cast<double>(n)));
+  };
+  std::printf("125 Hz in bursts: %.3f deg, at the nominal rate %.3f deg\n", rmse(burst),
+              rmse(fixed));
+  EXPECT_FALSE(burst.anyFlag(kStatusGap, 2.0));
+  EXPECT_LT(rmse(burst), 1.1 * rmse(fixed));
+}

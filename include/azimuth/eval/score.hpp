@@ -51,7 +51,8 @@ struct TrialResult {
 
 /// Trial name of a recording file: the file name without .csv / .csv.gz.
 std::string trialName(const std::string& path);
-/// The recordings (*.csv, *.csv.gz) of a directory, sorted. Throws if there are none.
+/// The recordings (*.csv, *.csv.gz) of a directory, sorted, without the metadata tables
+/// baselines.csv, zoo.csv and splits.csv. Throws if there are none.
 std::vector<std::string> listRecordings(const std::string& dir);
 
 TrialResult evaluateTrial(const std::string& file, const FilterSpec& filter, const EvalOptions& o);
@@ -85,6 +86,10 @@ struct EvalFailure {
 /// trial -> group names, from a CSV with columns `trial` and `groups` ('|'-separated), such as
 /// ../shared/data/broad/baselines.csv.
 std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path);
+/// trial -> "half N": the tuning protocol's split, a CSV with columns `trial` and `half` (such as
+/// ../shared/data/broad/splits.csv; any label, "1" and "2" there). Defaults are tuned on one
+/// half and validated on the other, so each figure can say whether it is in-sample.
+std::map<std::string, std::vector<std::string>> loadSplit(const std::string& path);
 /// Groups from NAME=PATTERN rules: a trial belongs to NAME when its name matches the glob
 /// PATTERN ('*' any characters, '?' one), e.g. magnets=*magnet*.
 std::map<std::string, std::vector<std::string>> groupsFromPatterns(

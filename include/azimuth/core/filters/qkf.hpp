@@ -524,7 +524,10 @@ std::uint32_t Qkf<T>::tiltStep() {
     flags |= kStatusAccRejected;
   }
   if (!t.usable) return t.rejected ? flags : flags | kStatusAccUnusable;
-  // Tilt innovations of an interval the gyro was blind in are no evidence of a bias.
+  // Tilt innovations of an interval the gyro was blind in are no evidence of a bias; at rest the
+  // rest measurement already holds what they tell of it (the tilt drifts with the same gyro
+  // noise whose mean the rest measures: fusing both counts it twice). VQF also switches its
+  // bias estimate from the motion to the rest measurement at rest.
   // The low-passed vector averages the attitude of the last lowpass_tau or so, which has
   // random-walked with the gyro's noise since: an error of the measurement of the present
   // attitude of variance q tau, correlated over tau, white-equivalent to 2 q tau^2 / dt.
@@ -533,7 +536,7 @@ std::uint32_t Qkf<T>::tiltStep() {
   const T q_rate = iv.q_att / di;  // [rad^2/s], as predict() used it
   const T r_lag = T(2) * q_rate * tau * tau / di;
   if (!s.kf.tiltUpdate(t.y(0), t.y(1), t.J, t.r * (coeffs_.interval_dt / di) + r_lag,
-                       t.learn_bias && !iv.blind))
+                       t.learn_bias && !iv.blind && !diag_.rest))
     return flags | kStatusNumericalError;
   // The innovation's own variance: the low-passed white noise (N^2 / 2 tau), the linear
   // acceleration the norm shows, the attitude's random walk over the low-pass's memory (q tau).

@@ -1,6 +1,7 @@
 // A float filter update as firmware would call it: one function, every callee inlined or in this
 // object, so its code size is the size of one update on the target. The filter is chosen at
-// compile time: -DAZIMUTH_EMBEDDED_FILTER=PaperQkf (the paper's q-KF, default) or Qkf.
+// compile time: -DAZIMUTH_EMBEDDED_FILTER=PaperQkf (the paper's q-KF, default) or Qkf;
+// -DAZIMUTH_EMBEDDED_WITH_PARAMS constructs it from parameters (checked) instead of the defaults.
 #include "azimuth/core/filters.hpp"
 
 #ifndef AZIMUTH_EMBEDDED_FILTER
@@ -8,8 +9,13 @@
 #endif
 
 namespace {
-azimuth::AZIMUTH_EMBEDDED_FILTER<float> g_filter;
-}
+#ifdef AZIMUTH_EMBEDDED_WITH_PARAMS
+// Constructed from parameters, which the constructor checks against the parameter table.
+azimuth::AZIMUTH_EMBEDDED_FILTER<float> g_filter{azimuth::AZIMUTH_EMBEDDED_FILTER<float>::Params()};
+#else
+azimuth::AZIMUTH_EMBEDDED_FILTER<float> g_filter;  // the defaults: nothing to check
+#endif
+}  // namespace
 
 extern "C" unsigned azimuth_filter_update_f(const float gyr[3], const float acc[3],
                                             const float mag[3], float dt, float q_out[4]) {

@@ -31,6 +31,7 @@ class Status(enum.IntFlag):
     IMPLAUSIBLE = 524288
     TILT_REACQUIRED = 1048576
     HEADING_REACQUIRED = 2097152
+    PARAMS_REFUSED = 4194304
     @staticmethod
     def describe(bits: int) -> dict[str, str]: ...
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 
+#include "azimuth/core/filters/madgwick.hpp"
 #include "azimuth/core/filters/qkf.hpp"
 #include "azimuth/eval/metrics.hpp"
 #include "azimuth/run/any_filter.hpp"
@@ -194,6 +195,42 @@ TEST(DefaultFilter, ParametersOutsideTheirRangeAreRefused) {
   for (const auto& f : run::availableFilters())
     for (const auto& info : f.params)
       EXPECT_NO_THROW(run::makeFilter(f.name, {{info.name, info.default_value}})) << f.name;
+}
+
+// The filter itself refuses them, without exceptions (firmware): constructed or set with a
+// parameter out of range, it keeps the parameters it had (the defaults at construction), names
+// the parameter in paramCheck() and flags every update until valid ones are set.
+TEST(DefaultFilter, TheFilterRefusesParametersOutOfRangeAndSaysSo) {
+  QkfParams<double> bad;
+  bad.rest_min_time = 0;
+  Qkf<double> f(bad);
+  ASSERT_FALSE(f.paramCheck().ok());
+  EXPECT_STREQ(QkfParams<double>::table()[static_cast<size_t>(f.paramCheck().index)].name,
+               "rest_min_time");
+  EXPECT_EQ(f.params().rest_min_time, QkfParams<double>().rest_min_time);
+  const V g(0, 0, 0), a(0, 0, -9.81), m(20, 0, 40);
+  EXPECT_TRUE(f.update(g, a, m, 0.0) & kStatusParamsRefused);
+  EXPECT_TRUE(f.update(g, a, m, 0.01) & kStatusParamsRefused);
+  QkfParams<double> good;
+  good.rest_min_time = 3;
+  EXPECT_TRUE(f.setParams(good).ok());
+  EXPECT_EQ(f.params().rest_min_time, 3.0);
+  EXPECT_FALSE(f.update(g, a, m, 0.01) & kStatusParamsRefused);
+  bad.rest_min_time = 3;
+  bad.gyr_noise = -1;
+  EXPECT_EQ(f.setParams(bad).error, ParamError::kOutOfRange);
+  EXPECT_EQ(f.params().gyr_noise, good.gyr_noise);  // kept
+  EXPECT_TRUE(f.update(g, a, m, 0.01) & kStatusParamsRefused);
+  // Every filter of the core alike.
+  MadgwickParams<double> mp;
+  mp.beta = -1;
+  Madgwick<double> mg(mp);
+  EXPECT_FALSE(mg.paramCheck().ok());
+  EXPECT_EQ(mg.params().beta, MadgwickParams<double>().beta);
+  EXPECT_TRUE(mg.update(g, a, m, 0.0) & kStatusParamsRefused);
+  for (const auto& info : run::availableFilters())  // every filter's defaults are valid
+    EXPECT_FALSE(run::makeFilter(info.name)->update(g, a, m, 0.0) & kStatusParamsRefused)
+        << info.name;
 }
 
 // Corrupt first accelerometer samples, then rest: within 3 s the tilt is within 1 deg

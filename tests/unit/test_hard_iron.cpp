@@ -133,7 +133,7 @@ GateRun runGate(const V& offset, double t_on, double t_off, bool corrupt) {
     const V h_corr = g.in_use ? V(h_raw - q.rotate(g.offset_b)) : h_raw;
     const auto d = Ref::update(rp, rc, ref, h_corr, 0.7, 0.001, dt);
     const bool was = false;
-    Gate::update(g, ref, rc.k_cur, h_raw, m_b, d.disturbed, was, 0.001, dt);
+    Gate::update(g, rp, ref, rc.k_cur, h_raw, m_b, d.disturbed, was, 0.001, dt);
     out.ever_on = out.ever_on || g.in_use;
     if (g.in_use && out.first_on < 0) out.first_on = t;
   }

@@ -339,7 +339,7 @@ TEST(TiltMeasurement, SustainedAccelerationIsRejectedForABoundedTime) {
   ASSERT_GT(first_reject, 10.0);
   EXPECT_LT(first_reject, 13.0);
   ASSERT_GT(lost_at, 0);
-  EXPECT_LE(lost_at - first_reject, TiltM::kMaxRejectTime + 1.0);
+  EXPECT_LE(lost_at - first_reject, TiltM::Params().max_reject_time + 1.0);
 }
 
 // A large innovation with the norm of gravity is the filter's own tilt being wrong (a gyro
@@ -396,12 +396,12 @@ TEST(MagReference, RejectsAPassingMagnetAcceptsANewFieldAndIsUnitFree) {
   EXPECT_TRUE(at(uT.disturbed, 45.5));  // clean for less than kCleanTime
   EXPECT_FALSE(at(uT.disturbed, 50.0));
   EXPECT_TRUE(at(uT.disturbed, 75.0));
-  // The new field, seen while turning, becomes the reference after kNewFieldTime.
+  // The new field, seen while turning, becomes the reference after new_field_time.
   int first_new = -1;
   for (size_t k = 0; k < uT.new_field.size(); ++k)
     if (uT.new_field[k] && first_new < 0) first_new = static_cast<int>(k);
   ASSERT_GE(first_new, 0);
-  EXPECT_NEAR(first_new * di, 70.0 + MagReference<double>::kNewFieldTime, 2.0);
+  EXPECT_NEAR(first_new * di, 70.0 + MagReference<double>::Params().new_field_time, 2.0);
   EXPECT_FALSE(at(uT.disturbed, 110.0));
   // nT, normalised-like and gauss-like units decide the same on every sample.
   for (double unit : {1000.0, 1.0 / 50.0, 0.01}) {
@@ -424,7 +424,8 @@ TEST(MagReference, RejectionHasABoundedLife) {
     if (MagReference<double>::update(p, c, s, h, 0.0, 0.0, di).new_field) accepted_at = t;
   }
   ASSERT_GT(accepted_at, 20.0);
-  EXPECT_LE(accepted_at, 20.0 + MagReference<double>::kMaxRejectTime + 1.0);  // + the low-pass
+  EXPECT_LE(accepted_at,
+            20.0 + MagReference<double>::Params().max_reject_time + 1.0);  // + the low-pass
 }
 
 // ---- HeadingMeasurement ---------------------------------------------------------------------

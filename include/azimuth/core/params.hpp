@@ -19,19 +19,6 @@ enum class ParamKind : std::uint8_t {
   kSwitch,  ///< 0 = off, 1 = on
 };
 
-template <typename P>
-struct ParamInfo {
-  const char* name;  ///< as typed: --param name=value
-  const char* unit;  ///< unit of the value as typed ("-" for none)
-  double min, max;   ///< allowed range of the typed value, inclusive
-  bool zero_is_off;  ///< 0 is also allowed and switches the feature off
-  ParamKind kind;
-  bool advanced;    ///< not listed among the parameters a user would normally touch
-  const char* help;  ///< one line: what it means
-  double (*get)(const P&);
-  void (*set)(P&, double);
-};
-
 /// Why a value was refused.
 enum class ParamError : std::uint8_t {
   kOk = 0,
@@ -39,6 +26,22 @@ enum class ParamError : std::uint8_t {
   kOutOfRange,   ///< outside [min, max] (and not 0 where 0 means off)
   kNotASwitch,   ///< a switch given something other than 0 or 1
   kUnknownName,  ///< no parameter of that name
+};
+
+template <typename P>
+struct ParamInfo {
+  const char* name;  ///< as typed: --param name=value
+  const char* unit;  ///< unit of the value as typed ("-" for none)
+  double min, max;   ///< allowed range of the typed value, inclusive
+  bool zero_is_off;  ///< 0 is also allowed and switches the feature off
+  ParamKind kind;
+  bool advanced;     ///< not listed among the parameters a user would normally touch
+  const char* help;  ///< one line: what it means
+  double (*get)(const P&);
+  void (*set)(P&, double);
+  /// Checks the field as stored, in its own type against the range converted at compile time:
+  /// what validateParams() runs, without double arithmetic (soft-float on a Cortex-M4F).
+  ParamError (*check)(const P&);
 };
 
 struct ParamCheck {
@@ -51,17 +54,28 @@ struct ParamCheck {
 template <typename P>
 ParamError checkValue(const ParamInfo<P>& info, double v) {
   if (!std::isfinite(v)) return ParamError::kNotFinite;
-  if (info.kind == ParamKind::kSwitch) return v == 0.0 || v == 1.0 ? ParamError::kOk : ParamError::kNotASwitch;
+  if (info.kind == ParamKind::kSwitch)
+    return v == 0.0 || v == 1.0 ? ParamError::kOk : ParamError::kNotASwitch;
   if (info.zero_is_off && v == 0.0) return ParamError::kOk;
   return v >= info.min && v <= info.max ? ParamError::kOk : ParamError::kOutOfRange;
 }
+
+namespace param_detail {
+/// A stored value against its range (in the stored unit and type).
+template <typename S>
+ParamError inRange(S v, S lo, S hi, bool zero_is_off) {
+  if (!std::isfinite(v)) return ParamError::kNotFinite;
+  if (zero_is_off && v == S(0)) return ParamError::kOk;
+  return v >= lo && v <= hi ? ParamError::kOk : ParamError::kOutOfRange;
+}
+}  // namespace param_detail
 
 /// Checks every parameter of p against its table: the first one out of range, or kOk.
 template <typename P>
 ParamCheck validateParams(const P& p) {
   const auto& t = P::table();
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const ParamError e = checkValue(t[i], t[i].get(p));
+    const ParamError e = t[i].check(p);
     if (e != ParamError::kOk) return {e, static_cast<int>(i)};
   }
   return {};
@@ -108,48 +122,73 @@ constexpr double kDegPerRad = 57.295779513082320876798154814105;
 
 }  // namespace azimuth
 
+/// The texts of the table (unit, help): compiled out with AZIMUTH_NO_PARAM_TEXT, as firmware
+/// needs only the names and ranges to validate (the embedded build sets it: 5 kB of flash).
+#ifdef AZIMUTH_NO_PARAM_TEXT
+#define AZ_PARAM_TEXT(s) ""
+#else
+#define AZ_PARAM_TEXT(s) s
+#endif
+
 /// Table entries. AZ_PARAM: a real field in the typed unit; AZ_PARAM_DEG: a field in rad typed in
 /// degrees; AZ_SWITCH: a bool field. Each expands to one ParamInfo initialiser.
-#define AZ_PARAM(P, field, unit, lo, hi, off, adv, help)                                     \
-  ::azimuth::ParamInfo<P> {                                                                  \
-    #field, unit, lo, hi, off, ::azimuth::ParamKind::kReal, adv, help,                       \
+#define AZ_PARAM(P, field, unit, lo, hi, off, adv, help)                                                                 \
+  ::azimuth::ParamInfo<P> {                                                                                              \
+#field, AZ_PARAM_TEXT(unit), lo, hi, off, ::azimuth::ParamKind::kReal, adv, AZ_PARAM_TEXT(help),                       \
         [](const P& p) { return static_cast<double>(p.field); },                             \
-        [](P& p, double v) { p.field = static_cast<decltype(p.field)>(v); }                  \
+        [](P& p, double v) { p.field = static_cast<decltype(p.field)>(v); },                 \
+        [](const P& p) {                                                                     \
+          using S = decltype(p.field);                                                       \
+          constexpr S kLo = static_cast<S>(lo), kHi = static_cast<S>(hi);                    \
+          return ::azimuth::param_detail::inRange<S>(p.field, kLo, kHi, off);                \
+        } \
   }
-#define AZ_PARAM_DEG(P, field, name, unit, lo, hi, off, adv, help)                            \
-  ::azimuth::ParamInfo<P> {                                                                  \
-    name, unit, lo, hi, off, ::azimuth::ParamKind::kReal, adv, help,                         \
-        [](const P& p) { return static_cast<double>(p.field) * param_detail::kDegPerRad; }, \
-        [](P& p, double v) {                                                                 \
-          p.field = static_cast<decltype(p.field)>(v / param_detail::kDegPerRad);            \
-        }                                                                                    \
+#define AZ_PARAM_DEG(P, field, name, unit, lo, hi, off, adv, help)                                 \
+  ::azimuth::ParamInfo<P> {                                                                        \
+    name, AZ_PARAM_TEXT(unit), lo, hi, off, ::azimuth::ParamKind::kReal, adv, AZ_PARAM_TEXT(help), \
+        [](const P& p) {                                                                           \
+          using S = decltype(p.field); /* in the field's type: no double arithmetic in float */    \
+          return static_cast<double>(p.field * static_cast<S>(param_detail::kDegPerRad));          \
+        },                                                                                         \
+        [](P& p, double v) {                                                                       \
+          using S = decltype(p.field);                                                             \
+          p.field = static_cast<S>(v) / static_cast<S>(param_detail::kDegPerRad);                  \
+        },                                                                                         \
+        [](const P& p) {                                                                           \
+          using S = decltype(p.field);                                                             \
+          constexpr S kLo = static_cast<S>(lo / param_detail::kDegPerRad);                         \
+          constexpr S kHi = static_cast<S>(hi / param_detail::kDegPerRad);                         \
+          return ::azimuth::param_detail::inRange<S>(p.field, kLo, kHi, off);                      \
+        }                                                                                          \
   }
 /// The magnetic declination, a parameter of every filter.
-#define AZ_DECLINATION(P)                                                                 \
-  AZ_PARAM_DEG(P, declination, "declination_deg", "deg", -180, 180, false, false,         \
+#define AZ_DECLINATION(P)                                                         \
+  AZ_PARAM_DEG(P, declination, "declination_deg", "deg", -180, 180, false, false, \
                "magnetic declination, east positive")
 /// The prediction of eqs. 18-24: first-order or exact exponential (a Propagation field).
-#define AZ_PROPAGATION(P, field)                                                          \
-  ::azimuth::ParamInfo<P> {                                                               \
-    "first_order", "-", 0, 1, false, ::azimuth::ParamKind::kSwitch, false,                \
-        "1: the first-order prediction of eq. 24; 0: the exact exponential",               \
-        [](const P& p) { return p.field == ::azimuth::Propagation::kFirstOrder ? 1.0 : 0.0; }, \
-        [](P& p, double v) {                                                               \
-          p.field = v != 0 ? ::azimuth::Propagation::kFirstOrder                          \
-                           : ::azimuth::Propagation::kExponential;                        \
-        }                                                                                  \
+#define AZ_PROPAGATION(P, field)                                                                   \
+  ::azimuth::ParamInfo<P> {                                                                        \
+    "first_order", "-", 0, 1, false, ::azimuth::ParamKind::kSwitch, false,                         \
+        AZ_PARAM_TEXT("1: the first-order prediction of eq. 24; 0: the exact exponential"),        \
+        [](const P& p) { return p.field == ::azimuth::Propagation::kFirstOrder ? 1.0 : 0.0; },     \
+        [](P& p, double v) {                                                                       \
+          p.field =                                                                                \
+              v != 0 ? ::azimuth::Propagation::kFirstOrder : ::azimuth::Propagation::kExponential; \
+        },                                                                                         \
+        [](const P&) { return ::azimuth::ParamError::kOk; }                                        \
   }
 /// The entries of VectorFilterParams (filters/filter_base.hpp).
-#define AZ_VECTOR_FILTER_PARAMS(P)                                                            \
-  AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false,                                     \
-           "gyro white noise per sample, sigma_g of eq. 26"),                                 \
-      AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,                                \
-               "accelerometer noise per sample and axis"),                                    \
-      AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,                             \
-               "magnetometer noise per sample and axis, in the unit of the input"),           \
+#define AZ_VECTOR_FILTER_PARAMS(P)                                                  \
+  AZ_PARAM(P, gyr_noise, "rad/s", 1e-7, 10, false, false,                           \
+           "gyro white noise per sample, sigma_g of eq. 26"),                       \
+      AZ_PARAM(P, acc_noise, "m/s^2", 1e-6, 100, false, false,                      \
+               "accelerometer noise per sample and axis"),                          \
+      AZ_PARAM(P, mag_noise, "mag unit", 1e-9, 1e9, false, false,                   \
+               "magnetometer noise per sample and axis, in the unit of the input"), \
       AZ_DECLINATION(P), AZ_PROPAGATION(P, propagation)
-#define AZ_SWITCH(P, field, adv, help)                                                          \
-  ::azimuth::ParamInfo<P> {                                                                   \
-    #field, "-", 0.0, 1.0, false, ::azimuth::ParamKind::kSwitch, adv, help,                   \
-        [](const P& p) { return p.field ? 1.0 : 0.0; }, [](P& p, double v) { p.field = v != 0; } \
+#define AZ_SWITCH(P, field, adv, help)                                                                     \
+  ::azimuth::ParamInfo<P> {                                                                                \
+#field, "-", 0.0, 1.0, false, ::azimuth::ParamKind::kSwitch, adv, AZ_PARAM_TEXT(help),                   \
+        [](const P& p) { return p.field ? 1.0 : 0.0; }, [](P& p, double v) { p.field = v != 0; }, \
+        [](const P&) { return ::azimuth::ParamError::kOk; } \
   }

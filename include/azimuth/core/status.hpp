@@ -30,6 +30,7 @@ enum StatusFlag : std::uint32_t {
   kStatusImplausible = 1u << 19,     ///< a reading beyond the physically possible was refused
   kStatusTiltReacquired = 1u << 20,  ///< the tilt was forgotten and is re-acquired
   kStatusHeadingReacquired = 1u << 21,  ///< the heading was forgotten and is re-acquired
+  kStatusParamsRefused = 1u << 22,      ///< parameters out of range were refused: others in use
 };
 
 /// One status bit described: the one table the command line's help, the live page, the Python
@@ -37,9 +38,9 @@ enum StatusFlag : std::uint32_t {
 /// read. The texts say when the code sets the bit.
 struct StatusBitInfo {
   std::uint32_t bit;
-  const char* name;   ///< identifier: Python's azimuth.Status.NAME
-  const char* label;  ///< a few words: the live page, summaries
-  const char* text;   ///< when it is set, and what the filter then does
+  const char* name;          ///< identifier: Python's azimuth.Status.NAME
+  const char* label;         ///< a few words: the live page, summaries
+  const char* text;          ///< when it is set, and what the filter then does
   bool default_filter_only;  ///< set only by the default filter (qkf)
 };
 
@@ -93,13 +94,18 @@ inline constexpr StatusBitInfo kStatusBits[] = {
      "sensor's missing bit",
      false},
     {kStatusTiltReacquired, "TILT_REACQUIRED", "tilt re-acquired",
-     "the tilt was forgotten (a long rejection, a persistent large innovation or a long gap) and is "
+     "the tilt was forgotten (a long rejection, a persistent large innovation or a long gap) and "
+     "is "
      "re-acquired from the accelerometer",
      true},
     {kStatusHeadingReacquired, "HEADING_REACQUIRED", "heading re-acquired",
      "the heading was forgotten (a persistent heading innovation in a clean field, or a long gap) "
      "and is re-acquired from the magnetometer",
      true},
+    {kStatusParamsRefused, "PARAMS_REFUSED", "parameters refused",
+     "the parameters given were refused (one out of its range: paramCheck() names it); the "
+     "filter runs with the ones it had (at construction, the defaults)",
+     false},
 };
 
 }  // namespace azimuth

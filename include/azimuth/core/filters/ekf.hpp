@@ -137,9 +137,8 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
     state_.P = T(0.25) * psi * sigma_n * psi.transpose();
     state_.initialised = true;
     if (heading_known) learnField(mag_b);
-    diag_.flags =
-        flags | kStatusInitialised | (heading_known ? 0u : std::uint32_t{kStatusHeadingUnknown});
-    return diag_.flags;
+    return this->finish(flags | kStatusInitialised |
+                        (heading_known ? 0u : std::uint32_t{kStatusHeadingUnknown}));
   }
   if (!(flags & kStatusBadDt) && dt > T(0)) {
     const Vec3<T> w = use.gyr ? gyr_b : Vec3<T>::Zero();

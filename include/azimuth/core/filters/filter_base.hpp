@@ -16,6 +16,7 @@
 
 #include "azimuth/core/limits.hpp"
 #include "azimuth/core/models/attitude.hpp"
+#include "azimuth/core/params.hpp"
 #include "azimuth/core/status.hpp"
 
 namespace azimuth {
@@ -183,7 +184,10 @@ class FilterBase {
   using State = S;
   using Diagnostics = D;
 
-  explicit FilterBase(const Params& p) : params_(p) {}
+  /// The defaults, constructed in place (valid: a test checks every filter's).
+  FilterBase() = default;
+  /// Parameters out of their ranges (validateParams) are refused: see setParams().
+  explicit FilterBase(const Params& p) { setParams(p); }
 
   EulerZYX<T> euler() const { return eulerFromQuat(self().quaternion()); }
   /// Heading [rad] in [0, 2 pi), clockwise from (true, if a declination is set) north.
@@ -195,22 +199,44 @@ class FilterBase {
     diag_ = Diagnostics();
   }
   const Params& params() const { return params_; }
-  void setParams(const Params& p) { params_ = p; }
-  const Diagnostics& diagnostics() const { return diag_; }
+  /// Takes p when every parameter is within its range; otherwise keeps the parameters it had
+  /// (at construction, the defaults) and every update reports kStatusParamsRefused until valid
+  /// ones are set. No exceptions: the check (which parameter, why) is returned and kept.
+  /// The check links the parameter table (about 4.5 kB of flash on a Cortex-M4F, with
+  /// AZIMUTH_NO_PARAM_TEXT); AZIMUTH_NO_PARAM_CHECK compiles it out, for firmware that sets only
+  /// values it has checked itself. The default constructor checks nothing (the defaults are valid).
+  ParamCheck setParams(const Params& p) {
+#ifndef AZIMUTH_NO_PARAM_CHECK
+    param_check_ = validateParams(p);
+#endif
+    if (param_check_.ok()) params_ = p;
+    return param_check_;
+  }
+  /// The check of the last parameters given (ok() when they are the ones in use).
+  const ParamCheck& paramCheck() const {
+    return param_check_;
+  }
+  const Diagnostics& diagnostics() const {
+    return diag_;
+  }
 
  protected:
   /// Stores and returns the flags of this update.
   std::uint32_t finish(std::uint32_t flags) {
+    if (!param_check_.ok()) flags |= kStatusParamsRefused;
     diag_.flags = flags;
     return flags;
   }
 
   Params params_;
+  ParamCheck param_check_;
   State state_;
   Diagnostics diag_;
 
  private:
-  const Derived& self() const { return static_cast<const Derived&>(*this); }
+  const Derived& self() const {
+    return static_cast<const Derived&>(*this);
+  }
 };
 
 /// The base of a filter class Name<T> whose types are NameParams<T>, NameState<T> and
@@ -220,17 +246,18 @@ class FilterBase {
 ///   AZIMUTH_FILTER_PREAMBLE(Ekf) ...
 #define AZIMUTH_FILTER_BASE(Name) \
   ::azimuth::FilterBase<Name<T>, T, Name##Params<T>, Name##State<T>, Name##Diagnostics<T>>
-#define AZIMUTH_FILTER_PREAMBLE(Name)                    \
-  using Base = AZIMUTH_FILTER_BASE(Name);                \
-  using Base::diag_;                                     \
-  using Base::params_;                                   \
-  using Base::state_;                                    \
-                                                         \
- public:                                                 \
-  using typename Base::Params;                           \
-  using typename Base::State;                            \
-  explicit Name(const Params& p = Params()) : Base(p) {} \
-                                                         \
+#define AZIMUTH_FILTER_PREAMBLE(Name)         \
+  using Base = AZIMUTH_FILTER_BASE(Name);     \
+  using Base::diag_;                          \
+  using Base::params_;                        \
+  using Base::state_;                         \
+                                              \
+ public:                                      \
+  using typename Base::Params;                \
+  using typename Base::State;                 \
+  Name() = default;                           \
+  explicit Name(const Params& p) : Base(p) {} \
+                                              \
  private:
 
 /// Start of an update of the filters whose field reference lies in the magnetic north-down plane
@@ -239,9 +266,8 @@ class FilterBase {
 /// (initialised now, not possible yet, or a bad dt), with `flags` completed.
 /// State::heading_known says whether a field gave the heading.
 template <typename T, typename State>
-bool magneticStartUp(State& state, const Vec3<T>& gyr_b, const Vec3<T>& acc_b,
-                     const Vec3<T>& mag_b, T dt, T declination, SampleUse<T>& use,
-                     std::uint32_t& flags) {
+bool magneticStartUp(State& state, const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const Vec3<T>& mag_b,
+                     T dt, T declination, SampleUse<T>& use, std::uint32_t& flags) {
   use = checkSample(gyr_b, acc_b, mag_b, dt);
   flags = use.flags;
   if (!state.initialised) {

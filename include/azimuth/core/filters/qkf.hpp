@@ -74,10 +74,22 @@ struct QkfParams {
   /// nearby iron. Innovations beyond it are weighted down (Cauchy) and, persisting while the field
   /// is clean, make the filter re-acquire its heading. 0 = plain Kalman weights.
   T heading_error = deg2rad(T(3));
+  // Advanced: thresholds and lifetimes that depend on the application (how much iron is near,
+  // how long an acceleration or a disturbance lasts), not on the sensor.
+  /// A field whose norm departs from the learnt one by more than this fraction is disturbed.
+  T mag_norm_threshold = T(0.1);
+  /// A field whose dip departs from the learnt one by more than this is disturbed [rad].
+  T mag_dip_threshold = deg2rad(T(10));
+  /// A steady new field seen while turning becomes the reference after this long [s].
+  T mag_new_field_time = T(20);
+  /// No field is rejected longer than this: then it becomes the reference [s].
+  T mag_max_reject_time = T(60);
+  /// After this long of rejected accelerometer readings the tilt is re-acquired [s].
+  T acc_max_reject_time = T(20);
 
   static const auto& table() {
     using P = QkfParams;
-    static constexpr ParamTable<P, 16> t{{
+    static constexpr ParamTable<P, 21> t{{
         AZ_PARAM_DEG(P, gyr_noise, "gyr_noise_deg", "deg/s/sqrt(Hz)", 1e-5, 10, false, false,
                      "gyro white-noise density"),
         AZ_PARAM(P, gyr_scale_noise, "1/sqrt(Hz)", 1e-6, 0.1, true, true,
@@ -105,6 +117,16 @@ struct QkfParams {
                   "learn the noise levels from the innovations (a worse gyro is trusted less)"),
         AZ_PARAM_DEG(P, heading_error, "heading_error_deg", "deg", 0.1, 45, true, true,
                      "non-white magnetometer heading error (robust weight); 0 = off"),
+        AZ_PARAM(P, mag_norm_threshold, "-", 0.01, 1, false, true,
+                 "relative change of the field's norm that is a disturbance"),
+        AZ_PARAM_DEG(P, mag_dip_threshold, "mag_dip_threshold_deg", "deg", 0.5, 90, false, true,
+                     "change of the field's dip that is a disturbance"),
+        AZ_PARAM(P, mag_new_field_time, "s", 1, 3600, false, true,
+                 "a steady new field seen while turning is accepted after this long"),
+        AZ_PARAM(P, mag_max_reject_time, "s", 1, 36000, false, true,
+                 "no field is rejected longer: it becomes the reference"),
+        AZ_PARAM(P, acc_max_reject_time, "s", 1, 3600, false, true,
+                 "after this long of rejected accelerations the tilt is re-acquired"),
     }};
     return t;
   }
@@ -210,9 +232,11 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   /// Computes the rate-dependent coefficients for the sample period dt [s]. update() calls it on
   /// its own when the period changes.
   void setup(T dt);
-  void setParams(const Params& p) {
-    params_ = p;
-    if (coeffs_.ready) setup(coeffs_.dt);
+  /// FilterBase::setParams (refuses parameters out of range), then the coefficients.
+  ParamCheck setParams(const Params& p) {
+    const ParamCheck c = Base::setParams(p);
+    if (c.ok() && coeffs_.ready) setup(coeffs_.dt);
+    return c;
   }
   void reset() {
     renew(state_);
@@ -279,8 +303,13 @@ void Qkf<T>::setup(T dt) {
   c.tilt.p.lowpass_tau = p.acc_lowpass_tau;
   c.tilt.p.noise_density = p.acc_noise;
   c.tilt.p.robust = p.acc_rejection;
+  c.tilt.p.max_reject_time = p.acc_max_reject_time;
   c.tilt.c = TiltMeasurement<T>::setup(c.tilt.p, di);
   c.mag.p.rejection = p.mag_rejection;
+  c.mag.p.norm_threshold = p.mag_norm_threshold;
+  c.mag.p.dip_threshold = p.mag_dip_threshold;
+  c.mag.p.new_field_time = p.mag_new_field_time;
+  c.mag.p.max_reject_time = p.mag_max_reject_time;
   c.mag.c = MagReference<T>::setup(di);
   c.heading.p.noise_density = p.mag_noise;
   c.heading.p.declination = p.declination;
@@ -567,8 +596,8 @@ std::uint32_t Qkf<T>::fieldStep() {
                                          tiltSigma(), di);
   if (m.new_field) flags |= kStatusMagNewField;
   if (params_.hard_iron) {
-    HardIronGate<T>::update(s.hard_iron, s.mag, coeffs_.mag.c.k_cur, h_raw, iv.mag_b, m.disturbed,
-                            s.mag_disturbed, tiltSigma(), di);
+    HardIronGate<T>::update(s.hard_iron, coeffs_.mag.p, s.mag, coeffs_.mag.c.k_cur, h_raw, iv.mag_b,
+                            m.disturbed, s.mag_disturbed, tiltSigma(), di);
     if (s.hard_iron.in_use) flags |= kStatusHardIron;
     diag_.mag_offset_b = s.hard_iron.offset_b;
   }

@@ -42,7 +42,8 @@ struct HardIronGate {
   /// (body frame); ref the magnetic reference, k_cur its current-field gain; corrected_disturbed:
   /// the field with the offset subtracted failed the reference test on this interval,
   /// was_disturbed: on the last one; tilt_sigma [rad]; dt [s].
-  AZIMUTH_INLINE static void update(State& s, const typename MagReference<T>::State& ref, T k_cur,
+  AZIMUTH_INLINE static void update(State& s, const typename MagReference<T>::Params& ref_p,
+                                    const typename MagReference<T>::State& ref, T k_cur,
                                     const Vec3<T>& h_raw, const Vec3<T>& mag_b,
                                     bool corrected_disturbed, bool was_disturbed, T tilt_sigma,
                                     T dt) {
@@ -59,9 +60,10 @@ struct HardIronGate {
     // of a magnet: the first samples may be corrupt, and the reference learns from them.
     const bool warming_up = ref.elapsed < MagReference<T>::kWarmupTime;
     const bool raw_disturbed =
-        !warming_up && (std::fabs(s.raw_norm - n) > MagReference<T>::kNormThreshold * n ||
-                        (tilt_sigma < kMaxTiltSigma &&
-                         MagReference<T>::departs(s.raw_norm, s.raw_sin_dip, n, ref.ref_sin_dip)));
+        !warming_up &&
+        (std::fabs(s.raw_norm - n) > ref_p.norm_threshold * n ||
+         (tilt_sigma < kMaxTiltSigma &&
+          MagReference<T>::departs(ref_p, s.raw_norm, s.raw_sin_dip, n, ref.ref_sin_dip)));
     // A magnet arriving after a clean spell longer than the fit's memory: fit anew.
     if (raw_disturbed && !s.in_use && s.raw_clean_time > kFitTau) s.fit.reset();
     s.fit.setScale(n);

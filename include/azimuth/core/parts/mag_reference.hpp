@@ -5,13 +5,14 @@
 // constant kRefTau while the field is clean; quickly, kWarmupRefTau, during the first
 // kWarmupTime), and the current field h_n (in n with the filter's own tilt, low-passed over
 // kCurrentTau so that the transients of fast motion are not taken for a disturbance) is disturbed
-// when its norm departs by more than kNormThreshold (relative) or its dip by more than
-// kDipThreshold. A disturbed field is not fused, and must stay clean kCleanTime before it is used
-// again. Rejection has a bounded life: a candidate new field that stays steady for kNewFieldTime
+// when its norm departs by more than norm_threshold (relative) or its dip by more than
+// dip_threshold. A disturbed field is not fused, and must stay clean kCleanTime before it is used
+// again. Rejection has a bounded life: a candidate new field that stays steady for new_field_time
 // while the body turns faster than kNewFieldMinRate (a field seen from many directions is the
-// environment, not a passing magnet), or any disturbance lasting kMaxRejectTime, becomes the new
+// environment, not a passing magnet), or any disturbance lasting max_reject_time, becomes the new
 // reference (new_field). The dip is compared through its sine, s = h_z / |h|: a change of the dip
-// by x moves s by about x cos(dip).
+// by x moves s by about x cos(dip). The tests and their defaults follow VQF's magnetic
+// disturbance rejection (magNormTh, magDipTh, magNewTime, magNewMinGyr, magMaxRejectionTime).
 #pragma once
 
 #include "azimuth/core/math/types.hpp"
@@ -20,16 +21,12 @@ namespace azimuth::parts {
 
 template <typename T>
 struct MagReference {
-  static constexpr T kNormThreshold = T(0.1);
-  static constexpr T kDipThreshold = deg2rad(T(10));
   static constexpr T kRefTau = T(20);                    ///< [s]
   static constexpr T kWarmupTime = T(3);                 ///< [s]
   static constexpr T kWarmupRefTau = T(0.5);             ///< [s]
   static constexpr T kCurrentTau = T(0.5);               ///< [s]
   static constexpr T kCleanTime = T(1);                  ///< [s]
-  static constexpr T kNewFieldTime = T(20);              ///< [s]
   static constexpr T kNewFieldMinRate = deg2rad(T(20));  ///< [rad/s]
-  static constexpr T kMaxRejectTime = T(60);             ///< [s]
   /// Smallest cos(dip) used to scale the dip threshold (near the magnetic poles).
   static constexpr T kMinCosDip = T(0.1);
   /// The dip's band widens by this many tilt sigmas, of a tilt sigma of at most kMaxTiltSigma
@@ -37,8 +34,14 @@ struct MagReference {
   static constexpr T kTiltSigmas = T(3);
   static constexpr T kMaxTiltSigma = deg2rad(T(2));
 
+  /// The thresholds and lifetimes depend on the application (how much iron, how long a
+  /// disturbance lasts): the filter's advanced parameters.
   struct Params {
-    bool rejection = true;  ///< false: learn the reference, reject nothing
+    bool rejection = true;             ///< false: learn the reference, reject nothing
+    T norm_threshold = T(0.1);         ///< relative departure of |h| that is a disturbance
+    T dip_threshold = deg2rad(T(10));  ///< departure of the dip that is one [rad]
+    T new_field_time = T(20);          ///< a steady new field seen turning is accepted [s]
+    T max_reject_time = T(60);         ///< no disturbance is rejected longer [s]
   };
   struct Coefficients {
     T k_ref = T(0), k_warm = T(0), k_cur = T(0);  ///< low-pass gains for the period
@@ -72,11 +75,11 @@ struct MagReference {
 
   /// True when (norm, sin dip) departs from the reference (ref_n, ref_s); tilt_sigma [rad], the
   /// filter's tilt uncertainty, widens the dip's band (the dip is measured with that tilt).
-  static bool departs(T norm, T sin_dip, T ref_n, T ref_s, T tilt_sigma = T(0)) {
+  static bool departs(const Params& p, T norm, T sin_dip, T ref_n, T ref_s, T tilt_sigma = T(0)) {
     const T cos_dip = std::max(kMinCosDip, std::sqrt(std::max(T(0), T(1) - ref_s * ref_s)));
-    return std::fabs(norm - ref_n) > kNormThreshold * ref_n ||
+    return std::fabs(norm - ref_n) > p.norm_threshold * ref_n ||
            std::fabs(sin_dip - ref_s) >
-               (kDipThreshold + kTiltSigmas * std::min(tilt_sigma, kMaxTiltSigma)) * cos_dip;
+               (p.dip_threshold + kTiltSigmas * std::min(tilt_sigma, kMaxTiltSigma)) * cos_dip;
   }
 
   /// h_n: the field in n (any unit); rate [rad/s]: |w| of the body; tilt_sigma [rad]; dt [s].
@@ -109,7 +112,7 @@ struct MagReference {
       return d;
     }
     if (!p.rejection ||
-        !departs(s.cur_norm, s.cur_sin_dip, s.ref_norm, s.ref_sin_dip, tilt_sigma)) {
+        !departs(p, s.cur_norm, s.cur_sin_dip, s.ref_norm, s.ref_sin_dip, tilt_sigma)) {
       s.clean_time += dt;
       s.reject_time = T(0);
       s.cand_time = T(0);
@@ -124,7 +127,7 @@ struct MagReference {
     d.disturbed = true;
     s.clean_time = T(0);
     s.reject_time += dt;
-    if (departs(s.cur_norm, s.cur_sin_dip, s.cand_norm, s.cand_sin_dip)) {
+    if (departs(p, s.cur_norm, s.cur_sin_dip, s.cand_norm, s.cand_sin_dip)) {
       s.cand_norm = s.cur_norm;
       s.cand_sin_dip = s.cur_sin_dip;
       s.cand_time = T(0);
@@ -133,7 +136,7 @@ struct MagReference {
       s.cand_sin_dip += c.k_ref * (s.cur_sin_dip - s.cand_sin_dip);
       if (rate > kNewFieldMinRate) s.cand_time += dt;
     }
-    if (s.cand_time >= kNewFieldTime || s.reject_time >= kMaxRejectTime) {
+    if (s.cand_time >= p.new_field_time || s.reject_time >= p.max_reject_time) {
       s.ref_norm = s.cur_norm;
       s.ref_sin_dip = s.cur_sin_dip;
       s.reject_time = s.cand_time = T(0);

@@ -21,7 +21,7 @@
 // of g_ref it is an acceleration: the sample is rejected; it neither moves the tilt nor, like any
 // sample whose weight is reduced more than kBiasLearnFactor, teaches the bias (a sustained
 // acceleration would otherwise be learnt as gyro bias). Rejection has a bounded life: after
-// kMaxRejectTime of it (net of kForgiveRate per second accepted since) the acceleration is taken
+// max_reject_time of it (net of kForgiveRate per second accepted since) the acceleration is taken
 // for gravity. Within kNormTolerance the filter's tilt is wrong: after kConfirmTime it forgets
 // its tilt (lost) and re-acquires it.
 //
@@ -51,7 +51,6 @@ struct TiltMeasurement {
   static constexpr T kRobustScale = T(3);
   static constexpr T kRejectSigmas = T(4);
   static constexpr T kBiasLearnFactor = T(1.5);
-  static constexpr T kMaxRejectTime = T(20);  ///< [s]
   static constexpr T kNormTolerance = T(0.003);
   static constexpr T kConfirmTime = T(0.5);  ///< [s]
   static constexpr T kNormTau = T(30);       ///< [s] learning of g_ref
@@ -67,6 +66,7 @@ struct TiltMeasurement {
     T noise_density = T(0.003);     ///< N_a [m/s^2/sqrt(Hz)]
     bool robust = true;             ///< weight reduction and bounded rejection
     T error_scale = deg2rad(T(1));  ///< [rad] residual linear acceleration after the low-pass
+    T max_reject_time = T(20);      ///< [s] of rejection, then the tilt is re-acquired
   };
   struct Coefficients {
     Butterworth2Coefficients<T> lp;
@@ -231,7 +231,7 @@ struct TiltMeasurement {
       d.rejected = true;
       d.usable = false;
       s.reject_time += dt;
-      if (s.reject_time > kMaxRejectTime) {
+      if (s.reject_time > p.max_reject_time) {
         d.lost = true;
         s.reject_time = T(0);
       }

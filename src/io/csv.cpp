@@ -220,6 +220,8 @@ void CsvReader::readHeader() {
     spans_.clear();
     return;
   }
+  if (impl_->stop && impl_->stop())
+    throw InputError(path_, line_, "", "stopped while waiting for the header line");
   throw InputError(path_, line_, "", "empty file: no header line");
 }
 
@@ -235,10 +237,12 @@ void CsvReader::checkHeader() {
   }
 }
 
-CsvReader::CsvReader(int fd, const std::string& name, const std::vector<std::string>& header)
+CsvReader::CsvReader(int fd, const std::string& name, const std::vector<std::string>& header,
+                     std::function<bool()> stop)
     : path_(name), impl_(std::make_unique<Impl>()), fd_mode_(true) {
   impl_->fd = fd;
   impl_->owns = true;
+  impl_->stop = std::move(stop);
   if (header.empty()) {
     readHeader();
   } else {
@@ -276,6 +280,10 @@ bool CsvReader::live() const {
 bool CsvReader::readLine(std::string& out) {
   out.clear();
   Impl& im = *impl_;
+  // A line's fault (a NUL byte, too long) is thrown once the whole line is consumed, so that a
+  // reader that goes on (a live stream counting malformed lines) goes on from the next line
+  // (before, it read the same line again for ever).
+  enum class Fault { kNone, kNul, kTooLong } fault = Fault::kNone;
   try {
     if (im.out_pos == im.out_len && !im.fill()) return false;
     for (;;) {
@@ -285,12 +293,9 @@ bool CsvReader::readLine(std::string& out) {
       std::size_t len = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - b) : avail;
       if (const void* cr = std::memchr(b, '\r', len))
         len = static_cast<std::size_t>(static_cast<const char*>(cr) - b);
-      if (std::memchr(b, '\0', len))
-        throw InputError(path_, line_ + 1, "", "NUL byte in the text (a binary or corrupt file?)");
-      if (out.size() + len > kMaxLineBytes)
-        throw InputError(path_, line_ + 1, "",
-                         "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
-      out.append(b, len);
+      if (fault == Fault::kNone && std::memchr(b, '\0', len)) fault = Fault::kNul;
+      if (fault == Fault::kNone && out.size() + len > kMaxLineBytes) fault = Fault::kTooLong;
+      if (fault != Fault::kTooLong) out.append(b, len);
       im.out_pos += len;
       if (len < avail) {  // a line ending
         const char c = im.out[im.out_pos++];
@@ -308,6 +313,14 @@ bool CsvReader::readLine(std::string& out) {
   }
   ++line_;
   arrival_ns_ = im.fill_ns;
+  if (fault != Fault::kNone) {
+    if (sink_ && fault == Fault::kNul) sink_(out);  // a recording keeps the line as it came
+    out.clear();
+    throw InputError(path_, line_, "",
+                     fault == Fault::kNul
+                         ? std::string("NUL byte in the text (a binary or corrupt file?)")
+                         : "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+  }
   if (sink_) sink_(out);
   return true;
 }

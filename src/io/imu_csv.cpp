@@ -37,8 +37,8 @@ ImuCsvReader::ImuCsvReader(const std::string& path, const ImuCsvOptions& options
 }
 
 ImuCsvReader::ImuCsvReader(int fd, const std::string& name, const ImuCsvOptions& options,
-                           const std::vector<std::string>& header)
-    : options_(options), csv_(fd, name, header) {
+                           const std::vector<std::string>& header, std::function<bool()> stop)
+    : options_(options), csv_(fd, name, header, std::move(stop)) {
   resolve();
 }
 

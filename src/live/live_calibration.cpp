@@ -109,8 +109,7 @@ LiveCalibrationSummary runLiveMagCalibration(const LiveCalibrationOptions& o, st
     server = std::make_unique<LiveServer>(o.serve);
     std::fprintf(log, "calibrate: live page at %s\n", server->url().c_str());
   }
-  io::CsvReader in(fd, o.source.describe(), o.header);
-  in.setInterrupt([] { return g_stop.load(); });
+  io::CsvReader in(fd, o.source.describe(), o.header, [] { return g_stop.load(); });
   const std::array<int, 3> cols = magColumns(in, o);
   calib::MagSession session;
   LiveState st;

@@ -15,6 +15,20 @@ namespace azimuth::live {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// Sleeps until `when` in slices, so that Ctrl-C and SIGTERM end a long wait; says so when the
+// recording's time stamps leave a gap of more than 2 s. False when stopped.
+bool waitUntil(Clock::time_point when, std::FILE* log) {
+  const double wait = std::chrono::duration<double>(when - Clock::now()).count();
+  if (wait > 2.0)
+    std::fprintf(log, "replay: the next line is %.1f s later (a gap in the time stamps); waiting\n",
+                 wait);
+  while (Clock::now() < when) {
+    if (g_stop.load()) return false;
+    std::this_thread::sleep_until(std::min(when, Clock::now() + std::chrono::milliseconds(50)));
+  }
+  return !g_stop.load();
+}
 }  // namespace
 
 ReplaySummary runReplay(const ReplayOptions& o, std::FILE* log) {
@@ -52,9 +66,10 @@ ReplaySummary runReplay(const ReplayOptions& o, std::FILE* log) {
     if (std::isnan(t0)) t0 = t;
     if (o.seconds > 0 && t - t0 > o.seconds) break;
     ++sum.lines;
-    if (o.speed > 0)
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>((t - t0) / o.speed)));
+    if (o.speed > 0 && !waitUntil(start + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>((t - t0) / o.speed)),
+                                  log))
+      break;  // stopped
     if (!connected) {
       // The target went away: try again at each line; when it is back, the header first.
       const int nfd = o.to.kind == Source::Kind::kDevice ? openForWriting(o.to, &why, &g_stop) : -1;

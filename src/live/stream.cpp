@@ -207,12 +207,11 @@ class Session {
         true_north_(std::isfinite(o.fuse.declination_rad)),
         page_(o, log, name_, true_north_),
         rec_(o.record),
-        in_(fd, name_, o.fuse.input, o.header),
+        in_(fd, name_, o.fuse.input, o.header, [] { return g_stop.load(); }),
         out_(o.output),
         fuser_(filter, o.fuse),
         gate_(o),
         mag_scaled_(!run::magUnitIsAny(o.fuse.input.units, o.fuse.calibration)) {
-    in_.csv().setInterrupt([] { return g_stop.load(); });
     if (rec_) {
       std::string h = in_.csv().headerLine();
       if (h.empty())

@@ -22,9 +22,9 @@ struct Result {
   std::string out;  // stdout + stderr
 };
 
-/// Runs `azimuth ARGS` through the shell, stdout and stderr together.
-inline Result runCli(const std::string& args) {
-  const std::string cmd = std::string(AZIMUTH_CLI) + " " + args + " 2>&1";
+/// Runs a shell command line, stdout and stderr together.
+inline Result runShell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   Result r{0, ""};
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -32,6 +32,11 @@ inline Result runCli(const std::string& args) {
   const int st = pclose(p);
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+/// Runs `azimuth ARGS` through the shell, stdout and stderr together.
+inline Result runCli(const std::string& args) {
+  return runShell(std::string(AZIMUTH_CLI) + " " + args);
 }
 
 /// A path in this test's own temporary directory (created; one per test and process).

@@ -359,6 +359,62 @@ TEST(Live, MalformedLinesAreCountedAndShownButNotFatal) {
   EXPECT_EQ(readText(tmp("raw.csv")), text) << "--record keeps every line as it came";
 }
 
+// One NUL byte (serial noise, a wrong baud rate) or an over-long line is one malformed line: the
+// stream goes on from the next line, from a pipe and from a file (before, it read the same line
+// for ever at full CPU, deaf to Ctrl-C and SIGTERM, and wrote nothing but the header).
+TEST(Live, ANulByteOrAnOverlongLineIsOneMalformedLine) {
+  std::string head = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n", a, b;
+  for (int i = 0; i < 100; ++i) (i < 50 ? a : b) += std::to_string(0.01 * i) + ",0,0,0,0,0,9.81\n";
+  const std::string nul = std::string("0.4") + '\0' + "95,0,0,0,0,0,9.81\n";
+  const std::string text = head + a + nul + std::string(2u << 20, '7') + "\n" + b;
+  const fs::path in = tmp("in.csv");
+  std::ofstream(in, std::ios::binary) << text;
+  const std::string args =
+      " stream - -o " + tmp("out.csv").string() + " --record " + tmp("raw.csv").string();
+  const std::string cli = std::string("timeout -s KILL 60 ") + kCli;  // a hang fails, not blocks
+  for (const std::string& cmd : {"cat " + in.string() + " | " + cli + args,  // a pipe
+                                 cli + args + " < " + in.string()}) {        // a file
+    const Result r = runShell(cmd);
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("2 malformed"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(":52: NUL byte"), std::string::npos) << r.out;
+    EXPECT_EQ(lines(readText(tmp("out.csv"))).size(), 101u) << "every good row fused";
+    EXPECT_NE(readText(tmp("raw.csv")).find(nul), std::string::npos) << "recorded as it came";
+  }
+}
+
+// A device that never sends its header, and a replay waiting out a long gap in its time stamps,
+// stop on Ctrl-C and SIGTERM at once (before, both ignored them: the header read retried on
+// every interrupted read, the replay slept through the gap, 900 s here, without a word).
+TEST(Live, ASilentDeviceAndAReplayGapStopOnASignal) {
+  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())
+    GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped";
+  const fs::path dir = tmp("silent");
+  fs::create_directories(dir);
+  PtyPair pty(dir);
+  ASSERT_TRUE(pty.start());
+  for (int sig : {SIGINT, SIGTERM}) {
+    const fs::path log = dir / ("stream" + std::to_string(sig) + ".log");
+    Proc s(std::string(kCli) + " stream " + pty.device.string() + " -o " + (dir / "o.csv").string(),
+           log);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    s.signal(sig);
+    EXPECT_NE(s.wait(3), -1) << "signal " << sig << " ignored: " << readText(log);
+    EXPECT_NE(readText(log).find("stopped while waiting for the header line"), std::string::npos)
+        << readText(log);
+  }
+  pty.stop();
+  std::ofstream(dir / "gap.csv") << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,0,0,0,9.81\n"
+                                    "900,0,0,0,0,0,9.81\n";
+  const fs::path log = dir / "replay.log";
+  Proc r(std::string(kCli) + " replay " + (dir / "gap.csv").string() + " --to - >/dev/null", log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  r.signal(SIGTERM);
+  EXPECT_NE(r.wait(3), -1) << "replay slept through SIGTERM: " << readText(log);
+  EXPECT_NE(readText(log).find("the next line is 900.0 s later"), std::string::npos)
+      << readText(log);
+}
+
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   std::string text;
   for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g

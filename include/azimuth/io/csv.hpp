@@ -49,7 +49,10 @@ class CsvReader {
   /// `header` empty: the first line is the header; otherwise these are the column names and every
   /// line is data. A line equal to the header line is skipped (a device that restarts prints it
   /// again).
-  CsvReader(int fd, const std::string& name, const std::vector<std::string>& header = {});
+  /// `stop`, when given, is asked when a read is interrupted by a signal, from the header on
+  /// (setInterrupt): a device that never sends a header can still be stopped.
+  CsvReader(int fd, const std::string& name, const std::vector<std::string>& header = {},
+            std::function<bool()> stop = {});
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;

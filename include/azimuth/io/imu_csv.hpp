@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -57,7 +58,7 @@ class ImuCsvReader {
   /// From an open descriptor (a device, a socket, a pipe; see CsvReader's descriptor
   /// constructor): `header` empty reads the header line, otherwise names the columns in order.
   ImuCsvReader(int fd, const std::string& name, const ImuCsvOptions& options,
-               const std::vector<std::string>& header = {});
+               const std::vector<std::string>& header = {}, std::function<bool()> stop = {});
   /// The underlying reader (reattach, line sink, arrival times).
   CsvReader& csv() { return csv_; }
   /// Forget the last time stamp (after a reconnection the device's clock may have restarted).

@@ -100,7 +100,9 @@ bool ImuCsvReader::next(ImuSample& s) {
   if (t_ >= 0 && !std::isfinite(s.t))
     throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
                      "time stamp missing or not finite");
-  if (t_ >= 0 && !first_ && s.t < last_t_)
+  const bool rewound = s.t >= rewind_to_;
+  rewind_to_ = 1e300;
+  if (t_ >= 0 && !first_ && s.t < last_t_ && !rewound)
     throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
                      "time goes backwards (" + std::to_string(s.t) + " s after " +
                          std::to_string(last_t_) + " s)");

@@ -234,8 +234,9 @@ class Session {
         if (!o_.source.reconnectable() || !reconnect()) break;
         continue;
       }
-      if (!fuse(s)) break;
+      if (!sample(s, in_.csv().arrivalNs())) break;
     }
+    if (held_ && !g_stop.load()) fuse(held_s_, held_arrival_);  // the last line: a real gap
     out_.close();
     sum_.lost = fuser_.summary().lost_rows;
     sum_.gaps = fuser_.summary().gaps;
@@ -274,10 +275,40 @@ class Session {
     return true;
   }
 
+  /// A stamp more than kStampJump ahead of the last is held until the next line tells which it
+  /// was: a next stamp before it means the held one was corrupt (dropped, counted malformed, the
+  /// clock resumes from the stamp before it); one after it, a real gap (both fused). Only such a
+  /// jump costs a line of latency. false: stop.
+  static constexpr double kStampJump = 5.0;  ///< [s], the longest dt a filter integrates over
+  bool sample(io::ImuSample& s, std::int64_t arrival) {
+    if (held_) {
+      held_ = false;
+      if (s.t < held_s_.t) {
+        ++sum_.lines;
+        ++sum_.malformed;
+        if (static_cast<int>(sum_.malformed_examples.size()) < o_.shown_malformed)
+          sum_.malformed_examples.push_back(
+              name_ + ":" + std::to_string(held_s_.line) + ": time stamp " +
+              std::to_string(held_s_.t) + " s jumps ahead of its neighbours (" +
+              std::to_string(last_t_) + ", " + std::to_string(s.t) + " s): dropped");
+      } else if (!fuse(held_s_, held_arrival_)) {
+        return false;
+      }
+    }
+    if (!o_.host_time && std::isfinite(last_t_) && s.t - last_t_ > kStampJump) {
+      held_ = true;
+      held_s_ = s;
+      held_arrival_ = arrival;
+      in_.allowRewindTo(last_t_);
+      return true;
+    }
+    return fuse(s, arrival);
+  }
+
   /// One sample: checked, fused, written and flushed, timed, shown. false: stop (unit mismatch).
-  bool fuse(io::ImuSample& s) {
+  bool fuse(io::ImuSample& s, std::int64_t arrival) {
     ++sum_.lines;
-    const std::int64_t arrival = in_.csv().arrivalNs();
+    last_t_ = s.t;
     if (first_line_ns_ == 0) {
       first_line_ns_ = t0_ns_ = arrival;
       page_.started(arrival);
@@ -317,6 +348,10 @@ class Session {
   LatencyTracker latency_;
   StreamSummary sum_;
   std::int64_t t0_ns_ = 0, first_line_ns_ = 0;
+  double last_t_ = std::nan("");  ///< the stamp of the last line fused [s]
+  bool held_ = false;             ///< held_s_: a line whose stamp jumped ahead (sample())
+  io::ImuSample held_s_;
+  std::int64_t held_arrival_ = 0;
 };
 
 }  // namespace

@@ -415,6 +415,32 @@ TEST(Live, ASilentDeviceAndAReplayGapStopOnASignal) {
       << readText(log);
 }
 
+// One corrupt stamp that jumps ahead (3.5 -> 900.5) is one dropped line; the stream goes on from
+// the stamp before it (before, every later line was "time goes backwards": 5000 of 5000 dropped,
+// and 256 287 phantom lost lines). A real jump, after which the stamps go on, is a gap: kept.
+TEST(Live, OneCorruptStampIsDroppedAndARealJumpIsAGap) {
+  std::string corrupt = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n", gap = corrupt;
+  for (int i = 0; i < 5000; ++i) {
+    const double t = 0.01 * i;
+    corrupt += std::to_string(i == 350 ? 900.5 : t) + ",0,0,0,0,0,9.81\n";
+    gap += std::to_string(i >= 350 ? t + 100 : t) + ",0,0,0,0,0,9.81\n";
+  }
+  std::ofstream(tmp("corrupt.csv")) << corrupt;
+  std::ofstream(tmp("gap.csv")) << gap;
+  const std::string cli = std::string("timeout -s KILL 60 ") + kCli + " stream - -o ";
+  const Result a =
+      runShell("cat " + tmp("corrupt.csv").string() + " | " + cli + tmp("a.csv").string());
+  EXPECT_EQ(a.code, 0) << a.out;
+  EXPECT_NE(a.out.find("5000 lines, 4999 rows fused"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("1 malformed"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find(":352: time stamp 900.500000 s jumps ahead"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("0 lines lost"), std::string::npos) << a.out;
+  const Result b = runShell("cat " + tmp("gap.csv").string() + " | " + cli + tmp("b.csv").string());
+  EXPECT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("5000 lines, 5000 rows fused"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("in 1 gaps"), std::string::npos) << b.out;
+}
+
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   std::string text;
   for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g

@@ -63,6 +63,8 @@ class ImuCsvReader {
   CsvReader& csv() { return csv_; }
   /// Forget the last time stamp (after a reconnection the device's clock may have restarted).
   void restartClock() { first_ = true; }
+  /// The next stamp may go back as far as t [s] (once): the last one was a corrupt jump ahead.
+  void allowRewindTo(double t) { rewind_to_ = t; }
   bool next(ImuSample& s);
   bool hasMag() const { return mag_[0] >= 0; }
   bool hasReference() const { return ref_[0] >= 0; }
@@ -80,6 +82,7 @@ class ImuCsvReader {
   std::array<int, 4> ref_{};
   int movement_ = -1, ref_valid_ = -1;
   double last_t_ = -1e300;
+  double rewind_to_ = 1e300;  ///< allowRewindTo(): the earliest stamp the next line may have
   bool first_ = true;
   long rows_ = 0;
 };

@@ -7,6 +7,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -143,9 +144,15 @@ Source Source::parse(const std::string& spec, int baud) {
     throw std::invalid_argument("--baud " + std::to_string(baud) +
                                 " is not a standard rate (9600, 19200, 38400, 57600, 115200, "
                                 "230400, 460800, 500000, 921600, 1000000, 2000000, 4000000)");
-  s.kind = Kind::kDevice;
   s.path = spec;
+  struct stat st {};
+  s.kind = ::stat(spec.c_str(), &st) == 0 && S_ISREG(st.st_mode) ? Kind::kFile : Kind::kDevice;
   return s;
+}
+
+std::string Source::inputPath() const {
+  if (kind == Kind::kStdin) return "/dev/stdin";
+  return kind == Kind::kTcp ? std::string() : path;
 }
 
 std::string Source::describe() const {
@@ -154,6 +161,8 @@ std::string Source::describe() const {
       return "standard input";
     case Kind::kTcp:
       return "tcp://" + host + ":" + std::to_string(port);
+    case Kind::kFile:
+      return path;
     default:
       return path + " at " + std::to_string(baud) + " baud";
   }
@@ -178,12 +187,17 @@ int openDevice(const Source& s, std::string* why) {
 int openForReading(const Source& s, std::string* why) {
   if (s.kind == Source::Kind::kStdin) return ::dup(STDIN_FILENO);
   if (s.kind == Source::Kind::kTcp) return connectTcp(s, why);
+  if (s.kind == Source::Kind::kFile) {
+    const int fd = ::open(s.path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 && why) *why = s.path + ": " + std::strerror(errno);
+    return fd;
+  }
   return openDevice(s, why);
 }
 
 int openForWriting(const Source& s, std::string* why, const std::atomic<bool>* stop) {
   if (s.kind == Source::Kind::kStdin) return ::dup(STDOUT_FILENO);
-  if (s.kind == Source::Kind::kDevice) return openDevice(s, why);
+  if (s.kind == Source::Kind::kDevice || s.kind == Source::Kind::kFile) return openDevice(s, why);
   // TCP: listen on HOST:PORT, accept one client.
   addrinfo hints{}, *res = nullptr;
   hints.ai_family = AF_UNSPEC;

@@ -10,6 +10,7 @@
 
 #include "azimuth/core/status.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/io/output.hpp"
 #include "azimuth/live/server.hpp"
 #include "azimuth/run/unit_check.hpp"
 
@@ -357,6 +358,9 @@ class Session {
 }  // namespace
 
 StreamSummary runStream(const StreamOptions& o, run::AnyFilter& filter, std::FILE* log) {
+  // An output or a recording that is the source would destroy what is being read.
+  io::refuseSameFile({o.source.inputPath()}, o.output);
+  if (!o.record.empty()) io::refuseSameFile({o.source.inputPath()}, o.record);
   const int fd = waitForSource(o.source, o.reconnect_timeout_s, log, true);
   if (fd < 0) throw std::runtime_error("stream: no input from " + o.source.describe());
   return Session(o, filter, log, fd).run();

@@ -441,6 +441,32 @@ TEST(Live, OneCorruptStampIsDroppedAndARealJumpIsAGap) {
   EXPECT_NE(b.out.find("in 1 gaps"), std::string::npos) << b.out;
 }
 
+// A regular file as SOURCE is read once, to its end (before, each end of file was "the device
+// went away": 6000 rows became 3.8 M in 5 s); an output or a recording that is the source is
+// refused with the source untouched (before, `-o IN`, `--record IN` and `- --record IN < IN`
+// destroyed it).
+TEST(Live, AFileSourceEndsAndAnOutputThatIsTheSourceIsRefused) {
+  std::string text = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";
+  for (int i = 0; i < 6000; ++i) text += std::to_string(0.01 * i) + ",0,0,0,0,0,9.81\n";
+  const fs::path in = tmp("in.csv");
+  std::ofstream(in) << text;
+  const std::string cli = std::string("timeout -s KILL 60 ") + kCli + " stream ";
+  const Result r = runShell(cli + in.string() + " -o " + tmp("out.csv").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("6000 lines, 6000 rows fused"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 reconnections"), std::string::npos) << r.out;
+  EXPECT_EQ(lines(readText(tmp("out.csv"))).size(), 6001u);
+  for (const std::string& args :
+       {in.string() + " -o " + in.string(),
+        in.string() + " --record " + in.string() + " -o " + tmp("o2.csv").string(),
+        "- --record " + in.string() + " -o " + tmp("o3.csv").string() + " < " + in.string()}) {
+    const Result bad = runShell(cli + args);
+    EXPECT_EQ(bad.code, 1) << args << ": " << bad.out;
+    EXPECT_NE(bad.out.find("is the input"), std::string::npos) << args << ": " << bad.out;
+    EXPECT_EQ(readText(in), text) << args << ": the source was changed";
+  }
+}
+
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   std::string text;
   for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g

@@ -468,11 +468,15 @@ bool endsWith(const std::string& s, const char* suffix) {
 constexpr std::size_t kWriteBlock = 1 << 16;
 }  // namespace
 
-CsvWriter::CsvWriter(const std::string& path) : path_(path) {
+CsvWriter::CsvWriter(const std::string& path, Mode mode) : path_(path) {
+  // Standard output by any name is the process's own stream (opening /dev/stdout anew would
+  // start a second file position at 0 and truncate what a redirect already holds).
+  const bool to_stdout =
+      path == "-" || path == "/dev/stdout" || path == "/dev/fd/1" || path == "/proc/self/fd/1";
   // A regular file is written under a temporary name beside it and renamed into place by close().
-  if (path != "-" && writesAtomically(path)) temp_ = temporaryBeside(path);
+  if (mode == Mode::kAtomic && !to_stdout && writesAtomically(path)) temp_ = temporaryBeside(path);
   const std::string& target = temp_.empty() ? path : temp_;
-  if (path == "-") {
+  if (to_stdout) {
     f_ = stdout;
   } else if (endsWith(path, ".gz")) {
     gz_ = gzopen(target.c_str(), "wb6");

@@ -31,6 +31,10 @@ void refuseSameFile(const std::vector<std::string>& inputs, const std::string& o
 }
 
 bool writesAtomically(const std::string& path) {
+  // /dev/stdout, /dev/fd/N, /proc/self/fd/N and the like are streams even when they lead to a
+  // regular file (a redirected descriptor): written to, never renamed over.
+  const std::string abs = fs::absolute(path).lexically_normal().string();
+  if (abs.rfind("/dev/", 0) == 0 || abs.rfind("/proc/", 0) == 0) return false;
   std::error_code ec;
   const auto st = fs::status(path, ec);
   return ec || st.type() == fs::file_type::not_found || st.type() == fs::file_type::regular;

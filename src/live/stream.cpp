@@ -209,7 +209,7 @@ class Session {
         page_(o, log, name_, true_north_),
         rec_(o.record),
         in_(fd, name_, o.fuse.input, o.header, [] { return g_stop.load(); }),
-        out_(o.output),
+        out_(o.output, io::CsvWriter::Mode::kDirect),
         fuser_(filter, o.fuse),
         gate_(o),
         mag_scaled_(!run::magUnitIsAny(o.fuse.input.units, o.fuse.calibration)) {
@@ -220,7 +220,6 @@ class Session {
       rec_.line(h);
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
-    live_out_ = out_.live();
     out_.writeHeader(run::fusedHeader(true_north_));
     out_.flush();
   }
@@ -326,7 +325,7 @@ class Session {
     }
     const run::FusedRow r = fuser_.next(s);
     run::writeFusedRow(out_, s.t, r, o_.fuse.digits, true_north_);
-    if (live_out_) out_.flush();
+    out_.flush();  // every row as computed, whatever the output is (docs/live.md)
     ++sum_.rows;
     const std::int64_t done = nowNs();
     latency_.add(static_cast<float>(static_cast<double>(done - arrival) * 1e-6));
@@ -342,7 +341,6 @@ class Session {
   RawRecorder rec_;
   io::ImuCsvReader in_;
   io::CsvWriter out_;
-  bool live_out_ = false;
   run::Fuser fuser_;
   UnitGate gate_;
   bool mag_scaled_;

@@ -411,6 +411,23 @@ TEST(Cli, AFailedRunLeavesTheExistingOutputUntouched) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
+// -o /dev/stdout with standard output redirected to a file writes into the redirect target and
+// leaves /dev/stdout the link it is (before, run as root, the link was renamed over: the redirect
+// target stayed empty and /dev/stdout became a regular file).
+TEST(Cli, OutputToDevStdoutRedirectedToAFileIsAStream) {
+  std::string text = header();
+  for (int i = 0; i < 20; ++i) text += restRow(0.01 * i);
+  const fs::path in = writeFile("in.csv", text);
+  const fs::path target = tmp("redirected.csv");
+  const Result r = runShell("{ " + std::string(AZIMUTH_CLI) + " fuse " + in.string() +
+                            " -o /dev/stdout > " + target.string() + "; }");
+  EXPECT_EQ(r.code, 0) << r.out;
+  const auto rows = lines(readText(target));
+  ASSERT_EQ(rows.size(), 21u) << readText(target);
+  EXPECT_EQ(rows[0].rfind("t_s,", 0), 0u) << rows[0];
+  EXPECT_TRUE(fs::is_symlink("/dev/stdout"));
+}
+
 // calibrate -o to a device writes without reading it first (it used to block on /dev/stdout) and a
 // full device is an error.
 TEST(Cli, CalibrateWritesToDevicesWithoutReadingThem) {

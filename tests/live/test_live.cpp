@@ -467,6 +467,32 @@ TEST(Live, AFileSourceEndsAndAnOutputThatIsTheSourceIsRefused) {
   }
 }
 
+// `stream -o FILE` writes the named file itself, each row flushed as computed: a reader sees the
+// rows while the stream runs, and a killed stream keeps them (before, a hidden temporary file
+// was renamed at a clean exit only: `tail -f` saw nothing and SIGKILL lost every row).
+TEST(Live, AStreamOutputFileHasItsRowsWhileItRunsAndAfterAKill) {
+  const fs::path dir = tmp("direct");
+  fs::create_directories(dir);
+  std::string first = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";
+  for (int i = 0; i < 100; ++i) first += std::to_string(0.01 * i) + ",0,0,0,0,0,9.81\n";
+  std::ofstream(dir / "first.csv") << first;
+  const fs::path out = dir / "out.csv";
+  Proc p("{ cat " + (dir / "first.csv").string() + "; sleep 30; } | " + kCli + " stream - -o " +
+             out.string(),
+         dir / "log");
+  std::size_t seen = 0;
+  for (int i = 0; i < 100 && seen < 101; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    seen = fs::exists(out) ? lines(readText(out)).size() : 0;
+  }
+  EXPECT_EQ(seen, 101u) << "the header and 100 rows, while the stream runs";
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  p.signal(SIGKILL);
+  p.wait(5);
+  EXPECT_EQ(lines(readText(out)).size(), 101u) << "kept after SIGKILL";
+}
+
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   std::string text;
   for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g

@@ -132,7 +132,11 @@ int formatGeneral(char* out, double v, int digits);
 /// as it was.
 class CsvWriter {
  public:
-  explicit CsvWriter(const std::string& path);
+  /// kAtomic: a regular file is written under a temporary name and renamed into place by close()
+  /// (a failed run leaves the old file as it was). kDirect: the named file itself, truncated,
+  /// written as flushed (a live output: `tail -f` sees each row; a crash keeps the rows so far).
+  enum class Mode { kAtomic, kDirect };
+  explicit CsvWriter(const std::string& path, Mode mode = Mode::kAtomic);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;

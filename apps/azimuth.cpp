@@ -5,6 +5,7 @@
 #include <exception>
 #include <vector>
 
+#include "azimuth/io/output.hpp"
 #include "cli_common.hpp"
 
 int main(int argc, char** argv) {
@@ -17,6 +18,9 @@ int main(int argc, char** argv) {
       cli::addCalibrate(app), cli::addSimulate(app), cli::addPaper(app),
       cli::addEval(app),      cli::addAblate(app),   cli::addFilters(app)};
   CLI11_PARSE(app, argc, argv);
+  // An interrupted batch run leaves no temporary output behind (the live commands install their
+  // own stop handlers, and finish their outputs on the way out).
+  azimuth::io::installTemporaryCleanup();
   try {
     for (const auto& c : commands)
       if (*c.app) return c.run();

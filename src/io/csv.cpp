@@ -473,9 +473,11 @@ CsvWriter::CsvWriter(const std::string& path, Mode mode) : path_(path) {
   // start a second file position at 0 and truncate what a redirect already holds).
   const bool to_stdout =
       path == "-" || path == "/dev/stdout" || path == "/dev/fd/1" || path == "/proc/self/fd/1";
-  // A regular file is written under a temporary name beside it and renamed into place by close().
-  if (mode == Mode::kAtomic && !to_stdout && writesAtomically(path)) temp_ = temporaryBeside(path);
-  const std::string& target = temp_.empty() ? path : temp_;
+  // A regular file is written under a temporary name beside it and renamed into place by close()
+  // (io::planOutput: links followed, permissions kept, read-only refused).
+  if (mode == Mode::kAtomic && !to_stdout) plan_ = planOutput(path);
+  temp_ = plan_.target.empty() ? std::string() : plan_.write_to;
+  const std::string target = plan_.write_to.empty() ? path : plan_.write_to;
   if (to_stdout) {
     f_ = stdout;
   } else if (endsWith(path, ".gz")) {
@@ -493,17 +495,12 @@ CsvWriter::~CsvWriter() {
   // Not closed: the run failed. What was written is discarded; the target is left as it was.
   if (gz_) gzclose(static_cast<gzFile>(gz_));
   if (f_ && owns_) std::fclose(f_);
-  if (!temp_.empty()) std::remove(temp_.c_str());
+  if (!temp_.empty()) abandonOutput(plan_);
 }
 void CsvWriter::commit() {
   if (temp_.empty()) return;
-  const std::string temp = temp_;
   temp_.clear();
-  if (std::rename(temp.c_str(), path_.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(temp.c_str());
-    throw InputError(path_, 0, "", "cannot move the finished file into place: " + why);
-  }
+  finishOutput(plan_, path_);  // throws naming the file
 }
 void CsvWriter::write(const char* data, std::size_t n) {
   if (gz_) {

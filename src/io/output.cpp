@@ -1,5 +1,7 @@
 #include "azimuth/io/output.hpp"
 
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -40,6 +42,81 @@ bool writesAtomically(const std::string& path) {
   return ec || st.type() == fs::file_type::not_found || st.type() == fs::file_type::regular;
 }
 
+namespace {
+// The temporaries of unfinished outputs, for the signal handler: fixed storage, no allocation
+// in the handler (unlink is async-signal-safe).
+constexpr int kMaxTemporaries = 16;
+char g_temporaries[kMaxTemporaries][4096];
+volatile sig_atomic_t g_temporary_used[kMaxTemporaries];
+
+void registerTemporary(const std::string& path) {
+  if (path.size() >= sizeof g_temporaries[0]) return;
+  for (int i = 0; i < kMaxTemporaries; ++i)
+    if (!g_temporary_used[i]) {
+      std::memcpy(g_temporaries[i], path.c_str(), path.size() + 1);
+      g_temporary_used[i] = 1;
+      return;
+    }
+}
+void unregisterTemporary(const std::string& path) {
+  for (int i = 0; i < kMaxTemporaries; ++i)
+    if (g_temporary_used[i] && path == g_temporaries[i]) g_temporary_used[i] = 0;
+}
+extern "C" void removeTemporariesAndDie(int sig) {
+  for (int i = 0; i < kMaxTemporaries; ++i)
+    if (g_temporary_used[i]) ::unlink(g_temporaries[i]);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+}  // namespace
+
+void installTemporaryCleanup() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::signal(sig, removeTemporariesAndDie);
+}
+
+OutputPlan planOutput(const std::string& path) {
+  OutputPlan plan;
+  plan.write_to = path;
+  if (!writesAtomically(path)) return plan;
+  std::error_code ec;
+  fs::path real(path);
+  if (fs::is_symlink(real, ec)) real = fs::weakly_canonical(real, ec);  // the file it points to
+  struct stat st {};
+  if (::stat(real.c_str(), &st) == 0) {
+    if ((st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0)
+      throw std::runtime_error(path +
+                               ": a read-only file: refused, nothing written (make it "
+                               "writable to replace it)");
+    plan.mode = static_cast<int>(st.st_mode & 07777);
+  }
+  const fs::path dir = real.parent_path().empty() ? fs::path(".") : real.parent_path();
+  if (::access(dir.c_str(), W_OK) != 0) {  // no temporary possible: in place
+    plan.write_to = real.string();
+    return plan;
+  }
+  plan.target = real.string();
+  plan.write_to = temporaryBeside(plan.target);
+  registerTemporary(plan.write_to);
+  return plan;
+}
+
+void finishOutput(const OutputPlan& plan, const std::string& path) {
+  if (plan.target.empty()) return;
+  unregisterTemporary(plan.write_to);
+  if (plan.mode >= 0) ::chmod(plan.write_to.c_str(), static_cast<mode_t>(plan.mode));
+  if (std::rename(plan.write_to.c_str(), plan.target.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(plan.write_to.c_str());
+    throw std::runtime_error(path + ": cannot move the finished file into place: " + why);
+  }
+}
+
+void abandonOutput(const OutputPlan& plan) {
+  if (plan.target.empty()) return;
+  unregisterTemporary(plan.write_to);
+  std::remove(plan.write_to.c_str());
+}
+
 std::string temporaryBeside(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   const fs::path p(path);
@@ -49,24 +126,22 @@ std::string temporaryBeside(const std::string& path) {
 }
 
 void writeFileAtomic(const std::string& path, const std::string& text) {
-  const bool atomic = writesAtomically(path);
-  const std::string target = atomic ? temporaryBeside(path) : path;
+  const OutputPlan plan = planOutput(path);
   {
-    std::ofstream f(target, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+    std::ofstream f(plan.write_to, std::ios::binary | std::ios::trunc);
+    if (!f) {
+      abandonOutput(plan);
+      throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+    }
     f << text;
     f.flush();
     if (!f) {
       f.close();
-      if (atomic) std::remove(target.c_str());
+      abandonOutput(plan);
       throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
     }
   }
-  if (atomic && std::rename(target.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(target.c_str());
-    throw std::runtime_error(path + ": cannot move the finished file into place: " + why);
-  }
+  finishOutput(plan, path);
 }
 
 std::string readRegularFile(const std::string& path, std::size_t max_bytes) {

@@ -428,6 +428,44 @@ TEST(Cli, OutputToDevStdoutRedirectedToAFileIsAStream) {
   EXPECT_TRUE(fs::is_symlink("/dev/stdout"));
 }
 
+// An output is replaced the way a user expects: through a symbolic link the file it points to
+// (the link stays a link), with its permission bits; a read-only file is refused, untouched; an
+// interrupted run leaves no temporary behind (before: a regular file replaced the link, 644
+// replaced 444 and 640, and each Ctrl-C left a .OUT.tmp-PID-N of tens of MB).
+TEST(Cli, OutputsKeepLinksAndModesRefuseReadOnlyAndLeaveNoTemporary) {
+  std::string text = header();
+  for (int i = 0; i < 20; ++i) text += restRow(0.01 * i);
+  const fs::path in = writeFile("in.csv", text);
+  const fs::path real = writeFile("real.csv", "old\n"), link = tmp("link.csv");
+  fs::permissions(real, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  fs::create_symlink(real, link);
+  Result r = runCli("fuse " + in.string() + " -o " + link.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(lines(readText(real)).size(), 21u);
+  EXPECT_EQ(fs::status(real).permissions(),
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  const fs::path ro = writeFile("ro.csv", "keep\n");
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  r = runCli("fuse " + in.string() + " -o " + ro.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("read-only"), std::string::npos) << r.out;
+  EXPECT_EQ(readText(ro), "keep\n");
+  // Interrupted while it waits for more input: the temporary it was writing is removed.
+  std::string longer = header();
+  for (int i = 0; i < 3000; ++i) longer += restRow(0.01 * i);
+  const fs::path in2 = writeFile("in2.csv", longer);
+  const fs::path out = tmp("interrupted.csv");
+  const std::string dir = out.parent_path().string();
+  r = runShell("{ cat " + in2.string() + "; sleep 3; } | { exec 3<&0; " + AZIMUTH_CLI +
+               " fuse - -o " + out.string() + " <&3 & pid=$!; sleep 1; echo temporaries $(ls -a " +
+               dir + " | grep -c tmp-); kill -INT $pid; wait $pid; }");
+  EXPECT_NE(r.out.find("temporaries 1"), std::string::npos) << "it was writing: " << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
 // calibrate -o to a device writes without reading it first (it used to block on /dev/stdout) and a
 // full device is an error.
 TEST(Cli, CalibrateWritesToDevicesWithoutReadingThem) {

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "azimuth/io/output.hpp"
+
 namespace azimuth::io {
 
 /// An input error that names the file, line (1-based) and, where known, the column.
@@ -157,7 +159,8 @@ class CsvWriter {
   void write(const char* data, std::size_t n);
   void commit();
   std::string path_;
-  std::string temp_;  ///< the temporary file being written, renamed to path_ by close()
+  OutputPlan plan_;   ///< how the file is written (io/output.hpp)
+  std::string temp_;  ///< the temporary file being written, renamed into place by close()
   std::FILE* f_ = nullptr;
   void* gz_ = nullptr;  // gzFile when compressing
   bool owns_ = false;

@@ -21,6 +21,25 @@ bool writesAtomically(const std::string& path);
 /// A temporary path in the directory of `path`, unique to this process and call.
 std::string temporaryBeside(const std::string& path);
 
+/// How an output file is written. A regular file (or one to be made) goes to a temporary beside
+/// it, renamed into place by finishOutput() with the target's permission bits; through a
+/// symbolic link, the file it points to is the target (the link stays a link). A file in a
+/// directory that cannot take the temporary is written in place; a read-only file is refused
+/// (std::runtime_error naming it, before anything is written).
+struct OutputPlan {
+  std::string write_to;  ///< the file to open for writing
+  std::string target;    ///< the file to rename write_to onto; empty: written in place
+  int mode = -1;         ///< permission bits of the target to keep, -1: none (a new file)
+};
+OutputPlan planOutput(const std::string& path);
+/// Renames the temporary into place (a no-op in place); throws naming `path` when it cannot.
+void finishOutput(const OutputPlan& plan, const std::string& path);
+/// Removes the temporary of an output not finished.
+void abandonOutput(const OutputPlan& plan);
+/// SIGINT, SIGTERM and SIGHUP remove the temporaries of the outputs not finished, then end the
+/// process as the signal would (batch commands: an interrupted run leaves nothing behind).
+void installTemporaryCleanup();
+
 /// Writes `text` to `path` atomically (see above). Throws std::runtime_error naming the file.
 void writeFileAtomic(const std::string& path, const std::string& text);
 

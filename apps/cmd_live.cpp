@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "azimuth/io/output.hpp"
-#include "azimuth/live/source.hpp"
 #include "azimuth/live/replay.hpp"
+#include "azimuth/live/source.hpp"
 #include "azimuth/live/stream.hpp"
 #include "cli_common.hpp"
 #include "fuse_args.hpp"
@@ -54,6 +54,8 @@ int runStream(const StreamArgs& a) {
     std::fprintf(stderr, "  (and %ld more malformed lines)\n",
                  sum.malformed - static_cast<long>(sum.malformed_examples.size()));
   printLatency("stream", sum.latency);
+  std::fprintf(stderr, "stream: peak memory %.1f MB\n",
+               static_cast<double>(sum.peak_rss_kb) / 1024);
   if (sum.unit_mismatch) {
     std::fprintf(stderr, "azimuth: error: %s\n", sum.unit_message.c_str());
     return 1;

@@ -1,8 +1,10 @@
 #include "azimuth/live/stream.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -96,11 +98,16 @@ class RawRecorder {
   std::FILE* f_ = nullptr;
 };
 
-/// Arrival-to-write latencies: all of them for the summary, the last 1000 for the page.
+/// Arrival-to-write latencies: a histogram of all of them for the summary (constant memory over
+/// any length of session: bins 1 % wide from 1 us to 100 s, quantiles to 1 %, mean and maximum
+/// exact), the last 1000 for the page.
 class LatencyTracker {
  public:
   void add(float ms) {
-    all_.push_back(ms);
+    ++count_;
+    sum_ += ms;
+    max_ = std::max(max_, static_cast<double>(ms));
+    ++bins_[bin(ms)];
     if (recent_.size() < 1000) {
       recent_.push_back(ms);
     } else {
@@ -109,10 +116,40 @@ class LatencyTracker {
     }
   }
   LatencyStats recent() const { return stats(recent_); }
-  LatencyStats all() { return stats(std::move(all_)); }
+  LatencyStats all() const {
+    LatencyStats s;
+    s.count = count_;
+    if (count_ == 0) return s;
+    s.p50_ms = quantile(0.5);
+    s.p90_ms = quantile(0.9);
+    s.p99_ms = quantile(0.99);
+    s.max_ms = max_;
+    s.mean_ms = sum_ / static_cast<double>(count_);
+    return s;
+  }
 
  private:
-  std::vector<float> all_, recent_;
+  static constexpr double kMinMs = 1e-3, kRatio = 1.01;
+  static constexpr std::size_t kBins = 1854;  // 1 + ln(1e8) / ln(1.01)
+  static std::size_t bin(double ms) {
+    if (!(ms > kMinMs)) return 0;
+    const double k = std::log(ms / kMinMs) / std::log(kRatio);
+    return std::min(kBins - 1, static_cast<std::size_t>(k) + 1);
+  }
+  /// The upper edge of the bin holding the q-quantile (at most the maximum seen).
+  double quantile(double q) const {
+    const auto want = static_cast<long>(std::ceil(q * static_cast<double>(count_)));
+    long seen = 0;
+    for (std::size_t i = 0; i < kBins; ++i) {
+      seen += bins_[i];
+      if (seen >= want) return std::min(max_, kMinMs * std::pow(kRatio, static_cast<double>(i)));
+    }
+    return max_;
+  }
+  std::array<long, kBins> bins_{};
+  long count_ = 0;
+  double sum_ = 0, max_ = 0;
+  std::vector<float> recent_;
   std::size_t at_ = 0;
 };
 
@@ -180,7 +217,11 @@ class UnitGate {
   bool add(const io::ImuSample& s, bool has_mag, const std::string& name, StreamSummary& sum) {
     if (checked_) return true;
     window_.push_back(s);
-    if (window_.back().t - window_.front().t < 0.5 || window_.size() < 50) return true;
+    // Half a second and 50 rows, or kMaxRows whatever the stamps say (stamps that do not advance
+    // must not grow the window for ever).
+    if ((window_.back().t - window_.front().t < 0.5 || window_.size() < 50) &&
+        window_.size() < kMaxRows)
+      return true;
     const auto r = run::checkUnits(window_, o_.fuse, has_mag);
     checked_ = true;
     if (!r.problems.empty()) {
@@ -193,6 +234,7 @@ class UnitGate {
   }
 
  private:
+  static constexpr std::size_t kMaxRows = 5000;
   const StreamOptions& o_;
   bool checked_;
   std::vector<io::ImuSample> window_;
@@ -242,6 +284,8 @@ class Session {
     sum_.gaps = fuser_.summary().gaps;
     sum_.seconds = first_line_ns_ ? static_cast<double>(nowNs() - first_line_ns_) * 1e-9 : 0;
     sum_.latency = latency_.all();
+    rusage ru{};
+    if (::getrusage(RUSAGE_SELF, &ru) == 0) sum_.peak_rss_kb = ru.ru_maxrss;
     return sum_;
   }
 

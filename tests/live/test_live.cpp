@@ -493,6 +493,37 @@ TEST(Live, AStreamOutputFileHasItsRowsWhileItRunsAndAfterAKill) {
   EXPECT_EQ(lines(readText(out)).size(), 101u) << "kept after SIGKILL";
 }
 
+/// "stream: peak memory 9.3 MB" -> 9.3; -1 when absent.
+double peakMb(const std::string& out) {
+  const auto at = out.find("stream: peak memory ");
+  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + 20));
+}
+
+// A long session runs in constant memory: 2 million rows peak within 3 MB of 200 000, with time
+// stamps that advance and with stamps that never do (before: 18 MB at 2 M rows, growing with
+// every row's latency kept; 280 MB with constant stamps, the unit check's window never closing).
+TEST(Live, AStreamOfMillionsOfRowsRunsInConstantMemory) {
+  auto run = [](long n, const char* stamp) {
+    const std::string gen =
+        "awk 'BEGIN { print \"t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\"; for (i = "
+        "0; i < " +
+        std::to_string(n) + "; i++) printf \"%.4f,0,0,0,0,0,9.81\\n\", " + stamp + " }'";
+    const Result r = runShell(gen + " | timeout -s KILL 120 " + kCli + " stream - -o /dev/null");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find(std::to_string(n) + " lines, " + std::to_string(n) + " rows fused"),
+              std::string::npos)
+        << r.out;
+    return peakMb(r.out);
+  };
+  for (const char* stamp : {"i * 0.01", "1"}) {
+    const double small = run(200000, stamp), large = run(2000000, stamp);
+    std::printf("stamps %s: peak memory %.1f MB at 200 000 rows, %.1f MB at 2 000 000\n", stamp,
+                small, large);
+    ASSERT_GT(small, 0);
+    EXPECT_LT(large - small, 3.0) << stamp;
+  }
+}
+
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   std::string text;
   for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g

@@ -40,6 +40,7 @@ struct StreamSummary {
   long gaps = 0;
   double seconds = 0;    ///< wall time from the first line to the end
   LatencyStats latency;  ///< from a line's arrival (read) to its row written (and flushed)
+  long peak_rss_kb = 0;  ///< the process's peak resident memory at the end [kB] (getrusage)
   bool unit_mismatch = false;
   std::string unit_message;
 };

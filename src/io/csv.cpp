@@ -74,6 +74,7 @@ struct CsvReader::Impl {
   /// Up to n bytes, as many as are available (0 at the end). Throws on a read error.
   std::size_t readRaw(unsigned char* dst, std::size_t n) {
     for (;;) {
+      if (stop && stop()) return 0;  // a signal that came before the read
       const ssize_t r = ::read(fd, dst, n);
       if (r > 0)
         fill_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -661,6 +662,23 @@ void CsvWriter::field(double v, int digits) {
   }
   char tmp[64];
   const int n = formatGeneral(tmp, v == 0.0 ? 0.0 : v, digits);  // no "-0"
+  buf_.append(tmp, static_cast<std::size_t>(n));
+}
+void CsvWriter::fieldTime(double v) {
+  separator();
+  if (std::isnan(v)) {
+    buf_ += "nan";
+    return;
+  }
+  // The fewest digits from 12 to 15 that read back as v: a stamp as the input had it (epoch
+  // seconds with milliseconds need 13), never more digits than a double holds.
+  char tmp[64];
+  int n = 0;
+  for (int digits = 12; digits <= 15; ++digits) {
+    n = formatGeneral(tmp, v == 0.0 ? 0.0 : v, digits);
+    tmp[n] = '\0';
+    if (std::strtod(tmp, nullptr) == v) break;
+  }
   buf_.append(tmp, static_cast<std::size_t>(n));
 }
 void CsvWriter::field(long v) {

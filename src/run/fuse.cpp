@@ -100,7 +100,7 @@ std::vector<std::string> fusedHeader(bool true_north) {
 }
 
 void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north) {
-  out.field(t, 12);
+  out.fieldTime(t);
   out.field(r.q_nb.w, digits);
   out.field(r.q_nb.x, digits);
   out.field(r.q_nb.y, digits);

@@ -457,9 +457,11 @@ TEST(Cli, OutputsKeepLinksAndModesRefuseReadOnlyAndLeaveNoTemporary) {
   const fs::path in2 = writeFile("in2.csv", longer);
   const fs::path out = tmp("interrupted.csv");
   const std::string dir = out.parent_path().string();
-  r = runShell("{ cat " + in2.string() + "; sleep 3; } | { exec 3<&0; " + AZIMUTH_CLI +
-               " fuse - -o " + out.string() + " <&3 & pid=$!; sleep 1; echo temporaries $(ls -a " +
-               dir + " | grep -c tmp-); kill -INT $pid; wait $pid; }");
+  // (up to 4 s for the temporary to appear, under load; the input stays open 5 s)
+  r = runShell("{ cat " + in2.string() + "; sleep 5; } | { exec 3<&0; " + AZIMUTH_CLI +
+               " fuse - -o " + out.string() + " <&3 & pid=$!; for i in $(seq 40); do ls -a " + dir +
+               " | grep -q tmp- && break; sleep 0.1; done; echo temporaries $(ls -a " + dir +
+               " | grep -c tmp-); kill -INT $pid; wait $pid; }");
   EXPECT_NE(r.out.find("temporaries 1"), std::string::npos) << "it was writing: " << r.out;
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(out.parent_path()))

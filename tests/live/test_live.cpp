@@ -383,6 +383,12 @@ TEST(Live, ANulByteOrAnOverlongLineIsOneMalformedLine) {
   }
 }
 
+/// Waits (up to 20 s) until `log` holds `text`.
+void waitForText(const fs::path& log, const std::string& text) {
+  for (int i = 0; i < 1000 && readText(log).find(text) == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
 // A device that never sends its header, and a replay waiting out a long gap in its time stamps,
 // stop on Ctrl-C and SIGTERM at once (before, both ignored them: the header read retried on
 // every interrupted read, the replay slept through the gap, 900 s here, without a word).
@@ -397,7 +403,8 @@ TEST(Live, ASilentDeviceAndAReplayGapStopOnASignal) {
     const fs::path log = dir / ("stream" + std::to_string(sig) + ".log");
     Proc s(std::string(kCli) + " stream " + pty.device.string() + " -o " + (dir / "o.csv").string(),
            log);
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    waitForText(log, "(Ctrl-C stops)");  // its stop handlers are installed
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
     s.signal(sig);
     EXPECT_NE(s.wait(3), -1) << "signal " << sig << " ignored: " << readText(log);
     EXPECT_NE(readText(log).find("stopped while waiting for the header line"), std::string::npos)
@@ -408,7 +415,7 @@ TEST(Live, ASilentDeviceAndAReplayGapStopOnASignal) {
                                     "900,0,0,0,0,0,9.81\n";
   const fs::path log = dir / "replay.log";
   Proc r(std::string(kCli) + " replay " + (dir / "gap.csv").string() + " --to - >/dev/null", log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  waitForText(log, "the next line is 900.0 s later");
   r.signal(SIGTERM);
   EXPECT_NE(r.wait(3), -1) << "replay slept through SIGTERM: " << readText(log);
   EXPECT_NE(readText(log).find("the next line is 900.0 s later"), std::string::npos)

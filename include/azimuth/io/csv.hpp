@@ -145,6 +145,8 @@ class CsvWriter {
   void writeHeader(const std::vector<std::string>& names);
   /// Appends one field; numbers use the shortest round-trip-safe form with `digits` digits.
   void field(double v, int digits = 9);
+  /// A time stamp [s]: the fewest digits (12 to 15) that read back as the same double.
+  void fieldTime(double v);
   void field(long v);
   void field(const std::string& s);
   void endRow();

@@ -468,6 +468,22 @@ TEST(Cli, OutputsKeepLinksAndModesRefuseReadOnlyAndLeaveNoTemporary) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
+// Output time stamps keep what the input had: epoch seconds with milliseconds are not rounded to
+// 12 significant digits (before, 2100 of 6000 epoch rows shared a t_s).
+TEST(Cli, EpochTimeStampsKeepTheirMilliseconds) {
+  std::string text = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";
+  for (int i = 0; i < 100; ++i)
+    text += "1735000000." + std::to_string(100 + 4 * i) + ",0,0,0,0,0,9.81\n";
+  const fs::path in = writeFile("epoch.csv", text);
+  const Result r = runCli("fuse " + in.string() + " -o " + tmp("epoch_out.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto rows = lines(readText(tmp("epoch_out.csv")));
+  ASSERT_EQ(rows.size(), 101u);
+  EXPECT_EQ(rows[1].substr(0, rows[1].find(',')), "1735000000.1");
+  EXPECT_EQ(rows[2].substr(0, rows[2].find(',')), "1735000000.104");
+  EXPECT_EQ(rows[100].substr(0, rows[100].find(',')), "1735000000.496");
+}
+
 // calibrate -o to a device writes without reading it first (it used to block on /dev/stdout) and a
 // full device is an error.
 TEST(Cli, CalibrateWritesToDevicesWithoutReadingThem) {

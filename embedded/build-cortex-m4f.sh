@@ -5,7 +5,7 @@
 # so that everything the update pulls in (Eigen, libm, the C library) counts. Fails when the
 # default filter's exceeds its budget (AZIMUTH_M4F_BUDGET bytes, 17408 unless set). The budget was
 # 16384 until the filter learnt its noise levels and bridged gaps (issue 24, which asks for 16 kB:
-# 17324 bytes measured, not met; the budget keeps the size from growing further unnoticed).
+# 17292 bytes measured, not met; the budget keeps the size from growing further unnoticed).
 # The budgeted image constructs the filter with its defaults; the image of a filter constructed
 # from parameters, which the constructor checks against the parameter table (its texts compiled
 # out with -DAZIMUTH_NO_PARAM_TEXT), is built and reported beside it.

@@ -235,40 +235,46 @@ EvalRun evaluateEach(const std::vector<std::string>& files, const std::vector<Fi
   return run;
 }
 
-std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path) {
+namespace {
+// Calls row(trial, value) for each row of a per-trial table with the columns `trial` and one of
+// `value_names` (the first is the one named when it is missing).
+template <typename Row>
+void forEachTrialRow(const std::string& path, const std::vector<std::string>& value_names,
+                     Row row) {
   io::CsvReader csv(path);
-  const int tc = csv.findColumn({"trial"}), gc = csv.findColumn({"groups", "group"});
+  const int tc = csv.findColumn({"trial"}), vc = csv.findColumn(value_names);
   if (tc < 0) throw io::InputError(path, 1, "trial", "missing column");
-  if (gc < 0) throw io::InputError(path, 1, "groups", "missing column");
+  if (vc < 0) throw io::InputError(path, 1, value_names.front(), "missing column");
+  while (csv.next()) row(std::string(csv.field(tc)), std::string(csv.field(vc)), csv.lineNumber());
+}
+}  // namespace
+
+std::map<std::string, std::vector<std::string>> loadGroups(const std::string& path) {
   std::map<std::string, std::vector<std::string>> out;
-  while (csv.next()) {
-    const std::string g(csv.field(gc));
-    auto& v = out[std::string(csv.field(tc))];
-    size_t start = 0;
-    while (true) {
-      const size_t bar = g.find('|', start);
-      const std::string name =
-          g.substr(start, bar == std::string::npos ? std::string::npos : bar - start);
-      if (!name.empty()) v.push_back(name);
-      if (bar == std::string::npos) break;
-      start = bar + 1;
-    }
-  }
+  forEachTrialRow(
+      path, {"groups", "group"}, [&](const std::string& trial, const std::string& g, long) {
+        auto& v = out[trial];
+        size_t start = 0;
+        while (true) {
+          const size_t bar = g.find('|', start);
+          const std::string name =
+              g.substr(start, bar == std::string::npos ? std::string::npos : bar - start);
+          if (!name.empty()) v.push_back(name);
+          if (bar == std::string::npos) break;
+          start = bar + 1;
+        }
+      });
   return out;
 }
 
 std::map<std::string, std::vector<std::string>> loadSplit(const std::string& path) {
-  io::CsvReader csv(path);
-  const int tc = csv.findColumn({"trial"}), hc = csv.findColumn({"half", "split"});
-  if (tc < 0) throw io::InputError(path, 1, "trial", "missing column");
-  if (hc < 0) throw io::InputError(path, 1, "half", "missing column");
   std::map<std::string, std::vector<std::string>> out;
-  while (csv.next()) {
-    const std::string half(csv.field(hc)), trial(csv.field(tc));
-    if (half.empty() || trial.empty())
-      throw io::InputError(path, csv.lineNumber(), half.empty() ? "half" : "trial", "empty field");
-    out[trial].push_back("half " + half);
-  }
+  forEachTrialRow(
+      path, {"half", "split"}, [&](const std::string& trial, const std::string& half, long line) {
+        if (half.empty() || trial.empty())
+          throw io::InputError(path, line, half.empty() ? "half" : "trial", "empty field");
+        out[trial].push_back("half " + half);
+      });
   return out;
 }
 

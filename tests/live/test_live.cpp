@@ -384,7 +384,7 @@ TEST(Live, ANulByteOrAnOverlongLineIsOneMalformedLine) {
 }
 
 /// Waits (up to 20 s) until `log` holds `text`.
-void waitForText(const fs::path& log, const std::string& text) {
+static void waitForText(const fs::path& log, const std::string& text) {
   for (int i = 0; i < 1000 && readText(log).find(text) == std::string::npos; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
@@ -407,6 +407,8 @@ TEST(Live, ASilentDeviceAndAReplayGapStopOnASignal) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     s.signal(sig);
     EXPECT_NE(s.wait(3), -1) << "signal " << sig << " ignored: " << readText(log);
+    // The shell of the group dies at once; stream writes its message on its way out.
+    waitForText(log, "stopped while waiting for the header line");
     EXPECT_NE(readText(log).find("stopped while waiting for the header line"), std::string::npos)
         << readText(log);
   }
@@ -501,7 +503,7 @@ TEST(Live, AStreamOutputFileHasItsRowsWhileItRunsAndAfterAKill) {
 }
 
 /// "stream: peak memory 9.3 MB" -> 9.3; -1 when absent.
-double peakMb(const std::string& out) {
+static double peakMb(const std::string& out) {
   const auto at = out.find("stream: peak memory ");
   return at == std::string::npos ? -1.0 : std::stod(out.substr(at + 20));
 }

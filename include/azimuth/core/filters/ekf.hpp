@@ -162,8 +162,8 @@ std::uint32_t Ekf<T>::update(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, const V
       flags |= kStatusTiltUpdate | kStatusHeadingUpdate;
     } else {
       const Vec3<T> y = acc_b / acc_b.norm();
-      ok = correct<3>(y, h.template head<3>(), H.template topRows<3>(), Vec3<T>::Constant(ra),
-                      true);
+      ok =
+          correct<3>(y, h.template head<3>(), H.template topRows<3>(), Vec3<T>::Constant(ra), true);
       flags |= kStatusTiltUpdate;
     }
     if (!ok)

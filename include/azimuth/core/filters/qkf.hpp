@@ -430,24 +430,25 @@ std::uint32_t Qkf<T>::strapdown(const Vec3<T>& gyr_b, const Vec3<T>& acc_b, cons
   // A gap: bridged over dt, or (a long one, reported a sample late) over the unseen time before
   // this sample's own dt.
   const bool gap = clock.gap;
-  const T gap_time = clock.unseen > T(0) ? clock.unseen : dt;
+  const bool long_gap = clock.unseen > T(0);
+  const T gap_time = long_gap ? clock.unseen : dt;
   const auto unseen =
       UnseenRotation<T>::update(s.unseen, blind, blind_rate2, gap, w.squaredNorm(), gap_time);
   MeasurementInterval<T>& iv = s.interval;
   iv.blind = iv.blind || unseen.blind;
   iv.restart = iv.restart || unseen.restart;
+  Vec3<T> w_step = w;
   if (gap) {
     iv.gap = true;
     flags |= kStatusGap;
+    // Over a gap the rate is known at both ends only: the trapezoid of the two, for as long as a
+    // rate keeps (UnseenRotation::rotationTime), is the best guess of the rotation: exact at a
+    // constant rate over a short gap; over a long one no rate is extrapolated beyond its memory.
+    // A long gap's unseen time and this sample's own dt turn about the same axis: one rotation.
+    const T bridge = UnseenRotation<T>::rotationTime(gap_time) + (long_gap ? dt : T(0));
+    w_step = T(0.5) * (w + s.last_w) * (bridge / dt);
   }
-  // Over a gap the rate is known at both ends only: the trapezoid of the two, for as long as a
-  // rate keeps (UnseenRotation::rotationTime), is the best guess of the rotation: exact at a
-  // constant rate over a short gap; over a long one no rate is extrapolated beyond its memory.
-  // A long gap's unseen time and this sample's own dt turn about the same axis: one rotation.
-  const bool unseen_gap = clock.unseen > T(0);
-  const T bridge =
-      UnseenRotation<T>::rotationTime(unseen_gap ? clock.unseen : dt) + (unseen_gap ? dt : T(0));
-  const Mat3<T> R = s.kf.integrate(gap ? Vec3<T>(T(0.5) * (w + s.last_w) * (bridge / dt)) : w, dt);
+  const Mat3<T> R = s.kf.integrate(w_step, dt);
   s.last_w = w;
   const T n2 = params_.gyr_noise * params_.gyr_noise +
                params_.gyr_scale_noise * params_.gyr_scale_noise * w.squaredNorm();
@@ -569,8 +570,8 @@ std::uint32_t Qkf<T>::tiltStep() {
     return flags | kStatusNumericalError;
   // The innovation's own variance: the low-passed white noise (N^2 / 2 tau), the linear
   // acceleration the norm shows, the attitude's random walk over the low-pass's memory (q tau).
-  const T r_own = (t.r - t.r_excess) * (coeffs_.interval_dt / di) * di / (T(2) * tau) + t.r_excess +
-                  q_rate * tau;
+  const T r_own =
+      (t.r - t.r_excess) * coeffs_.interval_dt / (T(2) * tau) + t.r_excess + q_rate * tau;
   const T nis =
       parts::NoiseLevels<T>::tilt(coeffs_.noise.p, coeffs_.noise.c, s.noise, T(0.5) * s.kf.tilt_nis,
                                   t.y.squaredNorm(), tilt_var + r_own);

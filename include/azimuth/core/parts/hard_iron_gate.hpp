@@ -60,10 +60,9 @@ struct HardIronGate {
     // of a magnet: the first samples may be corrupt, and the reference learns from them.
     const bool warming_up = ref.elapsed < MagReference<T>::kWarmupTime;
     const bool raw_disturbed =
-        !warming_up &&
-        (std::fabs(s.raw_norm - n) > ref_p.norm_threshold * n ||
-         (tilt_sigma < kMaxTiltSigma &&
-          MagReference<T>::departs(ref_p, s.raw_norm, s.raw_sin_dip, n, ref.ref_sin_dip)));
+        !warming_up && (MagReference<T>::normDeparts(ref_p, s.raw_norm, n) ||
+                        (tilt_sigma < kMaxTiltSigma &&
+                         MagReference<T>::dipDeparts(ref_p, s.raw_sin_dip, ref.ref_sin_dip)));
     // A magnet arriving after a clean spell longer than the fit's memory: fit anew.
     if (raw_disturbed && !s.in_use && s.raw_clean_time > kFitTau) s.fit.reset();
     s.fit.setScale(n);

@@ -73,13 +73,20 @@ struct MagReference {
     if (s.elapsed >= kWarmupTime) s.clean_time = T(0);
   }
 
-  /// True when (norm, sin dip) departs from the reference (ref_n, ref_s); tilt_sigma [rad], the
-  /// filter's tilt uncertainty, widens the dip's band (the dip is measured with that tilt).
-  static bool departs(const Params& p, T norm, T sin_dip, T ref_n, T ref_s, T tilt_sigma = T(0)) {
+  /// True when the norm departs from the reference's ref_n.
+  static bool normDeparts(const Params& p, T norm, T ref_n) {
+    return std::fabs(norm - ref_n) > p.norm_threshold * ref_n;
+  }
+  /// True when the dip (its sine) departs from the reference's ref_s; tilt_sigma [rad], the
+  /// filter's tilt uncertainty, widens the band (the dip is measured with that tilt).
+  static bool dipDeparts(const Params& p, T sin_dip, T ref_s, T tilt_sigma = T(0)) {
     const T cos_dip = std::max(kMinCosDip, std::sqrt(std::max(T(0), T(1) - ref_s * ref_s)));
-    return std::fabs(norm - ref_n) > p.norm_threshold * ref_n ||
-           std::fabs(sin_dip - ref_s) >
-               (p.dip_threshold + kTiltSigmas * std::min(tilt_sigma, kMaxTiltSigma)) * cos_dip;
+    return std::fabs(sin_dip - ref_s) >
+           (p.dip_threshold + kTiltSigmas * std::min(tilt_sigma, kMaxTiltSigma)) * cos_dip;
+  }
+  /// True when (norm, sin dip) departs from the reference (ref_n, ref_s).
+  static bool departs(const Params& p, T norm, T sin_dip, T ref_n, T ref_s, T tilt_sigma = T(0)) {
+    return normDeparts(p, norm, ref_n) || dipDeparts(p, sin_dip, ref_s, tilt_sigma);
   }
 
   /// h_n: the field in n (any unit); rate [rad/s]: |w| of the body; tilt_sigma [rad]; dt [s].

@@ -8,18 +8,21 @@
 // white-equivalent noise (larger than their variance, as their correlation asks). The NIS is
 // therefore taken against each innovation's own predicted variance, S = H P H^T + the variance of
 // the measurement's error (not its white equivalent). Covariance matching (Mehra 1972; the
-// Sage-Husa adaptive filter) then learns, with the memory kLearnTime:
-//   sigma_e^2  the variance of the magnetometer's heading errors that are not noise: the mean of
-//       y^2 - (H P H^T + r) over the heading updates (each clipped to kMaxNis of its spread). It
-//       scales the heading's robust weight (at least the heading_error parameter): in a field
-//       whose heading errors are larger, an innovation of their size is not an outlier.
+// Sage-Husa adaptive filter) learns, with the memory kLearnTime:
+//   sigma_e^2, sigma_a^2  the variance of the heading's (tilt's) errors beyond the model: the
+//       mean of y^2 - S over the updates (each clipped to kMaxNis of its spread). They enter the
+//       NIS that is reported (diagnostics, `azimuth eval`) and nothing else: the filter's weights
+//       do not use them. A reported NIS near 1 with learning on therefore says that the excess
+//       is steady, not that the model's covariance alone is right (learn = false reports the NIS
+//       against the model's variance only).
 //   beta  a factor on the gyro's noise (its errors: scale factor, misalignment, timing), from the
 //       excess that the tilt and the heading show at once: an error of the gyro turns the
 //       estimate about every axis, so both channels' innovations exceed their spread, where a
 //       linear acceleration shows in the tilt only and a magnetometer's error in the heading only.
-//       The evidence is the smaller of the two channels' NIS, each averaged over kPersistTime. A
-//       worse gyro is then trusted less, and the accelerometer and magnetometer correct it sooner.
-//       It never goes below 1 (the default gyro is a calibrated one) nor above kMaxBeta.
+//       The evidence is the smaller of the two channels' NIS against the white-equivalent
+//       variance the updates used, each averaged over kPersistTime. This one the filter uses: a
+//       worse gyro is trusted less, and the accelerometer and magnetometer correct it sooner. It
+//       never goes below 1 (the default gyro is a calibrated one) nor above kMaxBeta.
 #pragma once
 
 #include "azimuth/core/math/types.hpp"

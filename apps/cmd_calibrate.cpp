@@ -21,6 +21,7 @@ namespace {
 struct CalibArgs {
   std::string sensor, session, out = "calibration.json", method = "error-separation", positions;
   std::string live, serve, columns;  ///< calibrate mag --live SOURCE
+  std::string format = "c-header";   ///< calibrate export
   int baud = 115200;
   double min_coverage = 0.9, max_spread = 0.01;
   long live_min_samples = 300;
@@ -149,6 +150,24 @@ int runCalibrate(const CalibArgs& a) {
   return 0;
 }
 
+// calibrate export CAL.json --format F [-o OUT]: to stdout unless -o is given.
+int runCalibrateExport(const CalibArgs& a, bool out_given) {
+  namespace cb = azimuth::calib;
+  if (!a.live.empty()) throw std::invalid_argument("calibrate export reads a file, not --live");
+  const auto cal = cb::loadCalibration(a.session);
+  const std::string text =
+      cb::exportCalibration(cal, cb::exportFormatFromName(a.format), a.session);
+  if (!out_given) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return 0;
+  }
+  azimuth::io::refuseSameFile({a.session}, a.out);
+  azimuth::io::writeFileAtomic(a.out, text);
+  std::fprintf(stderr, "calibrate export: %s -> %s (%s)\n", a.session.c_str(), a.out.c_str(),
+               a.format.c_str());
+  return 0;
+}
+
 int runCalibrateLive(const CalibArgs& a) {
   namespace lv = azimuth::live;
   if (a.sensor != "mag")
@@ -182,10 +201,18 @@ Command addCalibrate(CLI::App& app) {
   CalibArgs& ca = *args;
   // ---- calibrate ----
   auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
-  calc->add_option("SENSOR", ca.sensor, "mag, accel or gyro")
+  calc->add_option("SENSOR", ca.sensor,
+                   "mag, accel or gyro (fit), or export (write a calibration file for firmware "
+                   "or other tools)")
       ->required()
-      ->check(CLI::IsMember({"mag", "accel", "gyro"}));
-  calc->add_option("SESSION", ca.session, "session CSV (layouts in docs/calibration.md)");
+      ->check(CLI::IsMember({"mag", "accel", "gyro", "export"}));
+  calc->add_option(
+      "SESSION", ca.session,
+      "session CSV (layouts in docs/calibration.md); for export, the calibration JSON");
+  calc->add_option("--format", ca.format,
+                   "export: c-header (az_calibration for include/azimuth/azimuth.h), matlab, json")
+      ->check(CLI::IsMember({"c-header", "matlab", "json"}))
+      ->capture_default_str();
   calc->add_option("--live", ca.live,
                    "mag: calibrate from a live SOURCE (device, tcp://HOST:PORT or -) while the "
                    "sensor is turned");
@@ -225,12 +252,15 @@ Command addCalibrate(CLI::App& app) {
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
 
-  return {calc, [args] {
+  return {calc, [args, calc] {
             const CalibArgs& a = *args;
             if (!a.live.empty()) return runCalibrateLive(a);
             if (a.session.empty())
               throw std::invalid_argument(
-                  "calibrate: give a SESSION file (or, for mag, --live SOURCE)");
+                  a.sensor == "export"
+                      ? "calibrate export: give the calibration JSON to export"
+                      : "calibrate: give a SESSION file (or, for mag, --live SOURCE)");
+            if (a.sensor == "export") return runCalibrateExport(a, calc->count("--output") > 0);
             return runCalibrate(a);
           }};
 }

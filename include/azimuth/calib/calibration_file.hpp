@@ -27,4 +27,17 @@ std::string withGyroscope(const std::string& doc, const GyroCalibration& c);
 SensorCalibration<double> loadCalibration(const std::string& path);
 SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name);
 
+/// The formats of `azimuth calibrate export`.
+enum class ExportFormat {
+  kCHeader,  ///< AZ_CALIBRATION_INIT, an az_calibration initialiser (include/azimuth/azimuth.h)
+  kMatlab,   ///< M_x, o_x and the offset form (Fusion's convention) as MATLAB/Octave statements
+  kJson,     ///< the models alone: M, o and the offset h per sensor
+};
+/// "c-header", "matlab" or "json"; throws std::invalid_argument naming the three otherwise.
+ExportFormat exportFormatFromName(const std::string& name);
+/// The calibration in `format`: every model as out = M raw + o (column vectors), and, where the
+/// format holds it, the same model as out = M (raw - h), h = -M^-1 o. `source` names the file.
+std::string exportCalibration(const SensorCalibration<double>& c, ExportFormat format,
+                              const std::string& source);
+
 }  // namespace azimuth::calib

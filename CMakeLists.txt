@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(azimuth VERSION 0.1.0 LANGUAGES CXX)
+project(azimuth VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -15,6 +15,15 @@ option(AZIMUTH_WERROR "Treat warnings as errors" ON)
 option(AZIMUTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AZIMUTH_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(AZIMUTH_PYTHON "Build the Python extension azimuth._core (pybind11) into build/python" OFF)
+option(AZIMUTH_C_DOUBLE "Build the C API (libazimuth_c) in double: az_real is double (AZ_DOUBLE)" OFF)
+# Firmware: only the heap-free core and its C API (cross-compiled with cmake/arm-none-eabi.cmake).
+if(CMAKE_CROSSCOMPILING)
+  set(azimuth_firmware_default ON)
+else()
+  set(azimuth_firmware_default OFF)
+endif()
+option(AZIMUTH_FIRMWARE_ONLY "Build only the core and the C API (no host libraries, tools or tests)"
+  ${azimuth_firmware_default})
 if(AZIMUTH_FUZZ)
   # Coverage instrumentation for libFuzzer in every library, not only in the fuzz targets.
   add_compile_options(-fsanitize=fuzzer-no-link)
@@ -26,7 +35,13 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Eigen3 3.4 NO_MODULE)
+if(NOT TARGET Eigen3::Eigen)
+  # A cross build may not search the host's packages: Eigen is headers only.
+  find_path(AZIMUTH_EIGEN_INCLUDE Eigen/Core PATHS /usr/include/eigen3 NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+  add_library(Eigen3::Eigen INTERFACE IMPORTED)
+  set_target_properties(Eigen3::Eigen PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${AZIMUTH_EIGEN_INCLUDE})
+endif()
 
 set(AZIMUTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(AZIMUTH_WERROR)
@@ -43,7 +58,17 @@ endif()
 # compiled with -fno-exceptions -fno-rtti so any throw or typeid in the core fails the build.
 set(AZIMUTH_CORE_SOURCES src/core/instantiate.cpp src/core/instantiate_paper.cpp
   src/core/instantiate_others.cpp)
-add_library(azimuth_core STATIC ${AZIMUTH_CORE_SOURCES})
+# The firmware build compiles the core as the embedded tier does (embedded/build-cortex-m4f.sh).
+set(AZIMUTH_FIRMWARE_DEFINITIONS EIGEN_NO_DEBUG EIGEN_DONT_VECTORIZE AZIMUTH_INLINE=inline
+  EIGEN_UNROLLING_LIMIT=0 AZIMUTH_NO_PARAM_TEXT)
+add_library(azimuth_core_objects OBJECT ${AZIMUTH_CORE_SOURCES})
+target_include_directories(azimuth_core_objects PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(azimuth_core_objects PUBLIC Eigen3::Eigen)
+target_compile_options(azimuth_core_objects PRIVATE ${AZIMUTH_WARNINGS} -fno-exceptions -fno-rtti)
+if(AZIMUTH_FIRMWARE_ONLY)
+  target_compile_definitions(azimuth_core_objects PUBLIC ${AZIMUTH_FIRMWARE_DEFINITIONS})
+endif()
+add_library(azimuth_core STATIC $<TARGET_OBJECTS:azimuth_core_objects>)
 add_library(azimuth::core ALIAS azimuth_core)
 set_target_properties(azimuth_core PROPERTIES EXPORT_NAME core OUTPUT_NAME azimuth_core)
 target_include_directories(azimuth_core PUBLIC
@@ -51,7 +76,36 @@ target_include_directories(azimuth_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(azimuth_core PUBLIC Eigen3::Eigen)
 target_compile_features(azimuth_core PUBLIC cxx_std_17)
-target_compile_options(azimuth_core PRIVATE ${AZIMUTH_WARNINGS} -fno-exceptions -fno-rtti)
+
+# azimuth::c — the C API (include/azimuth/azimuth.h): one self-contained archive (the C layer and
+# the core's objects) that a C program links with -lazimuth_c -lm; no heap, no exceptions.
+add_library(azimuth_c STATIC src/capi/azimuth_c.cpp $<TARGET_OBJECTS:azimuth_core_objects>)
+add_library(azimuth::c ALIAS azimuth_c)
+set_target_properties(azimuth_c PROPERTIES EXPORT_NAME c OUTPUT_NAME azimuth_c)
+target_include_directories(azimuth_c PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(azimuth_c PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(azimuth_c PRIVATE Eigen3::Eigen)
+target_compile_options(azimuth_c PRIVATE ${AZIMUTH_WARNINGS} -fno-exceptions -fno-rtti)
+if(AZIMUTH_FIRMWARE_ONLY)
+  target_compile_definitions(azimuth_c PRIVATE ${AZIMUTH_FIRMWARE_DEFINITIONS})
+endif()
+set(AZIMUTH_C_CFLAGS "")
+if(AZIMUTH_C_DOUBLE)
+  target_compile_definitions(azimuth_c PUBLIC AZ_DOUBLE)
+  set(AZIMUTH_C_CFLAGS "-DAZ_DOUBLE")
+endif()
+# The .pc file finds its prefix from where it lies (LIBDIR/pkgconfig): as many .. as that is deep.
+file(RELATIVE_PATH AZIMUTH_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(cmake/azimuth.pc.in ${PROJECT_BINARY_DIR}/azimuth.pc @ONLY)
+install(TARGETS azimuth_c ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/azimuth/azimuth.h include/azimuth/azimuth_params.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/azimuth)
+install(FILES ${PROJECT_BINARY_DIR}/azimuth.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+if(AZIMUTH_FIRMWARE_ONLY)
+  return()
+endif()
 
 # ---------------------------------------------------------------------------
 # Host-side libraries: allocation and exceptions allowed.
@@ -119,7 +173,7 @@ azimuth_host_library(paper SOURCES src/paper/paper.cpp
 # ---------------------------------------------------------------------------
 if(AZIMUTH_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  add_executable(azimuth apps/azimuth.cpp apps/cli_common.cpp apps/cmd_fuse.cpp apps/cmd_live.cpp
+  add_executable(azimuth apps/azimuth.cpp apps/cli_common.cpp apps/c_header.cpp apps/cmd_fuse.cpp apps/cmd_live.cpp
     apps/cmd_calibrate.cpp apps/cmd_eval.cpp apps/cmd_tools.cpp)
   target_link_libraries(azimuth PRIVATE azimuth_live azimuth_paper azimuth_calib azimuth_sim azimuth_run azimuth_eval azimuth_io
     azimuth_core CLI11::CLI11)

@@ -39,6 +39,8 @@ std::string filterHelp(const std::string& only = "");
 std::string filterNames();
 /// The parameter tables as Markdown (docs/parameters.md).
 std::string filterMarkdown();
+/// include/azimuth/azimuth_params.h: the C API's parameter structs and status bits.
+std::string cParamsHeader();
 /// "NAME" or "NAME:k=v,k=v" -> the name, with the parameters added to `params`.
 std::string splitFilterSpec(const std::string& spec, std::vector<std::string>& params);
 /// A date as the World Magnetic Model wants it: YYYY-MM-DD or a decimal year; empty: today (UTC).

@@ -19,7 +19,7 @@ struct SimulateArgs {
   int zoo_count = azimuth::sim::kZooMembers;
 };
 struct FiltersArgs {
-  bool markdown = false, status = false;
+  bool markdown = false, status = false, c_header = false;
   std::string name;
 };
 }  // namespace
@@ -80,8 +80,12 @@ Command addFilters(CLI::App& app) {
                     "the parameter tables as Markdown (docs/parameters.md)");
   filters->add_flag("--status", a->status,
                     "the bits of fuse's status column (with --markdown: docs/status.md)");
+  filters->add_flag("--c-header", a->c_header,
+                    "the C API's parameter structs and status bits "
+                    "(include/azimuth/azimuth_params.h)");
   return {filters, [a] {
-            std::cout << (a->status     ? statusHelp(a->markdown)
+            std::cout << (a->c_header   ? cParamsHeader()
+                          : a->status   ? statusHelp(a->markdown)
                           : a->markdown ? filterMarkdown()
                                         : filterHelp(a->name));
             return 0;

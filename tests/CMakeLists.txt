@@ -31,6 +31,26 @@ add_dependencies(test_cli azimuth)
 azimuth_test(live)
 add_dependencies(test_live azimuth)
 
+# The C API: a C99 program that includes only azimuth/azimuth.h, linked by the C driver (no C++
+# runtime), the firmware example built for the host, and their checks against the C++ API.
+function(azimuth_c99_program name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE azimuth_c m)
+  set_target_properties(${name} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+    LINKER_LANGUAGE C)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -pedantic -Werror)
+endfunction()
+azimuth_c99_program(capi_run capi/capi_run.c)
+azimuth_c99_program(firmware_host ${PROJECT_SOURCE_DIR}/examples/firmware/main.c
+  ${PROJECT_SOURCE_DIR}/examples/firmware/driver_stdio.c)
+target_include_directories(firmware_host PRIVATE ${PROJECT_SOURCE_DIR}/examples/firmware
+  ${PROJECT_SOURCE_DIR}/examples/firmware/default)
+target_compile_definitions(firmware_host PRIVATE SENSOR_RATE_HZ=100)
+azimuth_test(capi azimuth_c azimuth_calib)
+target_compile_definitions(test_capi PRIVATE AZIMUTH_CAPI_RUN="$<TARGET_FILE:capi_run>"
+  AZIMUTH_FIRMWARE_HOST="$<TARGET_FILE:firmware_host>" AZIMUTH_C_LIBRARY="$<TARGET_FILE:azimuth_c>")
+add_dependencies(test_capi capi_run firmware_host azimuth)
+
 # Heap-use check of the core's update: this executable compiles the core's instantiations itself
 # with Eigen's runtime malloc guard, and wraps malloc/calloc/realloc and operator new to count
 # every allocation made while a filter updates.

@@ -34,15 +34,16 @@ fs::path writeFile(const std::string& name, const std::string& text) {
 }
 
 // docs/NAME is the output of `azimuth ARGS`, byte for byte: the docs cannot drift from the code.
-Result expectGeneratedDoc(const std::string& name, const std::string& args) {
+Result expectGeneratedDoc(const std::string& name, const std::string& args,
+                          const std::string& dir = "docs") {
   const Result md = runCli(args);
   EXPECT_EQ(md.code, 0) << md.out;
-  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / "docs" / name);
+  std::ifstream f(fs::path(AZIMUTH_SOURCE_DIR) / dir / name);
   EXPECT_TRUE(f.good()) << name;
   std::stringstream doc;
   doc << f.rdbuf();
-  EXPECT_EQ(doc.str(), md.out) << "docs/" << name << " is stale: regenerate it with azimuth "
-                               << args << " > docs/" << name;
+  EXPECT_EQ(doc.str(), md.out) << dir << "/" << name << " is stale: regenerate it with azimuth "
+                               << args << " > " << dir << "/" << name;
   return md;
 }
 }  // namespace
@@ -361,6 +362,59 @@ TEST(Cli, ParameterDocsAreGeneratedFromTheCoreTables) {
     const std::string name = l.substr(4, l.find(' ', 4) - 4);
     EXPECT_NE(md.out.find("| `" + name + "`"), std::string::npos) << name;
   }
+}
+
+// The C API's parameter structs and status bits are generated from the same tables: every
+// parameter of `qkf` is a field of az_qkf_params, every status bit an AZ_STATUS_ macro.
+TEST(Cli, TheCApiParameterHeaderIsGeneratedFromTheCoreTables) {
+  const Result h = expectGeneratedDoc("azimuth_params.h", "filters --c-header", "include/azimuth");
+  const Result plain = runCli("filters qkf");
+  int fields = 0;
+  for (const auto& l : lines(plain.out)) {
+    if (l.rfind("    ", 0) != 0) continue;
+    const std::string name = l.substr(4, l.find(' ', 4) - 4);
+    EXPECT_NE(h.out.find(" " + name + ";"), std::string::npos) << name;
+    ++fields;
+  }
+  EXPECT_GE(fields, 21);
+  EXPECT_NE(h.out.find("#define AZ_STATUS_PARAMS_REFUSED 0x400000u"), std::string::npos);
+}
+
+// `calibrate export` writes the file's models for firmware, MATLAB and other tools: the same
+// numbers, the offset form h = -M^-1 o where the format holds it, clear refusals.
+TEST(Cli, CalibrateExportWritesTheModelsInEachFormat) {
+  const std::string cal = std::string(AZIMUTH_SOURCE_DIR) + "/embedded/firmware_calibration.json";
+  const Result c = runCli("calibrate export " + cal);
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(c.out.find("#define AZ_CALIBRATION_INIT"), std::string::npos);
+  EXPECT_NE(c.out.find("/* mag */ {{(az_real)0.15, (az_real)0.002, (az_real)-0.001,"),
+            std::string::npos)
+      << c.out;
+  const Result m = runCli("calibrate export " + cal + " --format matlab");
+  ASSERT_EQ(m.code, 0) << m.out;
+  EXPECT_NE(m.out.find("o_mag = [12; -8; 5];"), std::string::npos) << m.out;
+  const Result j = runCli("calibrate export " + cal + " --format json");
+  ASSERT_EQ(j.code, 0) << j.out;
+  const auto doc = nlohmann::json::parse(j.out);
+  const auto& mag = doc.at("magnetometer");
+  EXPECT_EQ(mag.at("unit"), "uT");
+  // h = -M^-1 o: M h + o = 0.
+  for (int i = 0; i < 3; ++i) {
+    double r = mag.at("o")[static_cast<std::size_t>(i)].get<double>();
+    for (int k = 0; k < 3; ++k)
+      r += mag.at("M")[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].get<double>() *
+           mag.at("h")[static_cast<std::size_t>(k)].get<double>();
+    EXPECT_NEAR(r, 0.0, 1e-12) << i;
+  }
+  const Result bad = runCli("calibrate export " + cal + " --format xml");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("xml not in {c-header,matlab,json}"), std::string::npos) << bad.out;
+  const Result none = runCli("calibrate export");
+  EXPECT_NE(none.code, 0);
+  EXPECT_NE(none.out.find("give the calibration JSON to export"), std::string::npos) << none.out;
+  const Result missing = runCli("calibrate export /nonexistent/cal.json");
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.out.find("/nonexistent/cal.json"), std::string::npos) << missing.out;
 }
 
 // docs/status.md is `azimuth filters --status --markdown`, and the plain help lists every bit of

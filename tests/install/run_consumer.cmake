@@ -25,3 +25,11 @@ message(STATUS "consumer_live said: ${out}")
 if(rc)
   message(FATAL_ERROR "consumer_live run failed: ${rc}")
 endif()
+# The C API as a C program finds it: pkg-config --cflags --libs azimuth, the C driver, C99.
+execute_process(COMMAND sh -c
+  "PKG_CONFIG_PATH=${WORK_DIR}/prefix/lib/pkgconfig cc -std=c99 -Wall -Wextra -pedantic -Werror ${SOURCE_DIR}/tests/capi/capi_run.c $(PKG_CONFIG_PATH=${WORK_DIR}/prefix/lib/pkgconfig pkg-config --cflags --libs azimuth) -o ${WORK_DIR}/capi_run && gzip -dc ${SOURCE_DIR}/examples/synthetic_rotation.csv.gz | ${WORK_DIR}/capi_run | tail -n 1"
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message(STATUS "C consumer (pkg-config azimuth) said: ${out}")
+if(rc OR NOT out MATCHES "^[0-9]+ [0-9a-f]+ [0-9a-f]+ [0-9a-f]+ [0-9a-f]+")
+  message(FATAL_ERROR "the C consumer failed: ${rc} ${err}")
+endif()

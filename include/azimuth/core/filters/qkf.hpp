@@ -232,6 +232,17 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   /// Computes the rate-dependent coefficients for the sample period dt [s]. update() calls it on
   /// its own when the period changes.
   void setup(T dt);
+  /// Seeds the sample clock with the sensor's nominal rate [Hz] (VQF likewise takes its sample
+  /// time at construction): the coefficients are ready before the first update and the first
+  /// samples' gaps are judged against this rate. Without it (or with 0) the rate is learnt from
+  /// the dt of the first samples. The clock still follows the dt it is given.
+  void setRate(T rate_hz) {
+    if (!(rate_hz > T(0)) || !std::isfinite(rate_hz)) return;
+    const T dt = T(1) / rate_hz;
+    state_.clock.nominal = dt;
+    state_.clock.coefficient_dt = dt;
+    setup(dt);
+  }
   /// FilterBase::setParams (refuses parameters out of range), then the coefficients.
   ParamCheck setParams(const Params& p) {
     const ParamCheck c = Base::setParams(p);

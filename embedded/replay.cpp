@@ -11,23 +11,10 @@
 #include "replay_input.h"
 
 #if defined(__arm__)
+#include "semihost.hpp"
 namespace {
-// Semihosting (ARM's debug-monitor calls, which qemu implements): SYS_WRITE0 and SYS_EXIT.
-int semihost(int op, const void* arg) {
-  register int r0 asm("r0") = op;
-  register const void* r1 asm("r1") = arg;
-  asm volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
-  return r0;
-}
-void writeText(const char* s) {
-  semihost(0x04, s);
-}
-[[noreturn]] void exitWith(int code) {
-  // SYS_EXIT with ADP_Stopped_ApplicationExit (exit status 0) or ADP_Stopped_RunTimeErrorUnknown.
-  semihost(0x18, reinterpret_cast<const void*>(code == 0 ? 0x20026u : 0x20023u));
-  for (;;) {
-  }
-}
+using azimuth_embedded::exitWith;
+using azimuth_embedded::writeText;
 }  // namespace
 #else
 #include <algorithm>

@@ -1,7 +1,8 @@
 // Minimal start-up for qemu's MPS2-AN386 (Cortex-M4F): vector table at 0, the image in the 4 MB
 // of SSRAM at 0 (qemu loads the ELF there, so .data needs no copy), the stack at the top of the
 // RAM at 0x20000000. The reset handler zeroes .bss, paints the stack (for the high-water mark),
-// enables the FPU, runs the static constructors and calls main().
+// enables the FPU, runs the static constructors and calls main(); when main() returns, qemu exits
+// with its status (semihosting).
 #include <cstdint>
 
 extern "C" {
@@ -14,6 +15,8 @@ void Default_Handler() {
   for (;;) {
   }
 }
+/// SysTick's exception: a program that uses SysTick defines it (embedded/cost.cpp).
+void SysTick_Handler() __attribute__((weak, alias("Default_Handler")));
 }
 
 __attribute__((section(".vectors"), used)) void (*const g_vectors[16])() = {
@@ -32,7 +35,7 @@ __attribute__((section(".vectors"), used)) void (*const g_vectors[16])() = {
     Default_Handler,
     nullptr,
     Default_Handler,
-    Default_Handler};
+    SysTick_Handler};
 
 extern "C" __attribute__((naked, noreturn)) void Reset_Handler() {
   asm volatile(
@@ -55,7 +58,12 @@ extern "C" __attribute__((used, noreturn)) void azimuth_start() {
   *cpacr |= 0xFu << 20;
   asm volatile("dsb\n isb" ::: "memory");
   for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
-  main();
+  const int status = main();
+  // A main() that returns ends the run: semihosting SYS_EXIT (ADP_Stopped_ApplicationExit for
+  // status 0, ADP_Stopped_RunTimeErrorUnknown otherwise), which qemu turns into its exit status.
+  register int r0 asm("r0") = 0x18;
+  register std::uint32_t r1 asm("r1") = status == 0 ? 0x20026u : 0x20023u;
+  asm volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
   for (;;) {
   }
 }

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The embedded tier: the core for a Cortex-M4F. Code size of the default filter's and the paper's
 # q-KF's float update (budget checked), then both run under qemu (MPS2-AN386, semihosting) on a
-# short recorded input, their output compared with the host float build, stack measured.
+# short recorded input, their output compared with the host float build, stack measured; the C
+# API built by CMake for the Cortex-M4F and the firmware example (examples/firmware) run under
+# qemu against the host's fuse; flash, RAM, stack and instructions per update of the C API
+# beside x-io Fusion and VQF built alike (embedded/cost-cortex-m4f.sh).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 source "$root/scripts/lib/tier.sh"
@@ -9,3 +12,8 @@ source "$root/scripts/lib/tier.sh"
 [ -n "${AZIMUTH_TIER_SUMMARY:-}" ] || { mkdir -p "$root/build"; : >"$(tier_summary_file)"; }
 step_tier "embedded size" "$root/embedded/build-cortex-m4f.sh" "$root/build/cortex-m4f"
 step_tier "embedded qemu" "$root/embedded/run-cortex-m4f-qemu.sh" "$root/build/cortex-m4f-qemu"
+# The firmware example compares with the host's command line: build it when it is not there.
+[ -x "$root/build/azimuth" ] || "$root/scripts/build.sh"
+step_tier "embedded firmware example" "$root/embedded/run-firmware-example.sh" "$root/build/firmware-example"
+step_tier "embedded cost" "$root/embedded/cost-cortex-m4f.sh" "$root/build/cortex-m4f-cost" \
+  "$root/build/firmware-example/prefix"

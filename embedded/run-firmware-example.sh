@@ -11,6 +11,8 @@
 #     (quaternion within AZIMUTH_FIRMWARE_TOLERANCE, default 5e-5: float on the target against
 #     double on the host), the calibrated readings equal the recording's to float rounding, and
 #     `azimuth stream` reads the firmware's lines (none malformed) into the same orientation.
+# Steps 2-4 run on the bundled recording, and on the first 6000 rows of BROAD trial 02 where
+# ../shared/data/broad (or AZIMUTH_BROAD_DIR) holds it.
 # Exit 77 (skipped) without the cross compiler or qemu-system-arm.
 set -euo pipefail
 out=${1:-build/firmware-example}
@@ -18,7 +20,6 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
 cli=${AZIMUTH_CLI:-$root/build/azimuth}
 rows=${AZIMUTH_FIRMWARE_ROWS:-2000}
-rate=100
 tolerance=${AZIMUTH_FIRMWARE_TOLERANCE:-5e-5}
 command -v arm-none-eabi-gcc >/dev/null || { echo "arm-none-eabi-gcc not found: skipped"; exit 77; }
 command -v qemu-system-arm >/dev/null || { echo "qemu-system-arm not found: skipped"; exit 77; }
@@ -39,34 +40,39 @@ if grep -nE 'template|Eigen|#include <(cmath|cstdint|type_traits)>|namespace' \
 fi
 echo "installed: $(cd "$out/prefix" && find . -type f | sort | tr '\n' ' ')"
 
+# run_on NAME INPUT RATE_HZ ROWS: steps 2-4 on the first ROWS rows of INPUT (SI, BROAD layout).
+run_on() {
+local name=$1 input=$2 rate=$3 rows=$4 dir=$out/$1
+mkdir -p "$dir"
+echo "==== $name: the first $rows rows of $input at $rate Hz"
 echo "== 2. the calibration compiled in, and raw readings"
-"$cli" calibrate export "$here/firmware_calibration.json" --format c-header -o "$out/calibration.h"
-python3 "$here/make_readings.py" "$root/examples/synthetic_rotation.csv.gz" \
-  "$here/firmware_calibration.json" "$rows" "$rate" "$out"
+"$cli" calibrate export "$here/firmware_calibration.json" --format c-header -o "$dir/calibration.h"
+python3 "$here/make_readings.py" "$input" \
+  "$here/firmware_calibration.json" "$rows" "$rate" "$dir"
 
 echo "== 3. the firmware: C99, -pedantic -Werror, for the Cortex-M4F; run under qemu"
 arm=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -ffunction-sections -fdata-sections)
-cflags=(-std=c99 -Wall -Wextra -pedantic -Werror -DSENSOR_RATE_HZ=$rate -I"$out" -I"$root/examples/firmware"
+cflags=(-std=c99 -Wall -Wextra -pedantic -Werror -DSENSOR_RATE_HZ=$rate -I"$dir" -I"$root/examples/firmware"
         -I"$out/prefix/include")
 # calibration.h from $out comes first on the include path: the generated one, not the example's.
-arm-none-eabi-gcc "${arm[@]}" "${cflags[@]}" -c "$root/examples/firmware/main.c" -o "$out/main.o"
-arm-none-eabi-gcc "${arm[@]}" "${cflags[@]}" -c "$root/examples/firmware/driver_replay.c" -o "$out/driver.o"
-arm-none-eabi-g++ "${arm[@]}" -std=c++17 -fno-exceptions -fno-rtti -c "$here/startup_mps2.cpp" -o "$out/startup.o"
+arm-none-eabi-gcc "${arm[@]}" "${cflags[@]}" -c "$root/examples/firmware/main.c" -o "$dir/main.o"
+arm-none-eabi-gcc "${arm[@]}" "${cflags[@]}" -c "$root/examples/firmware/driver_replay.c" -o "$dir/driver.o"
+arm-none-eabi-g++ "${arm[@]}" -std=c++17 -fno-exceptions -fno-rtti -c "$here/startup_mps2.cpp" -o "$dir/startup.o"
 arm-none-eabi-gcc "${arm[@]}" -nostartfiles -T "$here/mps2.ld" -specs=nano.specs -specs=nosys.specs \
-  -u _printf_float -Wl,--gc-sections "$out/startup.o" "$out/main.o" "$out/driver.o" \
-  -L"$out/prefix/lib" -lazimuth_c -lm -o "$out/firmware.elf"
-arm-none-eabi-size "$out/firmware.elf"
+  -u _printf_float -Wl,--gc-sections "$dir/startup.o" "$dir/main.o" "$dir/driver.o" \
+  -L"$out/prefix/lib" -lazimuth_c -lm -o "$dir/firmware.elf"
+arm-none-eabi-size "$dir/firmware.elf"
 timeout 300 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -monitor none -serial none \
-  -chardev file,id=semihost,path="$out/firmware.csv" \
-  -semihosting-config enable=on,target=native,chardev=semihost -kernel "$out/firmware.elf"
-echo "firmware printed $(($(wc -l <"$out/firmware.csv") - 1)) rows"
+  -chardev file,id=semihost,path="$dir/firmware.csv" \
+  -semihosting-config enable=on,target=native,chardev=semihost -kernel "$dir/firmware.elf"
+echo "firmware printed $(($(wc -l <"$dir/firmware.csv") - 1)) rows"
 
 echo "== 4. the host's fuse and stream against the firmware's lines"
-"$cli" fuse "$out/raw.csv" --calibration "$here/firmware_calibration.json" --rate $rate \
-  -o "$out/fuse.csv" 2>"$out/fuse.log"
-"$cli" stream - --rate $rate -o "$out/stream.csv" <"$out/firmware.csv" 2>"$out/stream.log"
-cat "$out/stream.log"
-python3 - "$out" "$rows" "$tolerance" "$root/examples/synthetic_rotation.csv.gz" <<'PY'
+"$cli" fuse "$dir/raw.csv" --calibration "$here/firmware_calibration.json" --rate $rate \
+  -o "$dir/fuse.csv" 2>"$dir/fuse.log"
+"$cli" stream - --rate $rate -o "$dir/stream.csv" <"$dir/firmware.csv" 2>"$dir/stream.log"
+cat "$dir/stream.log"
+python3 - "$dir" "$rows" "$tolerance" "$input" <<'PY'
 import csv, math, sys
 out, rows, tol = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 fw = list(csv.DictReader(open(f"{out}/firmware.csv")))
@@ -95,3 +101,11 @@ d_cal = max(abs(float(x[n]) - float(y[n])) / max(1.0, abs(float(y[n]))) for x, y
 print(f"calibrated readings: firmware against the recording, largest relative difference {d_cal:.3g}")
 assert d_cal <= 1e-5, "the firmware does not apply the calibration as the host does"
 PY
+}
+run_on example "$root/examples/synthetic_rotation.csv.gz" 100 "$rows"
+broad=${AZIMUTH_BROAD_DIR:-$root/../shared/data/broad}/02_undisturbed_slow_rotation_B.csv.gz
+if [ -f "$broad" ]; then
+  run_on broad02 "$broad" 285.714285714 6000
+else
+  echo "BROAD trial 02 not found at $broad: the firmware runs on the bundled recording only"
+fi

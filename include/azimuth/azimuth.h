@@ -85,7 +85,7 @@ typedef enum az_error {
   AZ_ERR_STATE_CORRUPT = 10    /* a saved state whose checksum does not match */
 } az_error;
 
-/* A short text for an error code ("parameter out of range"). */
+/* A short text for an error code ("a parameter is outside its range"). */
 const char* az_error_text(az_error e);
 
 #include "azimuth/azimuth_params.h"

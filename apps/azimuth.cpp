@@ -17,7 +17,17 @@ int main(int argc, char** argv) {
       cli::addFuse(app),      cli::addStream(app),   cli::addReplay(app),
       cli::addCalibrate(app), cli::addSimulate(app), cli::addPaper(app),
       cli::addEval(app),      cli::addAblate(app),   cli::addFilters(app)};
-  CLI11_PARSE(app, argc, argv);
+  app.footer(
+      "exit status: 0 done; 1 the run failed (the reason on stderr: an unreadable input, units "
+      "that do not fit, an output with no orientation in it); 2 a usage error (an unknown option, "
+      "a bad or missing value)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version end the parse with status 0; every other parse error is a usage
+    // error, 2, as most tools use it (CLI11 would return its own codes, 105 and up).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   // An interrupted batch run leaves no temporary output behind (the live commands install their
   // own stop handlers, and finish their outputs on the way out).
   azimuth::io::installTemporaryCleanup();

@@ -29,6 +29,10 @@ Command addEval(CLI::App& app);
 Command addAblate(CLI::App& app);
 Command addFilters(CLI::App& app);
 
+/// A run with no orientation in its output is a failure: 0 when some row has one; otherwise
+/// says why on stderr and returns 1. `lines` were read, `rows` written, `malformed` refused.
+int noOrientationError(const char* what, long lines, long rows, long not_initialised,
+                       long malformed);
 /// The status bits, from the core's table: aligned text, or a Markdown table (docs/status.md).
 std::string statusHelp(bool markdown);
 /// A finite number in [lo, hi] (CLI11's own range checks let NaN through).

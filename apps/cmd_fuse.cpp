@@ -64,6 +64,25 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   return pf;
 }
 
+int noOrientationError(const char* what, long lines, long rows, long not_initialised,
+                       long malformed) {
+  if (rows > 0 && not_initialised < rows) return 0;
+  if (rows == 0 && malformed > 0)
+    std::fprintf(stderr,
+                 "azimuth: error: %s: none of the %ld lines could be read as a sample (all "
+                 "malformed): check the columns (--columns) and the separator\n",
+                 what, lines);
+  else if (rows == 0)
+    std::fprintf(stderr, "azimuth: error: %s: the input has no data rows\n", what);
+  else
+    std::fprintf(stderr,
+                 "azimuth: error: %s: no row has an orientation (not initialised %ld of %ld: no "
+                 "accelerometer reading was usable, NaN or beyond 50 g): check the units and the "
+                 "columns; the rows were written, every one NaN\n",
+                 what, not_initialised, rows);
+  return 1;
+}
+
 int runFuse(const FuseArgs& a) {
   PreparedFuse pf = prepareFuse(a);
   auto& filter = pf.filter;
@@ -82,7 +101,7 @@ int runFuse(const FuseArgs& a) {
                  "fuse: magnetometer in an arbitrary unit, scaled by %.6g to a %g uT field\n",
                  sum.mag_scale, azimuth::run::kNominalFieldUt);
   if (!north.empty()) std::fprintf(stderr, "fuse: heading_true_deg%s\n", north.c_str());
-  return 0;
+  return noOrientationError("fuse", sum.rows, sum.rows, sum.not_initialised, 0);
 }
 
 /// The options fuse and stream share: filter, units, columns, calibration, frame, true north.

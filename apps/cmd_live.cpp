@@ -60,7 +60,7 @@ int runStream(const StreamArgs& a) {
     std::fprintf(stderr, "azimuth: error: %s\n", sum.unit_message.c_str());
     return 1;
   }
-  return 0;
+  return noOrientationError("stream", sum.lines, sum.rows, sum.not_initialised, sum.malformed);
 }
 
 struct ReplayArgs {

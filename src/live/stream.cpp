@@ -282,6 +282,7 @@ class Session {
     out_.close();
     sum_.lost = fuser_.summary().lost_rows;
     sum_.gaps = fuser_.summary().gaps;
+    sum_.not_initialised = fuser_.summary().not_initialised;
     sum_.seconds = first_line_ns_ ? static_cast<double>(nowNs() - first_line_ns_) * 1e-9 : 0;
     sum_.latency = latency_.all();
     rusage ru{};

@@ -1,0 +1,72 @@
+// A new user's first hour (issue 29): each test does what that user did and checks what they
+// saw: the exit status, the message text, the output.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "cli_support.hpp"
+
+namespace {
+
+using namespace clitest;
+
+std::string example() {
+  return std::string(AZIMUTH_SOURCE_DIR) + "/examples/synthetic_rotation.csv.gz";
+}
+
+// The bundled recording with the accelerometer in raw counts (about 400 LSB per m/s^2).
+fs::path rawCountsRecording() {
+  const fs::path p = tmp("raw_counts.csv");
+  const Result r = runShell("gzip -dc " + example() +
+                            " | awk -F, -v OFS=, 'NR == 1 { print; next } { $5 *= 400; $6 *= 400; "
+                            "$7 *= 400; print }' > " + p.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  return p;
+}
+
+// 29.4: every row NaN is a failed run, and says why.
+TEST(FirstHour, AFuseWithNoOrientationInItsOutputFails) {
+  const fs::path in = rawCountsRecording(), out = tmp("out.csv");
+  const Result r = runCli("fuse " + in.string() + " --no-unit-check -o " + out.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("azimuth: error: fuse: no row has an orientation (not initialised 2000 of "
+                       "2000"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("check the units and the columns"), std::string::npos) << r.out;
+  // The same file with the unit check on stops before fusing, naming the calibration flag.
+  const Result checked = runCli("fuse " + in.string() + " -o " + out.string());
+  EXPECT_EQ(checked.code, 1);
+  EXPECT_NE(checked.out.find("--calibration"), std::string::npos) << checked.out;
+}
+
+TEST(FirstHour, AStreamOfOnlyMalformedLinesFails) {
+  std::string text = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";
+  for (int i = 0; i < 200; ++i) text += std::to_string(i) + ";0;0;0;0;0;9.8\n";  // a ';' device
+  const fs::path in = tmp("semicolons.csv");
+  std::ofstream(in) << text;
+  const Result r = runCli("stream - -o /dev/null < " + in.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("none of the 200 lines could be read as a sample (all malformed)"),
+            std::string::npos)
+      << r.out;
+}
+
+// 29.4: one exit-status scheme, documented in --help: 0 done, 1 the run failed, 2 usage.
+TEST(FirstHour, ExitStatusIsZeroOneOrTwoAndHelpSaysSo) {
+  const Result help = runCli("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("exit status: 0 done; 1 the run failed"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("2 a usage error"), std::string::npos);
+  EXPECT_EQ(runCli("fuse " + example() + " --rate abc").code, 2) << "a bad option value";
+  EXPECT_EQ(runCli("fuse " + example() + " --rate 0").code, 2) << "a value out of range";
+  EXPECT_EQ(runCli("fuse " + example() + " --no-such-option").code, 2);
+  EXPECT_EQ(runCli("fuse").code, 2) << "a missing argument";
+  EXPECT_EQ(runCli("nosuchcommand").code, 2);
+  EXPECT_EQ(runCli("fuse /nonexistent.csv").code, 1) << "a run that failed";
+  EXPECT_EQ(runCli("fuse " + example() + " -o " + tmp("ok.csv").string()).code, 0);
+  EXPECT_EQ(runCli("--version").code, 0);
+}
+
+}  // namespace

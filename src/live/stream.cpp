@@ -217,10 +217,9 @@ class UnitGate {
   bool add(const io::ImuSample& s, bool has_mag, const std::string& name, StreamSummary& sum) {
     if (checked_) return true;
     window_.push_back(s);
-    // Half a second and 50 rows, or kMaxRows whatever the stamps say (stamps that do not advance
-    // must not grow the window for ever).
-    if ((window_.back().t - window_.front().t < 0.5 || window_.size() < 50) &&
-        window_.size() < kMaxRows)
+    // Half a second (its stamps read in a plausible unit) and 50 rows, or kMaxRows whatever the
+    // stamps say (stamps that do not advance must not grow the window for ever).
+    if ((window_.size() < 50 || run::windowSpan(window_) < 0.5) && window_.size() < kMaxRows)
       return true;
     const auto r = run::checkUnits(window_, o_.fuse, has_mag);
     checked_ = true;

@@ -132,9 +132,7 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   bool more = true;
   while ((more = in.next(s))) {
     first.push_back(s);
-    if ((first.back().t - first.front().t >= window_s && first.size() >= 50) ||
-        first.size() >= 20000)
-      break;
+    if ((first.size() >= 50 && windowSpan(first) >= window_s) || first.size() >= 20000) break;
   }
   const bool has_mag = in.hasMag() && !opt.ignore_mag;
   const UnitCheckResult check = checkUnits(first, opt, has_mag);

@@ -107,24 +107,27 @@ Readings gather(const std::vector<io::ImuSample>& s, const SensorCalibration<dou
   return d;
 }
 
-void checkTime(const UnitCheckInput& in, UnitCheckResult& r) {
-  if (in.time_used && std::isfinite(r.dt)) {
-    const double rate = 1.0 / r.dt;
-    if (rate < 1.0 || rate > 20000.0) {
-      std::string msg = fmt("time: the rows are %.3g s apart (%.3g Hz) read in ", r.dt, rate) +
-                        io::name(in.units.time);
-      for (io::TimeUnit u :
-           {io::TimeUnit::kS, io::TimeUnit::kMs, io::TimeUnit::kUs, io::TimeUnit::kNs}) {
-        const double alt = rate * io::toSi(in.units.time) / io::toSi(u);
-        if (u != in.units.time && alt >= 1.0 && alt <= 20000.0) {
-          msg += std::string("; in ") + io::name(u) +
-                 fmt(" it would be %.4g Hz: add --time-unit ", alt) + io::name(u);
-          break;
-        }
-      }
-      r.problems.push_back(msg + " (or --rate HZ)");
+/// The time stamps' unit. Returns the factor that makes the stamps plausible: 1 when they are,
+/// that of the unit suggested when they are not, 0 when no unit makes them so.
+double checkTime(const UnitCheckInput& in, UnitCheckResult& r) {
+  if (!in.time_used || !std::isfinite(r.dt)) return 1.0;
+  const double rate = 1.0 / r.dt;
+  if (rate >= 1.0 && rate <= 20000.0) return 1.0;
+  std::string msg = fmt("time: the rows are %.3g s apart (%.3g Hz) read in ", r.dt, rate) +
+                    io::name(in.units.time);
+  double scale = 0;
+  for (io::TimeUnit u :
+       {io::TimeUnit::kS, io::TimeUnit::kMs, io::TimeUnit::kUs, io::TimeUnit::kNs}) {
+    const double alt = rate * io::toSi(in.units.time) / io::toSi(u);
+    if (u != in.units.time && alt >= 1.0 && alt <= 20000.0) {
+      msg += std::string("; in ") + io::name(u) +
+             fmt(" it would be %.4g Hz: add --time-unit ", alt) + io::name(u);
+      scale = io::toSi(u) / io::toSi(in.units.time);
+      break;
     }
   }
+  r.problems.push_back(msg + " (or --rate HZ)");
+  return scale;
 }
 
 void checkAccelerometer(const UnitCheckInput& in, const SensorCalibration<double>& cal,
@@ -294,6 +297,16 @@ void checkGyroscopeAtRest(const UnitCheckInput& in, const SensorCalibration<doub
 
 }  // namespace
 
+double windowSpan(const std::vector<io::ImuSample>& w) {
+  if (w.size() < 2) return 0;
+  const double span = w.back().t - w.front().t;
+  if (!(span > 0)) return span;
+  const double rate = static_cast<double>(w.size() - 1) / span;
+  for (double f : {1.0, 1e-3, 1e-6, 1e-9, 1e3})
+    if (rate / f >= 1.0 && rate / f <= 20000.0) return span * f;
+  return span;
+}
+
 UnitCheckResult checkUnits(const UnitCheckInput& in) {
   UnitCheckResult r;
   const auto& s = *in.samples;
@@ -308,26 +321,38 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
     if (dt > 0) pos.push_back(dt);
   r.dt = median(pos);
   if (s.size() < 2) return r;
-  checkTime(in, r);
-  const bool time_problem = !r.problems.empty();
+  const double time_scale = checkTime(in, r);
   const bool acc_ok = r.acc_norm >= 3.0 && r.acc_norm <= 30.0;
   if (std::isfinite(r.acc_norm) && !acc_ok) checkAccelerometer(in, cal, d, r);
   checkMagnetometer(in, cal, d, r);
-  // The gyroscope only with time stamps that are themselves plausible: the rates are integrated
-  // over them.
-  if (!acc_ok || time_problem || s.back().t - s.front().t < 0.5) return r;
+  // The gyroscope is judged on the same window, so that one attempt reports every mismatch: its
+  // rates are integrated over the stamps, read in the time unit suggested when the stated one
+  // does not fit, and compared with the turning of the accelerometer's direction, which a g /
+  // m/s^2 mix-up leaves as it is (raw counts, with their offsets, do not).
+  const double g = kStandardGravity<double>;
+  const bool acc_directions_ok = acc_ok || (r.acc_norm * g >= 3.0 && r.acc_norm * g <= 30.0) ||
+                                 (r.acc_norm / g >= 3.0 && r.acc_norm / g <= 30.0);
+  if (!acc_directions_ok || !(time_scale > 0) || (s.back().t - s.front().t) * time_scale < 0.5)
+    return r;
+  std::vector<io::ImuSample> rescaled;
+  UnitCheckInput timed = in;
+  if (time_scale != 1.0) {
+    rescaled = s;
+    for (auto& x : rescaled) x.t = s.front().t + (x.t - s.front().t) * time_scale;
+    timed.samples = &rescaled;
+  }
   std::vector<V> acc_dir(d.acc.size()), mag_dir;
   for (std::size_t k = 0; k < d.acc.size(); ++k) acc_dir[k] = d.acc[k].normalized();
   if (in.has_mag) {
     mag_dir.resize(d.mag.size());
     for (std::size_t k = 0; k < d.mag.size(); ++k) mag_dir[k] = d.mag[k].normalized();
   }
-  const std::vector<Segment> segs = rotationSegments(s, acc_dir, mag_dir);
+  const std::vector<Segment> segs = rotationSegments(*timed.samples, acc_dir, mag_dir);
   r.rotation_segments = static_cast<int>(segs.size());
   if (segs.size() >= 5)
-    checkGyroscopeByRotation(in, cal, d, acc_dir, mag_dir, segs, r);
+    checkGyroscopeByRotation(timed, cal, d, acc_dir, mag_dir, segs, r);
   else
-    checkGyroscopeAtRest(in, cal, d, acc_dir, mag_dir, r);
+    checkGyroscopeAtRest(timed, cal, d, acc_dir, mag_dir, r);
   return r;
 }
 

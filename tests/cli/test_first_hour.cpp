@@ -20,7 +20,8 @@ fs::path rawCountsRecording() {
   const fs::path p = tmp("raw_counts.csv");
   const Result r = runShell("gzip -dc " + example() +
                             " | awk -F, -v OFS=, 'NR == 1 { print; next } { $5 *= 400; $6 *= 400; "
-                            "$7 *= 400; print }' > " + p.string());
+                            "$7 *= 400; print }' > " +
+                            p.string());
   EXPECT_EQ(r.code, 0) << r.out;
   return p;
 }
@@ -67,6 +68,37 @@ TEST(FirstHour, ExitStatusIsZeroOneOrTwoAndHelpSaysSo) {
   EXPECT_EQ(runCli("fuse /nonexistent.csv").code, 1) << "a run that failed";
   EXPECT_EQ(runCli("fuse " + example() + " -o " + tmp("ok.csv").string()).code, 0);
   EXPECT_EQ(runCli("--version").code, 0);
+}
+
+// 29.5: one attempt names every flag: time in ns, the gyro in deg/s and the accelerometer in g
+// (before: the gyro was judged only once the time stamps fitted, a second attempt).
+TEST(FirstHour, TheUnitCheckReportsEveryMismatchOfTheFirstWindow) {
+  const fs::path in = tmp("ns_deg_g.csv"), out = tmp("out.csv");
+  const Result w = runShell("gzip -dc " + example() +
+                            " | awk -F, -v OFS=, 'NR == 1 { print; next } { $1 *= 1e9; "
+                            "for (i = 2; i <= 4; i++) $i *= 57.29578; "
+                            "for (i = 5; i <= 7; i++) $i /= 9.80665; print }' > " +
+                            in.string());
+  ASSERT_EQ(w.code, 0) << w.out;
+  const Result r = runCli("fuse " + in.string() + " -o " + out.string());
+  EXPECT_EQ(r.code, 1);
+  for (const char* flag : {"add --time-unit ns", "add --acc-unit g", "add --gyr-unit deg/s"})
+    EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing in:\n" << r.out;
+  const Result fixed = runCli("fuse " + in.string() +
+                              " --time-unit ns --gyr-unit deg/s --acc-unit g -o " + out.string());
+  EXPECT_EQ(fixed.code, 0) << fixed.out;
+  EXPECT_NE(fixed.out.find("not initialised 0"), std::string::npos) << fixed.out;
+  // The same with milliseconds and the accelerometer right: two flags in one message.
+  const fs::path ms = tmp("ms_deg.csv");
+  ASSERT_EQ(runShell("gzip -dc " + example() +
+                     " | awk -F, -v OFS=, 'NR == 1 { print; next } { $1 *= 1000; "
+                     "for (i = 2; i <= 4; i++) $i *= 57.29578; print }' > " +
+                     ms.string())
+                .code,
+            0);
+  const Result two = runCli("fuse " + ms.string() + " -o " + out.string());
+  EXPECT_NE(two.out.find("add --time-unit ms"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("add --gyr-unit deg/s"), std::string::npos) << two.out;
 }
 
 }  // namespace

@@ -31,10 +31,10 @@ struct LatencyStats {
 };
 
 struct StreamSummary {
-  long lines = 0;      ///< data lines received (malformed included)
-  long rows = 0;       ///< rows fused and written
+  long lines = 0;            ///< data lines received (malformed included)
+  long rows = 0;             ///< rows fused and written
   long not_initialised = 0;  ///< of them, rows with no orientation yet (NaN)
-  long malformed = 0;  ///< lines that could not be read as a sample (not fatal)
+  long malformed = 0;        ///< lines that could not be read as a sample (not fatal)
   std::vector<std::string> malformed_examples;
   long reconnects = 0;  ///< times the source went away and came back
   long lost = 0;        ///< lines missing by the time stamps (sent while the source was gone)

@@ -1,7 +1,10 @@
 """Notebook-style example: load a BROAD recording with numpy, run two filters, score them the
 BROAD way and plot their errors over time with matplotlib to a PNG.
 
-    python3 examples/compare_filters.py [RECORDING.csv.gz] [-o errors.png]
+    python3 examples/compare_filters.py [RECORDING.csv.gz] [-o errors.png] [--no-plot]
+
+The plot needs matplotlib (Debian: apt-get install python3-matplotlib; scripts/setup.sh python
+installs it); --no-plot prints the scores alone.
 
 Default recording: ../shared/data/broad/02_undisturbed_slow_rotation_B.csv.gz (BROAD, CC-BY-4.0;
 Laidig et al. 2021). Any CSV in the BROAD layout works: t_s, gyr_x..z [rad/s], acc_x..z [m/s^2],
@@ -21,7 +24,15 @@ ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("recording", nargs="?",
                 default=str(here.parent.parent / "shared" / "data" / "broad" / "02_undisturbed_slow_rotation_B.csv.gz"))
 ap.add_argument("-o", "--output", default="errors.png")
+ap.add_argument("--no-plot", action="store_true", help="print the scores only (no matplotlib)")
 args = ap.parse_args()
+if not args.no_plot:
+    try:
+        import matplotlib
+    except ModuleNotFoundError:
+        raise SystemExit("compare_filters.py: the plot needs matplotlib (apt-get install "
+                         "python3-matplotlib, or pip install matplotlib); --no-plot prints the "
+                         "scores without it")
 with gzip.open(args.recording, "rt") if args.recording.endswith(".gz") else open(args.recording) as fh:
     header = fh.readline().strip().split(",")
     data = np.loadtxt(fh, delimiter=",")
@@ -45,8 +56,8 @@ for name in ("qkf", "madgwick"):
     print(f"{name:>10}: RMSE total {total:.2f}, heading {heading:.2f}, inclination {incl:.2f} deg")
 
 # %% The errors over time; unscored samples left out (gaps, not lines across them).
-import matplotlib  # noqa: E402
-
+if args.no_plot:
+    raise SystemExit(0)
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 

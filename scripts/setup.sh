@@ -5,7 +5,7 @@
 #   setup.sh test      + GoogleTest, Google Benchmark, chromium (the browser tests), socat (the
 #                      pseudo-terminal pairs of the live tests), bc (scripts/bench-stream.sh)
 #   setup.sh embedded  + the arm-none-eabi toolchain and qemu (the Cortex-M4F tier)
-#   setup.sh python    + python3-dev, numpy, pybind11, pytest, mypy (the Python package and its
+#   setup.sh python    + python3-dev, numpy, matplotlib (the example's plot), pybind11, pytest, mypy (the Python package and its
 #                      tests; mypy's stubtest checks the type stub)
 #   setup.sh fuzz      + clang and libFuzzer (the fuzz tier, and the clang build)
 #   setup.sh all       everything above
@@ -17,7 +17,7 @@ quick=(libgtest-dev libgmock-dev)
 test=(libgtest-dev libgmock-dev libbenchmark-dev chromium socat bc)
 embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
 fuzz=(clang libclang-rt-14-dev libgtest-dev libgmock-dev)
-python=(python3-dev python3-numpy python3-pybind11 pybind11-dev python3-pytest python3-setuptools python3-mypy
+python=(python3-dev python3-numpy python3-matplotlib python3-pybind11 pybind11-dev python3-pytest python3-setuptools python3-mypy
         python3-venv python3-pip)
 case "$what" in
   main) pkgs=("${main[@]}") ;;

@@ -236,41 +236,50 @@ class Calibration:
         return out[0], out[1], out[2]
 
 
+class Fit(dict[str, Any]):
+    """A calibration fit (a dict): the model ('linear': M and o of v = M raw + o, per sensor) and
+    its quality figures. Calibration().with_fit(fit) adds it to a calibration file; printed, it
+    shows the model and the figures (the file section it carries for with_fit is left out)."""
+
+    def __repr__(self) -> str:
+        return "Fit(" + repr({k: v for k, v in self.items() if not k.startswith("_")}) + ")"
+
+
 class calib:  # noqa: N801 (a namespace, as azimuth.calib.<fit>)
     """The calibration fits of `azimuth calibrate`, on numpy arrays. Each returns a dict with the
-    model ('linear': M and o of v = M raw + o) and its quality figures; pass it to
+    model ('linear': M and o of v = M raw + o) and its quality figures, as a Fit; pass it to
     Calibration().with_fit(...) to build a calibration file."""
 
     @staticmethod
     def error_separation(raw: npt.ArrayLike, platform_deg: npt.ArrayLike,
-                         dip_deg: Optional[float] = None, field_uT: float = 0.0) -> dict[str, Any]:
+                         dip_deg: Optional[float] = None, field_uT: float = 0.0) -> Fit:
         """Magnetometer by error separation (eqs. 6-7): raw (N, 3) [LSB] with the platform's
         encoder angles (N, 3) yaw, pitch, roll [deg] (NaN while moving)."""
-        return _core.mag_fit(raw, platform_deg, "error-separation", dip_deg, float(field_uT))
+        return Fit(_core.mag_fit(raw, platform_deg, "error-separation", dip_deg, float(field_uT)))
 
     @staticmethod
-    def ellipsoid(raw: npt.ArrayLike, field_uT: float = 0.0) -> dict[str, Any]:
+    def ellipsoid(raw: npt.ArrayLike, field_uT: float = 0.0) -> Fit:
         """Magnetometer by ellipsoid fitting: raw (N, 3) [LSB] turned through all directions."""
-        return _core.mag_fit(raw, None, "ellipsoid", None, float(field_uT))
+        return Fit(_core.mag_fit(raw, None, "ellipsoid", None, float(field_uT)))
 
     @staticmethod
-    def traditional(raw: npt.ArrayLike, field_uT: float = 0.0) -> dict[str, Any]:
+    def traditional(raw: npt.ArrayLike, field_uT: float = 0.0) -> Fit:
         """Magnetometer by the traditional method (per-axis scale and offset)."""
-        return _core.mag_fit(raw, None, "traditional", None, float(field_uT))
+        return Fit(_core.mag_fit(raw, None, "traditional", None, float(field_uT)))
 
     @staticmethod
     def accelerometer_six_position(raw: npt.ArrayLike, position: Optional[list[str]] = None,
-                                   min_samples: int = 100) -> dict[str, Any]:
+                                   min_samples: int = 100) -> Fit:
         """Accelerometer by six-position least squares (eq. 8, 12 coefficients): raw (N, 3) [LSB]
         and each row's position label (z_down, z_up, y_down, y_up, x_down, x_up or '')."""
-        return _core.accel_fit(raw, list(position) if position is not None else [], int(min_samples))
+        return Fit(_core.accel_fit(raw, list(position) if position is not None else [], int(min_samples)))
 
     @staticmethod
     def gyroscope_rates(raw: npt.ArrayLike, rate_dps: Optional[npt.ArrayLike] = None,
-                        axis: Optional[list[str]] = None) -> dict[str, Any]:
+                        axis: Optional[list[str]] = None) -> Fit:
         """Gyroscope by three positions at six rates (eqs. 12-17): raw (N, 3) [LSB], each row's
         table rate [deg/s] (NaN when not at speed) and axis ('x', 'y' or 'z')."""
-        return _core.gyro_fit(raw, rate_dps, list(axis) if axis is not None else [])
+        return Fit(_core.gyro_fit(raw, rate_dps, list(axis) if axis is not None else []))
 
 
 class eval:  # noqa: N801 (a namespace, as azimuth.eval.errors)

@@ -222,3 +222,37 @@ def test_wmm_official_test_values():
         assert abs(f["inclination_deg"] - float(r["i_deg"])) <= 0.005 + 1e-9
     with pytest.raises(ValueError, match="lat_deg"):
         azimuth.wmm(float("nan"), 0.0)
+
+
+def test_a_printed_fit_shows_its_model_not_the_file_it_carries():
+    free = azimuth.simulate("mag-free-rotation", seed=1)
+    fit = azimuth.calib.ellipsoid(free.mag_raw, field_uT=50)
+    assert isinstance(fit, azimuth.Fit) and isinstance(fit, dict)
+    text = repr(fit)
+    assert text.startswith("Fit({") and "'linear'" in text
+    assert "_json" not in text and "schema" not in text
+    assert "magnetometer" in azimuth.Calibration().with_fit(fit).document  # still carried
+
+
+EXAMPLE_SCRIPT = SOURCE / "examples" / "compare_filters.py"
+
+
+def test_the_example_scores_and_plots_as_its_docstring_says(tmp_path):
+    import sys
+    png = tmp_path / "errors.png"
+    r = subprocess.run([sys.executable, str(EXAMPLE_SCRIPT), str(EXAMPLE), "-o", str(png)],
+                       capture_output=True, text=True)
+    try:
+        import matplotlib  # noqa: F401
+    except ModuleNotFoundError:
+        assert r.returncode != 0 and "the plot needs matplotlib" in r.stderr, r.stderr
+    else:
+        assert r.returncode == 0, r.stderr
+        assert png.stat().st_size > 10000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert f"wrote {png}" in r.stdout
+    assert "qkf: RMSE total" in r.stdout or r.returncode != 0
+    scores = subprocess.run([sys.executable, str(EXAMPLE_SCRIPT), str(EXAMPLE), "--no-plot",
+                             "-o", str(tmp_path / "none.png")], capture_output=True, text=True)
+    assert scores.returncode == 0, scores.stderr
+    assert "  madgwick: RMSE total" in scores.stdout and "qkf: RMSE total" in scores.stdout
+    assert not (tmp_path / "none.png").exists()

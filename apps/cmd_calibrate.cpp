@@ -19,7 +19,7 @@ namespace azimuth_cli {
 namespace {
 // ---- calibrate ----
 struct CalibArgs {
-  std::string sensor, session, out = "calibration.json", method = "error-separation", positions;
+  std::string sensor, session, out = "calibration.json", method = "auto", positions;
   std::string live, serve, columns;  ///< calibrate mag --live SOURCE
   std::string format = "c-header";   ///< calibrate export
   int baud = 115200;
@@ -63,20 +63,56 @@ azimuth::calib::MagOptions magOptionsFor(const CalibArgs& a) {
   return o;
 }
 
+// --method auto: error separation needs the turntable's encoder readings; a session without
+// them (a sensor turned by hand) is fitted with the ellipsoid. Says which, and why. A method
+// asked for that the session cannot feed is refused with the one that fits it.
+std::string chooseMagMethod(const CalibArgs& a, const azimuth::calib::MagSession& s) {
+  std::size_t with_encoders = 0;
+  for (const auto& p : s.platform_deg) with_encoders += p.allFinite();
+  if (a.method == "auto") {
+    const char* m = with_encoders > 0 ? "error-separation" : "ellipsoid";
+    std::printf("method: %s (auto: %s)\n", m,
+                with_encoders > 0
+                    ? "the session has the turntable's encoder readings, platform_*_deg"
+                    : "no turntable encoder columns (platform_*_deg): a sensor turned by hand");
+    return m;
+  }
+  if (a.method == "error-separation" && with_encoders == 0)
+    throw std::invalid_argument(
+        "calibrate mag --method error-separation needs a turntable: the session has no encoder "
+        "readings (columns platform_yaw_deg, platform_pitch_deg, platform_roll_deg); a sensor "
+        "turned by hand through every direction is fitted by --method ellipsoid (the default, "
+        "auto, chooses it)");
+  return a.method;
+}
+
 // What each fit prints: its coefficients in the paper's form and its quality figures.
 void printMag(const azimuth::calib::MagCalibration& c, std::size_t samples) {
   namespace cb = azimuth::calib;
   const char* ax = "xyz";
   std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method), samples);
   const azimuth::Mat3<double> ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
+  // Standard errors exist where the method computes them (error separation); the other fits
+  // print their values and their quality figures only.
+  const bool has_std = c.method == cb::MagMethod::kErrorSeparation;
   std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
-  for (int i = 0; i < 3; ++i)
-    std::printf("  %c_m: %9.4f %9.4f %9.4f   (direction std %.4f)\n", ax[i], ang(i, 0), ang(i, 1),
-                ang(i, 2), c.angle_std_deg(i, 0));
-  for (int i = 0; i < 3; ++i)
-    std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
-                c.model.k(i), c.k_std(i), c.field_unit == "uT" ? "uT" : "H_e (Earth field)", ax[i],
-                c.model.b(i), c.b_std(i));
+  for (int i = 0; i < 3; ++i) {
+    std::printf("  %c_m: %9.4f %9.4f %9.4f", ax[i], ang(i, 0), ang(i, 1), ang(i, 2));
+    if (has_std) std::printf("   (direction std %.4f)", c.angle_std_deg(i, 0));
+    std::printf("\n");
+  }
+  const char* unit = c.field_unit == "uT" ? "uT" : "H_e (Earth field)";
+  for (int i = 0; i < 3; ++i) {
+    if (has_std)
+      std::printf("  k_%c = %.2f +- %.2f LSB per %s    b_%c = %.2f +- %.2f LSB\n", ax[i],
+                  c.model.k(i), c.k_std(i), unit, ax[i], c.model.b(i), c.b_std(i));
+    else
+      std::printf("  k_%c = %.2f LSB per %s    b_%c = %.2f LSB\n", ax[i], c.model.k(i), unit, ax[i],
+                  c.model.b(i));
+  }
+  if (!has_std)
+    std::printf("  (no standard errors: the %s fit does not give them; its quality is below)\n",
+                cb::magMethodName(c.method));
   if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
   std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
               c.residual_rms_lsb, c.coverage, c.norm_spread);
@@ -131,7 +167,7 @@ int runCalibrate(const CalibArgs& a) {
   if (a.sensor == "mag") {
     const cb::MagOptions o = magOptionsFor(a);  // before the session is read: fails fast
     const cb::MagSession s = cb::readMagSession(csv);
-    const auto c = cb::calibrateMag(s, cb::magMethodFromName(a.method), o);
+    const auto c = cb::calibrateMag(s, cb::magMethodFromName(chooseMagMethod(a, s)), o);
     printMag(c, s.raw.size());
     doc = cb::withMagnetometer(doc, c);
   } else if (a.sensor == "accel") {
@@ -232,8 +268,11 @@ Command addCalibrate(CLI::App& app) {
       ->capture_default_str();
   calc->add_option("-o,--output", ca.out, "calibration JSON (added to when it exists)")
       ->capture_default_str();
-  calc->add_option("--method", ca.method, "magnetometer method")
-      ->check(CLI::IsMember({"error-separation", "ellipsoid", "traditional"}))
+  calc->add_option("--method", ca.method,
+                   "magnetometer method: auto (error-separation when the session has the "
+                   "turntable's encoder columns platform_*_deg, else ellipsoid: a sensor turned "
+                   "by hand), error-separation, ellipsoid, traditional")
+      ->check(CLI::IsMember({"auto", "error-separation", "ellipsoid", "traditional"}))
       ->capture_default_str();
   calc->add_option("--dip-deg", ca.dip_deg, "magnetic inclination if known (else estimated)")
       ->check(finiteIn(-90, 90));

@@ -288,10 +288,12 @@ py::dict magFit(const calib::MagCalibration& c) {
   d["C"] = mat3(c.model.C);
   d["b"] = toArray(c.model.b);
   d["axis_angles_deg"] = mat3(c.model.axisAngles() * (180.0 / kPi<double>));
-  d["dip_deg"] = c.dip_deg;
   d["residual_rms_lsb"] = c.residual_rms_lsb;
-  d["k_std"] = toArray(c.k_std);
-  d["b_std"] = toArray(c.b_std);
+  if (c.method == calib::MagMethod::kErrorSeparation) {  // the method that computes them
+    d["dip_deg"] = c.dip_deg;
+    d["k_std"] = toArray(c.k_std);
+    d["b_std"] = toArray(c.b_std);
+  }
   d["coverage"] = c.coverage;
   d["norm_spread"] = c.norm_spread;
   d["field_unit"] = c.field_unit;

@@ -136,12 +136,16 @@ std::string withMagnetometer(const std::string& doc, const MagCalibration& c) {
                        {"C", mat(c.model.C)},
                        {"b", vec(c.model.b)},
                        {"axis_angles_deg", mat(ang)},
-                       {"k_std", vec(c.k_std)},
-                       {"b_std", vec(c.b_std)},
-                       {"axis_direction_std_deg", vec(c.angle_std_deg.col(0))},
-                       {"dip_deg", c.dip_deg},
                        {"residual_rms_lsb", c.residual_rms_lsb},
                        {"quality", {{"coverage", c.coverage}, {"norm_spread", c.norm_spread}}}};
+  // Standard errors and the dip exist where the method computes them (error separation).
+  if (c.method == MagMethod::kErrorSeparation) {
+    json& m = j["magnetometer"];
+    m["k_std"] = vec(c.k_std);
+    m["b_std"] = vec(c.b_std);
+    m["axis_direction_std_deg"] = vec(c.angle_std_deg.col(0));
+    m["dip_deg"] = c.dip_deg;
+  }
   return j.dump(2) + "\n";
 }
 

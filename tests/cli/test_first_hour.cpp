@@ -101,4 +101,32 @@ TEST(FirstHour, TheUnitCheckReportsEveryMismatchOfTheFirstWindow) {
   EXPECT_NE(two.out.find("add --gyr-unit deg/s"), std::string::npos) << two.out;
 }
 
+// 29.3: a session turned by hand fits without a flag (the method chosen from its columns, and
+// said), the turntable method asked for on it names the one that fits, and the ellipsoid fit
+// prints no precision it did not compute.
+TEST(FirstHour, CalibrateMagChoosesTheMethodTheSessionFits) {
+  const fs::path free = tmp("free.csv"), cal = tmp("cal.json"), table = tmp("turntable.csv");
+  ASSERT_EQ(runCli("simulate mag-free-rotation -o " + free.string()).code, 0);
+  const Result r = runCli("calibrate mag " + free.string() + " --field-uT 50 -o " + cal.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("method: ellipsoid (auto: no turntable encoder columns"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("+-"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("direction std"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("quality: residual"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no standard errors"), std::string::npos) << r.out;
+  const Result asked = runCli("calibrate mag " + free.string() +
+                              " --field-uT 50 --method error-separation -o " + cal.string());
+  EXPECT_EQ(asked.code, 1);
+  EXPECT_NE(asked.out.find("needs a turntable"), std::string::npos) << asked.out;
+  EXPECT_NE(asked.out.find("--method ellipsoid"), std::string::npos) << asked.out;
+  ASSERT_EQ(runCli("simulate mag-turntable -o " + table.string()).code, 0);
+  const Result t = runCli("calibrate mag " + table.string() + " --field-uT 50 -o " + cal.string());
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("method: error-separation (auto: the session has the turntable's"),
+            std::string::npos)
+      << t.out;
+  EXPECT_NE(t.out.find("+-"), std::string::npos) << "error separation computes its standard errors";
+}
+
 }  // namespace

@@ -231,6 +231,7 @@ def test_a_printed_fit_shows_its_model_not_the_file_it_carries():
     text = repr(fit)
     assert text.startswith("Fit({") and "'linear'" in text
     assert "_json" not in text and "schema" not in text
+    assert "k_std" not in fit, "the ellipsoid fit computes no standard errors"
     assert "magnetometer" in azimuth.Calibration().with_fit(fit).document  # still carried
 
 

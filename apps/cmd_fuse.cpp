@@ -12,7 +12,7 @@
 namespace azimuth_cli {
 
 /// Filter, units, columns, calibration and true north from the options fuse and stream share.
-/// A --columns list without '=' names the columns of a headerless device in order (stream).
+/// A --columns list without '=' names the columns of an input without a header line in order.
 PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order) {
   namespace io = azimuth::io;
   PreparedFuse pf;
@@ -24,8 +24,9 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.input.units.acc = io::parseAccUnit(a.acc_unit);
   opt.input.units.mag = io::parseMagUnit(a.mag_unit);
   opt.input.units.time = io::parseTimeUnit(a.time_unit);
-  io::ColumnsOption columns = io::parseColumnsOption(a.columns, header_order != nullptr);
+  io::ColumnsOption columns = io::parseColumnsOptions(a.columns, true);
   opt.input.columns = std::move(columns.map);
+  opt.input.header = columns.order;
   if (header_order) *header_order = std::move(columns.order);
   if (!a.calibration.empty()) {
     opt.calibration = azimuth::calib::loadCalibration(a.calibration);
@@ -133,7 +134,10 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_flag("--no-unit-check", a.no_unit_check,
               "fuse even when the first seconds do not look like the stated units");
   c->add_option("--columns", a.columns,
-                "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines");
+                "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines; "
+                "without '=' (t_ms,ax,ay,...) the columns of an input with no header line, in "
+                "order: any names, mapped by another --columns (repeatable)")
+      ->allow_extra_args(false);
   c->add_option("--declination", a.declination_deg,
                 "magnetic declination [deg, east positive]: adds heading_true_deg")
       ->check(finiteIn(-180, 180));

@@ -1,4 +1,6 @@
 // azimuth stream and azimuth replay: the live path (docs/live.md).
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 
@@ -27,7 +29,7 @@ void printLatency(const char* what, const azimuth::live::LatencyStats& l) {
                what, l.count, l.p50_ms, l.p90_ms, l.p99_ms, l.max_ms);
 }
 
-int runStream(const StreamArgs& a) {
+int runStream(const StreamArgs& a, bool output_given) {
   namespace lv = azimuth::live;
   lv::StreamOptions o;
   PreparedFuse pf = prepareFuse(a.fuse, &o.header);
@@ -37,6 +39,15 @@ int runStream(const StreamArgs& a) {
   // With host time a device needs no time column (the reader treats a stated rate that way).
   if (a.host_time && !(o.fuse.input.rate_hz > 0)) o.fuse.input.rate_hz = 1.0;
   o.output = a.fuse.output;
+  // 286 rows a second flood a terminal: there, without -o, the rows are not printed; a progress
+  // line every 2 s and the summary say what happens (-o - prints them anyway).
+  if (!output_given && o.output == "-" && ::isatty(STDOUT_FILENO)) {
+    o.output = "/dev/null";
+    o.progress_s = 2;
+    std::fprintf(stderr,
+                 "stream: standard output is a terminal: the rows are not printed there (-o FILE "
+                 "writes them, -o - prints them here); progress every 2 s\n");
+  }
   o.record = a.record;
   o.serve = a.serve;
   o.reconnect_timeout_s = a.reconnect_timeout;
@@ -65,7 +76,7 @@ int runStream(const StreamArgs& a) {
 
 struct ReplayArgs {
   std::string recording, to;
-  double speed = 1, seconds = 0;
+  double speed = 1, seconds = 0, start = 0;
   int baud = 115200;
 };
 
@@ -76,6 +87,7 @@ int runReplay(const ReplayArgs& a) {
   o.to = lv::Source::parse(a.to, a.baud);
   o.speed = a.speed;
   o.seconds = a.seconds;
+  o.start = a.start;
   lv::installStopHandlers();
   const auto sum = lv::runReplay(o, stderr);
   std::fprintf(stderr,
@@ -108,10 +120,11 @@ Command addStream(CLI::App& app) {
                    "give up when the device stays away this long [s] (0: wait for ever)")
       ->check(finiteIn(0, 1e6));
   streamc->footer(filterNames() +
-                  "\n--columns t_s,gyr_x,... (no '=') names a headerless device's "
-                  "columns in order");
+                  "\n--columns t_ms,ax,ay,... (no '=') names a headerless device's columns in "
+                  "order (canonical names, or others mapped by a second --columns "
+                  "t_s=t_ms,acc_x=ax,...); any of , ; tab separates");
 
-  return {streamc, [args] { return runStream(*args); }};
+  return {streamc, [args, streamc] { return runStream(*args, streamc->count("--output") > 0); }};
 }
 
 Command addReplay(CLI::App& app) {
@@ -125,6 +138,11 @@ Command addReplay(CLI::App& app) {
       ->required();
   replayc->add_option("--speed", ra.speed, "1 = real time, 2 = twice as fast, 0 = no waiting")
       ->check(finiteIn(0, 1000))
+      ->capture_default_str();
+  replayc
+      ->add_option("--start", ra.start,
+                   "skip the recording's first seconds (BROAD trials rest for their first 30-40 s)")
+      ->check(finiteIn(0, 1e6))
       ->capture_default_str();
   replayc->add_option("--seconds", ra.seconds, "play only the first seconds (0: all)")
       ->check(finiteIn(0, 1e7));

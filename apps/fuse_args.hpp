@@ -11,8 +11,9 @@
 namespace azimuth_cli {
 
 struct FuseArgs {
-  std::string input, output = "-", filter = "qkf", frame = "ned", calibration, columns;
+  std::string input, output = "-", filter = "qkf", frame = "ned", calibration;
   std::vector<std::string> params;
+  std::vector<std::string> columns;  ///< each --columns: a map NAME=HEADER,..., a file, or an order
   std::string gyr_unit = "rad/s", acc_unit = "m/s2", mag_unit = "uT", time_unit = "s";
   double rate = 0, declination_deg = std::nan("");
   bool six_d = false, no_unit_check = false;
@@ -27,7 +28,8 @@ struct PreparedFuse {
 };
 
 /// Filter, units, columns, calibration and true north from the options fuse and stream share.
-/// A --columns list without '=' names the columns of a headerless device in order (stream).
+/// A --columns list without '=' names the columns of an input without a header line in order
+/// (any names; others --columns map them); `header_order`, when given, receives that order too.
 PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order = nullptr);
 /// The options fuse and stream share: filter, units, columns, calibration, frame, true north.
 void addFuseOptions(CLI::App* c, FuseArgs& a);

@@ -167,7 +167,8 @@ std::string delimiterName(char d) {
 }
 }  // namespace
 
-CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
+CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& header)
+    : path_(path), impl_(std::make_unique<Impl>()) {
   // Every resource is owned by impl_, so a throw below releases it.
   if (path == "-") {
     impl_->fd = STDIN_FILENO;
@@ -202,7 +203,17 @@ CsvReader::CsvReader(const std::string& path) : path_(path), impl_(std::make_uni
     for (std::size_t i = 0; i < n; ++i) impl_->out[i] = static_cast<char>(magic[i]);
     impl_->out_len = n;
   }
-  readHeader();
+  useHeader(header);
+}
+
+void CsvReader::useHeader(const std::vector<std::string>& header) {
+  if (header.empty()) {
+    readHeader();
+    return;
+  }
+  header_ = header;
+  delim_known_ = false;
+  checkHeader();
 }
 
 void CsvReader::readHeader() {
@@ -244,12 +255,7 @@ CsvReader::CsvReader(int fd, const std::string& name, const std::vector<std::str
   impl_->fd = fd;
   impl_->owns = true;
   impl_->stop = std::move(stop);
-  if (header.empty()) {
-    readHeader();
-  } else {
-    header_ = header;
-    checkHeader();
-  }
+  useHeader(header);
 }
 
 void CsvReader::reattach(int fd) {
@@ -418,6 +424,10 @@ bool CsvReader::next() {
     for (std::size_t i = 0; blank && i < buffer_.size(); ++i) blank = isBlank(buffer_[i]);
     if (blank) continue;  // an empty line
     if (fd_mode_ && !header_line_.empty() && trim(buffer_) == header_line_) continue;
+    if (!delim_known_) {  // names given, no header line: the first data line tells
+      delim_ = detectDelimiter(buffer_);
+      delim_known_ = true;
+    }
     split(buffer_);
     if (spans_.size() != header_.size()) {
       std::string msg = "expected " + std::to_string(header_.size()) +

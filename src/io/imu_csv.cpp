@@ -32,13 +32,13 @@ int ImuCsvReader::find(const std::vector<std::string>& names) const {
 }
 
 ImuCsvReader::ImuCsvReader(const std::string& path, const ImuCsvOptions& options)
-    : options_(options), csv_(path) {
+    : options_(options), csv_(path, options.header) {
   resolve();
 }
 
 ImuCsvReader::ImuCsvReader(int fd, const std::string& name, const ImuCsvOptions& options,
                            const std::vector<std::string>& header, std::function<bool()> stop)
-    : options_(options), csv_(fd, name, header, std::move(stop)) {
+    : options_(options), csv_(fd, name, header.empty() ? options.header : header, std::move(stop)) {
   resolve();
 }
 

@@ -169,4 +169,22 @@ ColumnsOption parseColumnsOption(const std::string& spec, bool order_allowed) {
   return c;
 }
 
+ColumnsOption parseColumnsOptions(const std::vector<std::string>& specs, bool order_allowed) {
+  ColumnsOption all;
+  for (const auto& spec : specs) {
+    ColumnsOption c = parseColumnsOption(spec, order_allowed);
+    if (!c.order.empty()) {
+      if (!all.order.empty())
+        throw std::invalid_argument(
+            "--columns: two column orders given; one names the columns in order, the others map "
+            "names (NAME=HEADER,...)");
+      all.order = std::move(c.order);
+    }
+    for (auto& [k, v] : c.map)
+      if (!all.map.emplace(k, v).second)
+        throw std::invalid_argument("--columns: '" + k + "' is mapped twice");
+  }
+  return all;
+}
+
 }  // namespace azimuth::io

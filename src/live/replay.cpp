@@ -1,5 +1,7 @@
 #include "azimuth/live/replay.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -42,14 +44,22 @@ ReplaySummary runReplay(const ReplayOptions& o, std::FILE* log) {
   std::string why;
   int fd = openForWriting(o.to, &why, &g_stop);
   if (fd < 0) throw std::runtime_error("replay: cannot open " + o.to.describe() + ": " + why);
+  // Writes without blocking: a target nobody reads (a pseudo-terminal whose other end is not
+  // read) fills up, and a blocked write() would not see Ctrl-C; the wait is a poll() in slices.
   const auto writeAll = [&](const std::string& text) {
+    // Only for a descriptor of our own (a device, a socket): standard output may be shared.
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (fd > STDERR_FILENO && flags >= 0 && !(flags & O_NONBLOCK))
+      ::fcntl(fd, F_SETFL, flags | O_NONBLOCK);
     std::size_t done = 0;
     while (done < text.size()) {
+      if (g_stop.load()) return false;
       const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
       if (n > 0) {
         done += static_cast<std::size_t>(n);
-      } else if (n < 0 && errno == EINTR && !g_stop.load()) {
-        continue;
+      } else if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) {
+        pollfd p{fd, POLLOUT, 0};
+        if (::poll(&p, 1, 100) > 0 && (p.revents & (POLLERR | POLLHUP | POLLNVAL))) return false;
       } else {
         return false;
       }
@@ -60,9 +70,12 @@ ReplaySummary runReplay(const ReplayOptions& o, std::FILE* log) {
   const auto start = Clock::now();
   double t0 = std::nan("");
   bool connected = true;
+  double t_first = std::nan("");
   while (!g_stop.load() && in.next()) {
     const double t = in.number(tc);
     if (!std::isfinite(t)) continue;
+    if (std::isnan(t_first)) t_first = t;
+    if (t - t_first < o.start) continue;  // --start: the rows before it are not sent
     if (std::isnan(t0)) t0 = t;
     if (o.seconds > 0 && t - t0 > o.seconds) break;
     ++sum.lines;

@@ -374,8 +374,26 @@ class Session {
     const std::int64_t done = nowNs();
     latency_.add(static_cast<float>(static_cast<double>(done - arrival) * 1e-6));
     page_.row(s.t, r, sum_, fuser_.summary(), latency_, done);
+    progress(r, done);
     return true;
   }
+
+  /// Every progress_s: rows so far, their rate, and the last orientation [deg].
+  void progress(const run::FusedRow& r, std::int64_t now) {
+    if (!(o_.progress_s > 0)) return;
+    if (progress_ns_ == 0) progress_ns_ = now, progress_rows_ = sum_.rows;
+    const double dt = static_cast<double>(now - progress_ns_) * 1e-9;
+    if (dt < o_.progress_s) return;
+    std::fprintf(log_,
+                 "stream: %ld rows (%.0f rows/s); heading %.1f deg, pitch %.1f, roll %.1f; status "
+                 "%u\n",
+                 sum_.rows, static_cast<double>(sum_.rows - progress_rows_) / dt,
+                 rad2deg(r.heading), rad2deg(r.euler.pitch), rad2deg(r.euler.roll), r.status);
+    progress_ns_ = now;
+    progress_rows_ = sum_.rows;
+  }
+  std::int64_t progress_ns_ = 0;
+  long progress_rows_ = 0;
 
   const StreamOptions& o_;
   std::FILE* log_;

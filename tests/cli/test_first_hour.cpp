@@ -129,4 +129,41 @@ TEST(FirstHour, CalibrateMagChoosesTheMethodTheSessionFits) {
   EXPECT_NE(t.out.find("+-"), std::string::npos) << "error separation computes its standard errors";
 }
 
+// 29.6: a device without a header line, its own column names, ';' between the fields: the order
+// form takes any names with a mapping, in fuse and in stream, and gives what the same data with a
+// header line gives (before: canonical names only, stream only, commas only: 100 % malformed).
+TEST(FirstHour, AHeaderlessInputWithItsOwnNamesAndSemicolonsFusesInFuseAndStream) {
+  const fs::path body = tmp("headerless.csv"), with_header = tmp("with_header.csv");
+  ASSERT_EQ(runShell("gzip -dc " + example() +
+                     " | tail -n +2 | cut -d, -f1-10 | awk -F, -v OFS=';' '{ $1 *= 1000; print }' "
+                     "> " +
+                     body.string() + " && { echo 't_ms;gx;gy;gz;ax;ay;az;mx;my;mz'; cat " +
+                     body.string() + "; } > " + with_header.string())
+                .code,
+            0);
+  const std::string map =
+      " --columns t_s=t_ms,gyr_x=gx,gyr_y=gy,gyr_z=gz,acc_x=ax,acc_y=ay,acc_z=az,mag_x=mx,"
+      "mag_y=my,mag_z=mz --time-unit ms";
+  const std::string order = " --columns t_ms,gx,gy,gz,ax,ay,az,mx,my,mz";
+  const fs::path a = tmp("a.csv"), b = tmp("b.csv"), c = tmp("c.csv");
+  const Result ref = runCli("fuse " + with_header.string() + map + " -o " + a.string());
+  ASSERT_EQ(ref.code, 0) << ref.out;
+  const Result f = runCli("fuse " + body.string() + order + map + " -o " + b.string());
+  ASSERT_EQ(f.code, 0) << f.out;
+  EXPECT_EQ(readText(a), readText(b));
+  const Result st = runCli("stream -" + order + map + " -o " + c.string() + " < " + body.string());
+  ASSERT_EQ(st.code, 0) << st.out;
+  EXPECT_NE(st.out.find("2000 rows fused in"), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find(" 0 malformed"), std::string::npos) << st.out;
+  EXPECT_EQ(readText(a), readText(c));
+  // Names it cannot place are named, with the flag.
+  const Result unmapped =
+      runCli("fuse " + body.string() + order + " --time-unit ms -o " + b.string());
+  EXPECT_EQ(unmapped.code, 1);
+  EXPECT_NE(unmapped.out.find("the header has: t_ms, gx"), std::string::npos) << unmapped.out;
+  EXPECT_NE(unmapped.out.find("--columns t_s=HEADER"), std::string::npos) << unmapped.out;
+  const Result two = runCli("fuse " + body.string() + order + order + " -o " + b.string());
+  EXPECT_NE(two.out.find("two column orders given"), std::string::npos) << two.out;
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 // device unplugged and plugged back; the page in headless Chromium; malformed lines; a headerless
 // device; the raw record; `calibrate mag --live`.
 #include <fcntl.h>
+#include <pty.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -575,6 +576,80 @@ TEST(Live, CalibrateMagLiveWritesTheEllipsoidFitWhenCoverageIsReached) {
       runCli("calibrate mag --live - -o " + tmp("x.json").string() + " < " + raw.string());
   EXPECT_NE(none.code, 0);
   EXPECT_NE(none.out.find("--field-uT"), std::string::npos) << none.out;
+}
+
+/// Runs `azimuth ARGS` with its standard output (and error) on a pseudo-terminal, as in a user's
+/// terminal; what the terminal showed. Standard input is /dev/null.
+std::string onATerminal(const std::string& args) {
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_RDONLY);
+    ::dup2(null, STDIN_FILENO);
+    const std::string cmd = std::string(kCli) + " " + args;
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::string seen;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(master, buf, sizeof buf);
+    if (n <= 0) break;  // EIO once the child has closed the terminal
+    seen.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(master);
+  ::waitpid(pid, nullptr, 0);
+  return seen;
+}
+
+// 29.6: stream on a terminal without -o does not flood it with 100-286 rows a second: it says
+// where the rows go and shows progress; -o - prints them there when asked.
+TEST(Live, StreamOnATerminalSaysWhereTheRowsGoInsteadOfFloodingIt) {
+  const fs::path in = tmp("terminal.csv");
+  ASSERT_EQ(runShell("gzip -dc " + std::string(AZIMUTH_SOURCE_DIR) +
+                     "/examples/synthetic_rotation.csv.gz > " + in.string())
+                .code,
+            0);
+  const std::string shown = onATerminal("stream " + in.string());
+  EXPECT_NE(shown.find("standard output is a terminal: the rows are not printed there (-o FILE "
+                       "writes them, -o - prints them here)"),
+            std::string::npos)
+      << shown;
+  EXPECT_EQ(shown.find("t_s,qw"), std::string::npos) << "no rows on the terminal";
+  EXPECT_NE(shown.find("2000 rows fused"), std::string::npos) << shown;
+  const std::string asked = onATerminal("stream " + in.string() + " -o -");
+  EXPECT_NE(asked.find("t_s,qw"), std::string::npos) << "-o - prints the rows";
+  EXPECT_EQ(asked.find("standard output is a terminal"), std::string::npos);
+  // Not a terminal (a pipe): the rows, as before.
+  const Result piped = runShell(std::string(kCli) + " stream " + in.string() + " | head -c 300");
+  EXPECT_NE(piped.out.find("t_s,qw"), std::string::npos) << piped.out;
+}
+
+// 29.6: replay into a pseudo-terminal that nobody reads fills it and blocks; Ctrl-C still stops
+// it (before: blocked in write(), it ignored the signal). And --start skips a recording's rest.
+TEST(Live, ReplayIntoATerminalNobodyReadsStopsOnCtrlC) {
+  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())
+    GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped";
+  const fs::path dir = tmp("unread");
+  fs::create_directories(dir);
+  PtyPair pty(dir);
+  ASSERT_TRUE(pty.start());
+  std::string text = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n";
+  for (int i = 0; i < 200000; ++i) text += std::to_string(0.01 * i) + ",0,0,0,0,0,9.81\n";
+  std::ofstream(dir / "long.csv") << text;
+  const fs::path log = dir / "replay.log";
+  Proc r(std::string(kCli) + " replay " + (dir / "long.csv").string() + " --speed 0 --to " +
+             pty.feed.string(),
+         log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the buffers fill up
+  ASSERT_EQ(r.wait(0.1), -1) << "replay ended: nobody reads, it must be waiting: " << readText(log);
+  r.signal(SIGINT);
+  EXPECT_NE(r.wait(3), -1) << "replay ignored Ctrl-C while the terminal was full";
+  pty.stop();
+  const Result skipped = runShell(std::string(kCli) + " replay " + (dir / "long.csv").string() +
+                                  " --speed 0 --start 1999.5 --to - | head -n 3");
+  EXPECT_NE(skipped.out.find("t_s,gyr_x"), std::string::npos) << skipped.out;
+  EXPECT_NE(skipped.out.find("\n1999.500000,"), std::string::npos) << skipped.out;
 }
 
 }  // namespace

@@ -46,7 +46,9 @@ class ReadError : public InputError {
 class CsvReader {
  public:
   static constexpr std::size_t kMaxLineBytes = 1 << 20;
-  explicit CsvReader(const std::string& path);
+  /// `header` empty: the first line is the header; otherwise these are the column names, every
+  /// line is data and the separator is the one of the first line.
+  explicit CsvReader(const std::string& path, const std::vector<std::string>& header = {});
   /// Reads from an open descriptor (a serial port, a socket, a pipe; not gzip), which it closes.
   /// `header` empty: the first line is the header; otherwise these are the column names and every
   /// line is data. A line equal to the header line is skipped (a device that restarts prints it
@@ -75,7 +77,7 @@ class CsvReader {
   std::int64_t arrivalNs() const { return arrival_ns_; }
   /// The header line as read (empty when the names were given).
   const std::string& headerLine() const { return header_line_; }
-  /// The field separator found in the header line.
+  /// The field separator found in the header line (or, with the names given, the first line).
   char delimiter() const { return delim_; }
   /// Index of the first header among `names` (case-insensitive), or -1.
   int findColumn(const std::vector<std::string>& names) const;
@@ -100,6 +102,7 @@ class CsvReader {
   bool readLine(std::string& out);
   void split(const std::string& line);
   void readHeader();
+  void useHeader(const std::vector<std::string>& header);
   void checkHeader();
 
   std::string path_;
@@ -114,6 +117,7 @@ class CsvReader {
   std::string unquoted_;  ///< fields that held "" escapes, unescaped (spans point into it)
   std::string buffer_;
   char delim_ = ',';
+  bool delim_known_ = true;  ///< false while names were given and no line has been read
   long line_ = 0;
   std::string header_line_;  ///< the header as read (fd mode: a repeat of it is skipped)
   bool fd_mode_ = false;

@@ -37,6 +37,9 @@ struct ImuCsvOptions {
   /// Canonical name (t_s, gyr_x, ...) -> the file's header name; unmapped names are looked up
   /// as usual. A mapped header missing from the file is an error.
   std::map<std::string, std::string> columns;
+  /// The column names in order for an input without a header line (empty: its first line is
+  /// the header). Any names: canonical ones are found, others through `columns`.
+  std::vector<std::string> header;
   /// The units of the columns; samples are converted to SI on reading.
   InputUnits units;
   /// > 0: a file without a time column is read at this rate [Hz] (t = row / rate); without it,

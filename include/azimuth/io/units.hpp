@@ -54,5 +54,8 @@ struct ColumnsOption {
   std::vector<std::string> order;
 };
 ColumnsOption parseColumnsOption(const std::string& spec, bool order_allowed);
+/// --columns given more than once: the maps merged (a name mapped twice is an error), and at
+/// most one order (the columns of an input without a header line, any names).
+ColumnsOption parseColumnsOptions(const std::vector<std::string>& specs, bool order_allowed);
 
 }  // namespace azimuth::io

@@ -13,7 +13,8 @@ struct ReplayOptions {
   std::string recording;  ///< a CSV with t_s (gzip accepted)
   Source to;              ///< a device (e.g. a pseudo-terminal), tcp://HOST:PORT (listens), or '-'
   double speed = 1;       ///< 1 = real time; 0 = as fast as possible
-  double seconds = 0;     ///< play only the first seconds of the recording (0: all)
+  double seconds = 0;  ///< play only this many seconds (from the start) of the recording (0: all)
+  double start = 0;    ///< skip the recording's first seconds [s] (0: from its first line)
 };
 
 struct ReplaySummary {

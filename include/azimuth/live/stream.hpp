@@ -23,6 +23,8 @@ struct StreamOptions {
   std::string serve;               ///< [HOST:]PORT of the live page; empty: none
   double reconnect_timeout_s = 0;  ///< give up after this long without the source (0: never)
   int shown_malformed = 5;         ///< the first malformed lines are shown in full
+  /// A progress line on the log every this many seconds (0: none): rows, rate, the orientation.
+  double progress_s = 0;
 };
 
 struct LatencyStats {

@@ -16,6 +16,8 @@ namespace azimuth::live {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+/// When the page was last updated (for the rate in its bar).
+Clock::time_point last_shown_ = Clock::now();
 
 int openSource(const Source& src) {
   std::string why;
@@ -76,6 +78,16 @@ void show(const LiveCalibrationSummary& sum, const LiveCalibrationOptions& o, lo
   std::fprintf(log, tty ? "\r%s   " : "%s\n", line);
   std::fflush(log);
   if (!server) return;
+  // The bar: rows read (the samples, and the lines without a usable field) and their rate.
+  const auto now = Clock::now();
+  const long rows = sum.samples;
+  if (st.rows > 0 || rows > 0) {
+    const double dt = std::chrono::duration<double>(now - last_shown_).count();
+    if (dt > 0 && st.rows > 0) st.rate_hz = static_cast<double>(rows - st.rows) / dt;
+  }
+  last_shown_ = now;
+  st.rows = rows;
+  st.min_coverage = o.min_coverage;
   st.samples = sum.samples;
   st.coverage = sum.result.coverage;
   st.norm_spread = sum.result.norm_spread;

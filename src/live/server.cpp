@@ -60,8 +60,9 @@ std::string toJson(const LiveState& s) {
        ",\"source\":" + quoted(s.source);
   j += std::string(",\"calibrating\":") + (s.calibrating ? "true" : "false");
   if (s.calibrating)
-    j += ",\"coverage\":" + num(s.coverage, 4) + ",\"residual\":" + num(s.residual, 4) +
-         ",\"norm_spread\":" + num(s.norm_spread, 4) + ",\"samples\":" + std::to_string(s.samples) +
+    j += ",\"coverage\":" + num(s.coverage, 4) + ",\"min_coverage\":" + num(s.min_coverage, 4) +
+         ",\"residual\":" + num(s.residual, 4) + ",\"norm_spread\":" + num(s.norm_spread, 4) +
+         ",\"samples\":" + std::to_string(s.samples) +
          ",\"calibration_state\":" + quoted(s.calibration_state);
   return j + "}";
 }

@@ -652,4 +652,49 @@ TEST(Live, ReplayIntoATerminalNobodyReadsStopsOnCtrlC) {
   EXPECT_NE(skipped.out.find("\n1999.500000,"), std::string::npos) << skipped.out;
 }
 
+// 29.7: the calibration page's bar counts what arrives (before: "rate 0.0 Hz ... rows 0" while
+// 962 samples were shown) and its coverage bar marks the coverage the fit waits for.
+TEST(Live, TheCalibrationPageCountsTheRowsAndMarksTheCoverageNeeded) {
+  const std::string browser =
+      findTool({"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"});
+  if (browser.empty()) GTEST_SKIP() << "no chromium found (install Debian's chromium): skipped";
+  const fs::path raw = tmp("free.csv"), cal = tmp("cal.json"), log = tmp("cal.log");
+  ASSERT_EQ(runCli("simulate mag-free-rotation -o " + raw.string()).code, 0);
+  const int port = 19000 + static_cast<int>(::getpid() % 1000);
+  Proc c(std::string(kCli) + " replay " + raw.string() + " --to - 2>/dev/null | " + kCli +
+             " calibrate mag --live - --field-uT 50 --min-coverage 0.95 --serve " +
+             std::to_string(port) + " -o " + cal.string(),
+         log);
+  waitForText(log, "live page at");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const fs::path dom = tmp("cal.html");
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/";
+  ASSERT_EQ(std::system((browser +
+                         " --headless=new --no-sandbox --disable-gpu --window-size=1000,720 "
+                         "--timeout=1500 --dump-dom " +
+                         url + " > " + dom.string() + " 2>/dev/null")
+                            .c_str()),
+            0);
+  c.signal(SIGINT);
+  c.wait(10);
+  const std::string html = readText(dom);
+  const auto text = [&](const std::string& id) {
+    const auto at = html.find("id=\"" + id + "\">");
+    if (at == std::string::npos) return std::string("(no #" + id + ")");
+    const auto b = at + id.size() + 6;
+    return html.substr(b, html.find('<', b) - b);
+  };
+  const double rate = std::atof(text("rate").c_str());
+  const long rows = std::atol(text("rows").c_str()), samples = std::atol(text("samples").c_str());
+  EXPECT_GT(samples, 100) << html.substr(0, 3000);
+  EXPECT_EQ(rows, samples) << "the bar counts the samples the fit has";
+  EXPECT_GT(rate, 50.0) << "replayed at 100 Hz: " << text("rate");
+  EXPECT_LT(rate, 150.0) << text("rate");
+  EXPECT_EQ(text("coverageNeedText"), "0.95");
+  EXPECT_NE(html.find("id=\"coverageNeed\" title=\"the coverage the fit waits for\" "
+                      "style=\"left: 95%;\""),
+            std::string::npos)
+      << html.substr(html.find("coverageNeed"), 200);
+}
+
 }  // namespace

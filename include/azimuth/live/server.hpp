@@ -30,6 +30,7 @@ struct LiveState {
   // calibrate mag --live
   bool calibrating = false;
   double coverage = 0, residual = 0, norm_spread = 0;
+  double min_coverage = 0.9;  ///< the coverage the fit waits for (--min-coverage)
   long samples = 0;
   std::string calibration_state;
 };

@@ -36,6 +36,8 @@
     if(s.calibrating){$('cal').style.display='block';
       [].forEach.call(document.querySelectorAll('.orient'),function(c){c.style.display='none';});$('coverage').textContent=f(s.coverage,2);
       $('coverageBar').style.width=Math.round(100*Math.min(1,s.coverage))+'%';
+      $('coverageNeed').style.left=Math.round(100*Math.min(1,s.min_coverage))+'%';
+      $('coverageNeedText').textContent=f(s.min_coverage,2);
       $('residual').textContent=f(s.residual,4);$('spread').textContent=f(s.norm_spread,4);
       $('samples').textContent=s.samples;$('calState').textContent=s.calibration_state;}
   }

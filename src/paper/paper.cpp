@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -119,8 +120,8 @@ struct ModeResult {
 };
 
 // The paper's modes in the order of its Table 5 (static, pitch-dynamic, roll-dynamic). Its Fig. 3
-// is the static mode, Fig. 4 the roll-dynamic, Fig. 5 the pitch-dynamic: the figures follow the
-// table's order here, so Fig. 5 comes before Fig. 4.
+// is the static mode, Fig. 4 the roll-dynamic, Fig. 5 the pitch-dynamic: the page shows the
+// figures in the paper's order and the tables in Table 5's.
 struct Mode {
   std::string scenario, title, fig, paper_fig;
 };
@@ -206,10 +207,15 @@ int PaperReport::run() {
   figure2();
   // ---- Section 5: the fusion modes ----
   fusionSetup();
-  for (std::size_t mi = 0; mi < modes_.size(); ++mi) {
-    ModeTraces tr = runMode(mi);
-    modeFigure(mi, tr);
-  }
+  std::vector<ModeTraces> traces;
+  for (std::size_t mi = 0; mi < modes_.size(); ++mi) traces.push_back(runMode(mi));
+  // The figures in the paper's order (Fig. 3 static, Fig. 4 roll, Fig. 5 pitch dynamic); Table 5
+  // keeps its own (static, pitch, roll).
+  std::vector<std::size_t> order(modes_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return modes_[a].paper_fig < modes_[b].paper_fig; });
+  for (std::size_t mi : order) modeFigure(mi, traces[mi]);
   table5();
   attitudeTable();
   summary();

@@ -100,10 +100,10 @@ TEST(ReportPages, PaperPageShowsEveryTableAndFigureInTheBrowser) {
   EXPECT_TRUE(page.errors.empty()) << page.errors.front();
   EXPECT_TRUE(page.images_broken.empty()) << page.images_broken.front();
   EXPECT_GE(page.images_ok.size(), 20u);  // Figs. 1, 2 and 3 x 6 panels of Figs. 3-5
-  // Headings in the paper's order.
+  // Headings in the paper's order (Fig. 4 roll before Fig. 5 pitch, as the paper numbers them).
   std::size_t last = 0;
   for (const char* h : {"Table 1:", "Fig. 1:", "Table 3:", "Eq. 17:", "Table 4:", "Fig. 2:",
-                        "Fig. 3:", "Fig. 5:", "Fig. 4:", "Table 5:"}) {
+                        "Fig. 3:", "Fig. 4:", "Fig. 5:", "Table 5:"}) {
     const auto at = page.text.find(h, last);
     EXPECT_NE(at, std::string::npos) << h << " missing or out of order";
     if (at != std::string::npos) last = at;

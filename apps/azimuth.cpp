@@ -10,7 +10,8 @@
 
 int main(int argc, char** argv) {
   namespace cli = azimuth_cli;
-  CLI::App app{"azimuth: magnetic orientation from magnetometer, accelerometer and gyroscope"};
+  CLI::App app{"azimuth: magnetic orientation from magnetometer, accelerometer and gyroscope",
+               "azimuth"};  // the name in every usage line, however it was started
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("azimuth ") + AZIMUTH_VERSION);
   const std::vector<cli::Command> commands = {

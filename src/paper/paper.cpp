@@ -213,8 +213,9 @@ int PaperReport::run() {
   // keeps its own (static, pitch, roll).
   std::vector<std::size_t> order(modes_.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return modes_[a].paper_fig < modes_[b].paper_fig; });
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return modes_[a].paper_fig < modes_[b].paper_fig;
+  });
   for (std::size_t mi : order) modeFigure(mi, traces[mi]);
   table5();
   attitudeTable();

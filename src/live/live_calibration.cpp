@@ -17,7 +17,7 @@ namespace azimuth::live {
 namespace {
 using Clock = std::chrono::steady_clock;
 /// When the page was last updated (for the rate in its bar).
-Clock::time_point last_shown_ = Clock::now();
+Clock::time_point g_last_shown = Clock::now();
 
 int openSource(const Source& src) {
   std::string why;
@@ -82,10 +82,10 @@ void show(const LiveCalibrationSummary& sum, const LiveCalibrationOptions& o, lo
   const auto now = Clock::now();
   const long rows = sum.samples;
   if (st.rows > 0 || rows > 0) {
-    const double dt = std::chrono::duration<double>(now - last_shown_).count();
+    const double dt = std::chrono::duration<double>(now - g_last_shown).count();
     if (dt > 0 && st.rows > 0) st.rate_hz = static_cast<double>(rows - st.rows) / dt;
   }
-  last_shown_ = now;
+  g_last_shown = now;
   st.rows = rows;
   st.min_coverage = o.min_coverage;
   st.samples = sum.samples;

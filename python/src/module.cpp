@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -35,17 +36,27 @@ NavFrame parseFrame(const std::string& f) {
   throw py::value_error("frame must be 'ned' or 'enu', not '" + f + "'");
 }
 
+/// obj as an array (AsArray = py::array) or as C-contiguous float64 (Array): ValueError naming the
+/// argument, `what` saying why, when it cannot be; a MemoryError stays a MemoryError.
+template <typename AsArray>
+AsArray converted(const py::object& obj, const char* name, const char* what) {
+  try {
+    return AsArray(obj);
+  } catch (py::error_already_set& e) {
+    if (e.matches(PyExc_MemoryError)) throw;
+    throw py::value_error(std::string(name) + ": " + what);
+  }
+}
+
 /// An (N, cols) float array from a Python object; ValueError naming the argument otherwise.
 /// C-contiguous float64 input is used as it is (no copy).
 Array matrix(const py::object& obj, const char* name, py::ssize_t cols, py::ssize_t rows = -1) {
-  const py::array raw = py::array::ensure(obj);
-  if (!raw) throw py::value_error(std::string(name) + ": expected an array of numbers");
+  const py::array raw = converted<py::array>(obj, name, "expected an array of numbers");
   const char kind = raw.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u')
     throw py::value_error(std::string(name) + ": expected numbers, got dtype " +
                           std::string(py::str(raw.dtype())));
-  Array a = Array::ensure(raw);
-  if (!a) throw py::value_error(std::string(name) + ": cannot be read as float64");
+  Array a = converted<Array>(raw, name, "cannot be read as float64");
   if (a.ndim() != 2 || a.shape(1) != cols)
     throw py::value_error(
         std::string(name) + ": expected shape (N, " + std::to_string(cols) + "), got " +
@@ -57,18 +68,18 @@ Array matrix(const py::object& obj, const char* name, py::ssize_t cols, py::ssiz
   return a;
 }
 Array vector1(const py::object& obj, const char* name, py::ssize_t rows) {
-  const py::array raw = py::array::ensure(obj);
-  if (!raw || (raw.dtype().kind() != 'f' && raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
+  const py::array raw = converted<py::array>(obj, name, "expected an array of numbers");
+  if (raw.dtype().kind() != 'f' && raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u')
     throw py::value_error(std::string(name) + ": expected an array of numbers");
-  Array a = Array::ensure(raw);
+  Array a = converted<Array>(raw, name, "expected an array of numbers");
   if (a.ndim() != 1 || a.shape(0) != rows)
     throw py::value_error(std::string(name) + ": expected shape (" + std::to_string(rows) + ",)");
   return a;
 }
 V vec3(const py::object& obj, const char* name) {
   if (obj.is_none()) return V::Constant(std::nan(""));
-  const Array a = Array::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 1 || a.shape(0) != 3)
+  const Array a = converted<Array>(obj, name, "expected 3 numbers");
+  if (a.ndim() != 1 || a.shape(0) != 3)
     throw py::value_error(std::string(name) + ": expected 3 numbers");
   return {a.at(0), a.at(1), a.at(2)};
 }
@@ -115,6 +126,22 @@ struct BatchTimes {
   }
 };
 
+/// A Filter's lock: one thread at a time uses it. update_batch runs without the GIL, so a second
+/// thread could otherwise update, reset or read the filter in the middle of a batch (wrong
+/// quaternions, a crash). Waiting for the lock releases the GIL, so that the batch that holds it
+/// can finish.
+class FilterLock {
+ public:
+  explicit FilterLock(std::mutex& m) : lock_(m, std::defer_lock) {
+    if (lock_.try_lock()) return;
+    py::gil_scoped_release release;
+    lock_.lock();
+  }
+
+ private:
+  std::unique_lock<std::mutex> lock_;
+};
+
 class PyFilter {
  public:
   PyFilter(const std::string& name, double rate, const std::string& frame, const py::dict& params)
@@ -147,6 +174,7 @@ class PyFilter {
   }
   std::uint32_t update(const py::object& gyr, const py::object& acc, const py::object& mag,
                        const py::object& dt) {
+    const FilterLock lock(busy_);
     const double d = first_ ? 0.0 : dtFor(dt);
     first_ = false;
     row_ = fuser_->update(vec3(gyr, "gyr"), vec3(acc, "acc"), vec3(mag, "mag"), d);
@@ -154,6 +182,7 @@ class PyFilter {
   }
   py::dict updateBatch(const py::object& gyr_o, const py::object& acc_o, const py::object& mag_o,
                        const py::object& t_o, const py::object& dt_o) {
+    const FilterLock lock(busy_);
     const Array gyr = matrix(gyr_o, "gyr", 3);
     const py::ssize_t n = gyr.shape(0);
     const Array acc = matrix(acc_o, "acc", 3, n);
@@ -220,7 +249,8 @@ class PyFilter {
     out["status"] = st;
     return out;
   }
-  py::array_t<double> quaternion() const {
+  py::array_t<double> quaternion() {
+    const FilterLock lock(busy_);
     py::array_t<double> a(4);
     a.mutable_at(0) = row_.q_nb.w;
     a.mutable_at(1) = row_.q_nb.x;
@@ -228,16 +258,29 @@ class PyFilter {
     a.mutable_at(3) = row_.q_nb.z;
     return a;
   }
-  py::array_t<double> euler() const {
+  py::array_t<double> euler() {
+    const FilterLock lock(busy_);
     return toArray(V(row_.euler.yaw, row_.euler.pitch, row_.euler.roll));
   }
-  double heading() const { return row_.heading; }
-  py::array_t<double> bias() const { return toArray(row_.gyr_bias_b); }
-  std::uint32_t status() const { return row_.status; }
+  double heading() {
+    const FilterLock lock(busy_);
+    return row_.heading;
+  }
+  py::array_t<double> bias() {
+    const FilterLock lock(busy_);
+    return toArray(row_.gyr_bias_b);
+  }
+  std::uint32_t status() {
+    const FilterLock lock(busy_);
+    return row_.status;
+  }
   std::string name() const { return name_; }
   double rate() const { return rate_; }
   std::map<std::string, double> parameters() const { return filter_->parameters(); }
-  void reset() { resetFuser(); }
+  void reset() {
+    const FilterLock lock(busy_);
+    resetFuser();
+  }
 
  private:
   std::string name_;
@@ -248,6 +291,7 @@ class PyFilter {
   run::FusedRow row_;
   bool first_ = true;
   double t_last_ = 0;
+  std::mutex busy_;
 };
 
 std::vector<V> rows3(const py::object& obj, const char* name) {

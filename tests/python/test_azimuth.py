@@ -257,3 +257,56 @@ def test_the_example_scores_and_plots_as_its_docstring_says(tmp_path):
     assert scores.returncode == 0, scores.stderr
     assert "  madgwick: RMSE total" in scores.stdout and "qkf: RMSE total" in scores.stdout
     assert not (tmp_path / "none.png").exists()
+
+
+def test_one_filter_shared_by_threads_is_never_torn():
+    """Issue 26.8: update_batch runs without the GIL; a second thread's batch, update or reset on
+    the same Filter waits for it (before: quaternions 4 deg off with |q| - 1 = 4.6e-4, and a
+    reset during a batch crashed the interpreter)."""
+    import threading
+    d = load_csv(EXAMPLE)
+    gyr, acc, mag = (columns(d, f"{s}_x", f"{s}_y", f"{s}_z") for s in ("gyr", "acc", "mag"))
+    gyr, acc, mag = (np.tile(x, (20, 1)) for x in (gyr, acc, mag))  # 40 000 rows
+    f = azimuth.Filter("qkf", rate=100.0)
+    alone = azimuth.Filter("qkf", rate=100.0).update_batch(gyr, acc, mag).quaternion
+    outputs, errors = [], []
+
+    def batch():
+        try:
+            outputs.append(f.update_batch(gyr, acc, mag).quaternion)
+        except Exception as e:  # noqa: BLE001 (any error fails the test below)
+            errors.append(e)
+
+    def resets():
+        try:
+            for _ in range(200):
+                f.reset()
+                _ = f.quaternion
+        except Exception as e:  # noqa: BLE001
+            errors.append(e)
+
+    threads = [threading.Thread(target=batch) for _ in range(3)] + [threading.Thread(target=resets)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert len(outputs) == 3
+    for q in outputs:
+        ok = np.isfinite(q).all(axis=1)
+        assert np.abs(np.linalg.norm(q[ok], axis=1) - 1).max() < 1e-9
+    # A batch that ran after a reset, or first, is the filter alone on the same rows, exactly.
+    f.reset()
+    assert np.array_equal(f.update_batch(gyr, acc, mag).quaternion, alone, equal_nan=True)
+
+
+def test_an_allocation_failure_is_a_memory_error():
+    class Boom:
+        def __array__(self, dtype=None, copy=None):
+            raise MemoryError("simulated allocation failure")
+
+    f = azimuth.Filter("qkf", rate=100.0)
+    with pytest.raises(MemoryError):
+        f.update_batch(Boom(), np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="gyr: expected numbers"):
+        f.update_batch("not numbers", np.zeros((3, 3)))

@@ -126,12 +126,33 @@ azimuth::wmm::Field Place::field() const {
   if (!std::isfinite(lat) || !std::isfinite(lon))
     throw std::invalid_argument("--lat and --lon go together");
   const double year = parseDecimalYear(date);
-  const auto f = azimuth::wmm::field({lat, lon, alt_m, year});
-  if (!f.in_validity)
+  namespace wmm = azimuth::wmm;
+  // A year or two beyond the model's five is an extrapolation worth a warning; decades away it is
+  // no model of that field at all.
+  if (year < wmm::kModelEpoch - 5 || year > wmm::kValidUntil + 5) {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "--date: %.2f is decades from the World Magnetic Model 2025's validity "
+                  "(2025.0-2030.0): its field is not that year's; give --declination DEG",
+                  year);
+    throw std::invalid_argument(b);
+  }
+  const auto f = wmm::field({lat, lon, alt_m, year});
+  if (year < wmm::kModelEpoch || year > wmm::kValidUntil)
     std::fprintf(stderr,
                  "azimuth: warning: %.2f is outside the World Magnetic Model 2025's validity "
                  "(2025.0-2030.0); the field is extrapolated\n",
                  year);
+  if (alt_m < wmm::kMinHeightM || alt_m > wmm::kMaxHeightM)
+    std::fprintf(stderr,
+                 "azimuth: warning: a height of %.0f m is outside the model's range (-1 km to "
+                 "850 km); the field is extrapolated\n",
+                 alt_m);
+  if (std::fabs(lat) > 89.99)
+    std::fprintf(stderr,
+                 "azimuth: warning: at the pole (latitude %.4f) true north is the direction of the "
+                 "meridian of --lon %.4f: the declination is relative to that meridian\n",
+                 lat, lon);
   return f;
 }
 

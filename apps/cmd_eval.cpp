@@ -102,7 +102,9 @@ std::map<std::string, std::vector<std::string>> groupsOf(const EvalArgs& a,
 int runEval(const EvalArgs& a) {
   namespace ev = azimuth::eval;
   const std::vector<ev::FilterSpec> specs = filterSpecs(a);
-  const auto files = ev::listRecordings(a.data);
+  std::vector<std::string> skipped;
+  const auto files = ev::listRecordings(a.data, &skipped);
+  for (const auto& why : skipped) std::fprintf(stderr, "eval: skipped %s\n", why.c_str());
   ev::EvalOptions o;
   o.ref_frame = a.ref_frame == "ned" ? azimuth::NavFrame::kNed : azimuth::NavFrame::kEnu;
   o.rate_hz = a.rate;

@@ -102,6 +102,18 @@ int runFuse(const FuseArgs& a) {
                  "fuse: magnetometer in an arbitrary unit, scaled by %.6g to a %g uT field\n",
                  sum.mag_scale, azimuth::run::kNominalFieldUt);
   if (!north.empty()) std::fprintf(stderr, "fuse: heading_true_deg%s\n", north.c_str());
+  if (!sum.cut_last_line.empty())
+    std::fprintf(stderr,
+                 "fuse: warning: the input ends in a cut line (no line ending), not fused: %s; "
+                 "the %ld rows before it are written\n",
+                 sum.cut_last_line.c_str(), sum.rows);
+  // Initialised, then nothing fused over many rows: every time step was refused. The unit check
+  // stops this before fusing; past --no-unit-check it is said, not hidden.
+  if (sum.rows - sum.not_initialised > 10 && sum.tilt_updates == 0 && sum.heading_updates == 0)
+    std::fprintf(stderr,
+                 "fuse: warning: no sample after the first was fused (tilt fused 0): every time "
+                 "step was refused; time stamps that do not advance (dt 0) or jump by more than "
+                 "5 s? --rate HZ uses a fixed rate\n");
   return noOrientationError("fuse", sum.rows, sum.rows, sum.not_initialised, 0);
 }
 

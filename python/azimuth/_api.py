@@ -148,8 +148,8 @@ class Filter:
 def wmm(lat_deg: float, lon_deg: float, height_m: float = 0.0,
         decimal_year: float = 2025.0) -> dict[str, Any]:
     """The World Magnetic Model 2025 at a place and time: x, y, z (north, east, down), h and f in
-    nT, declination and inclination in degrees, and whether the date is in 2025.0-2030.0. Height
-    above the WGS-84 ellipsoid in metres."""
+    nT, declination and inclination in degrees, and whether the date (2025.0-2030.0) and the
+    height (-1 km to 850 km above the WGS-84 ellipsoid, in metres) are in the model's validity."""
     return _core.wmm(lat_deg, lon_deg, height_m, decimal_year)
 
 

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -175,11 +176,28 @@ std::string withGyroscope(const std::string& doc, const GyroCalibration& c) {
 
 SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name) {
   json j;
+  // A key given twice in one object is refused (JSON parsers keep one of the two silently): the
+  // keys seen so far, one set per open object.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const json::parser_callback_t unique = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == json::parse_event_t::key && !keys.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
   try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e99999
+    j = json::parse(text, unique);
+  } catch (const json::out_of_range&) {  // a number like 1e400
+    throw CalibrationError(name + ": not valid JSON: a number beyond the range of a double");
+  } catch (const json::exception& e) {
     throw CalibrationError(name + ": not valid JSON: " + e.what());
   }
+  if (!duplicate.empty())
+    throw CalibrationError(name + ": the key '" + duplicate +
+                           "' is given twice in one object (which one counts is not defined)");
   try {
     if (field(j, "", "schema") != kSchema)
       throw CalibrationError("calibration file: field 'schema' must be \"azimuth-calibration\"");

@@ -47,7 +47,7 @@ std::string trialName(const std::string& path) {
   return n;
 }
 
-std::vector<std::string> listRecordings(const std::string& dir) {
+std::vector<std::string> listRecordings(const std::string& dir, std::vector<std::string>* skipped) {
   if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -55,10 +55,18 @@ std::vector<std::string> listRecordings(const std::string& dir) {
     auto ends = [&](const std::string& s) {
       return p.size() > s.size() && p.compare(p.size() - s.size(), std::string::npos, s) == 0;
     };
-    if (e.is_regular_file() && (ends(".csv") || ends(".csv.gz"))) {
+    std::error_code ec;
+    const bool regular = e.is_regular_file(ec);
+    if (ec) {  // a link loop, a dangling link: not a recording, and not a reason to stop
+      if (skipped) skipped->push_back(p + ": " + ec.message());
+      continue;
+    }
+    if (regular && (ends(".csv") || ends(".csv.gz"))) {
       const std::string n = trialName(p);
-      if (n != "baselines" && n != "zoo" && n != "splits")
-        out.push_back(p);  // metadata (published figures, zoo draws, the tuning split)
+      // Not recordings: metadata (published figures, zoo draws, the tuning split) and eval's own
+      // tables (an `eval -o DIR` into its --data directory, run again).
+      if (n != "baselines" && n != "zoo" && n != "splits" && n != "results" && n != "groups")
+        out.push_back(p);
     }
   }
   std::sort(out.begin(), out.end());

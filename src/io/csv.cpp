@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <unordered_map>
 
 namespace azimuth::io {
 
@@ -238,14 +239,18 @@ void CsvReader::readHeader() {
 }
 
 void CsvReader::checkHeader() {
+  // One pass with a hash of the lower-case names: 100 000 columns (a line under the limit) in
+  // milliseconds (the pairwise check took over a minute).
+  std::unordered_map<std::string, std::size_t> seen;
+  seen.reserve(header_.size());
   for (std::size_t i = 0; i < header_.size(); ++i) {
     if (header_[i].empty() && header_.size() > 1)
       throw InputError(path_, line_, "", "column " + std::to_string(i + 1) + " has no name");
-    for (std::size_t j = 0; j < i; ++j)
-      if (lower(header_[i]) == lower(header_[j]))
-        throw InputError(path_, line_, header_[i],
-                         "duplicate column name (columns " + std::to_string(j + 1) + " and " +
-                             std::to_string(i + 1) + ")");
+    const auto [at, added] = seen.emplace(lower(header_[i]), i);
+    if (!added)
+      throw InputError(path_, line_, header_[i],
+                       "duplicate column name (columns " + std::to_string(at->second + 1) +
+                           " and " + std::to_string(i + 1) + ")");
   }
 }
 
@@ -291,6 +296,7 @@ bool CsvReader::readLine(std::string& out) {
   // reader that goes on (a live stream counting malformed lines) goes on from the next line
   // (before, it read the same line again for ever).
   enum class Fault { kNone, kNul, kTooLong } fault = Fault::kNone;
+  unterminated_ = false;
   try {
     if (im.out_pos == im.out_len && !im.fill()) return false;
     for (;;) {
@@ -309,7 +315,10 @@ bool CsvReader::readLine(std::string& out) {
         if (c == '\r' && im.peek() == '\n') im.get();  // CR LF, or a lone CR (old Mac)
         break;
       }
-      if (!im.fill()) break;  // the last line has no line ending
+      if (!im.fill()) {  // the last line has no line ending
+        unterminated_ = true;
+        break;
+      }
     }
   } catch (const InputError&) {
     throw;

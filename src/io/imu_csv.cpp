@@ -45,7 +45,12 @@ ImuCsvReader::ImuCsvReader(int fd, const std::string& name, const ImuCsvOptions&
 void ImuCsvReader::resolve() {
   const auto missing = [&](const std::string& name, const std::string& looked_for) {
     std::string have;
-    for (const auto& h : csv_.header()) have += (have.empty() ? "" : ", ") + h;
+    const auto& header = csv_.header();
+    constexpr std::size_t kShown = 40;  // a header of 100 000 columns is not repeated in full
+    for (std::size_t i = 0; i < header.size() && i < kShown; ++i)
+      have += (have.empty() ? "" : ", ") + header[i];
+    if (header.size() > kShown)
+      have += ", ... (" + std::to_string(header.size() - kShown) + " more)";
     std::string msg = "missing column (looked for " + looked_for + "); the header has: " + have;
     if (csv_.header().size() == 1)
       msg += " (one column: is the separator something other than , ; or tab?)";

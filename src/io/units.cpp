@@ -1,11 +1,16 @@
 #include "azimuth/io/units.hpp"
 
+#include "azimuth/io/output.hpp"
+
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 namespace azimuth::io {
+
+namespace fs = std::filesystem;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -120,11 +125,20 @@ const std::vector<std::string>& canonicalColumns() {
 
 std::map<std::string, std::string> parseColumnMap(const std::string& spec) {
   std::vector<std::string> items;
-  if (spec.find('=') == std::string::npos) {  // a mapping file
-    std::ifstream in(spec);
-    if (!in)
+  if (spec.find('=') == std::string::npos) {  // a mapping file: a regular file of a few kB
+    std::string text;
+    try {
+      if (!fs::is_regular_file(spec))
+        throw std::runtime_error(fs::is_directory(spec) ? "a directory"
+                                 : fs::exists(spec)     ? "not a regular file: a device or a pipe"
+                                                        : "no such file");
+      text = readRegularFile(spec, 1 << 20);
+    } catch (const std::exception& e) {
       throw std::invalid_argument("--columns: '" + spec +
-                                  "' is neither NAME=HEADER,... nor a readable file");
+                                  "' is neither NAME=HEADER,... nor a mapping file (" + e.what() +
+                                  ")");
+    }
+    std::istringstream in(text);
     for (std::string line; std::getline(in, line);) {
       line = trim(line);
       if (line.empty() || line[0] == '#') continue;

@@ -130,7 +130,19 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   std::vector<io::ImuSample> first;
   io::ImuSample s;
   bool more = true;
-  while ((more = in.next(s))) {
+  // A file cut while it was written (a logger that lost power) ends in a partial line: the rows
+  // before it are fused and kept, and the line is reported. Any other bad line stops the run.
+  std::string cut;
+  const auto next = [&](io::ImuSample& x) {
+    try {
+      return in.next(x);
+    } catch (const io::InputError& e) {
+      if (!in.csv().lastLineCut()) throw;
+      cut = e.what();
+      return false;
+    }
+  };
+  while ((more = next(s))) {
     first.push_back(s);
     if ((first.size() >= 50 && windowSpan(first) >= window_s) || first.size() >= 20000) break;
   }
@@ -154,9 +166,10 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   };
   for (const auto& x : first) sink(fuser.next(x));
   if (more)
-    while (in.next(s)) sink(fuser.next(s));
+    while (next(s)) sink(fuser.next(s));
   out.close();
   FuseSummary sum = fuser.summary();
+  sum.cut_last_line = cut;
   sum.has_mag = has_mag;
   sum.mag_scale = opt.mag_scale;
   sum.live = live;

@@ -321,6 +321,10 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
     if (dt > 0) pos.push_back(dt);
   r.dt = median(pos);
   if (s.size() < 2) return r;
+  if (in.time_used && pos.empty())  // equal stamps, or stamps too large to tell apart (1e300 + t)
+    r.problems.push_back("time: the time stamps do not advance (" + std::to_string(s.size()) +
+                         fmt(" rows, every one at t = %.6g s)", s.front().t) +
+                         ": give --rate HZ (a fixed rate), or name the time column with --columns");
   const double time_scale = checkTime(in, r);
   const bool acc_ok = r.acc_norm >= 3.0 && r.acc_norm <= 30.0;
   if (std::isfinite(r.acc_norm) && !acc_ok) checkAccelerometer(in, cal, d, r);

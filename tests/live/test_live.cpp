@@ -518,7 +518,10 @@ TEST(Live, AStreamOfMillionsOfRowsRunsInConstantMemory) {
         "awk 'BEGIN { print \"t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\"; for (i = "
         "0; i < " +
         std::to_string(n) + "; i++) printf \"%.4f,0,0,0,0,0,9.81\\n\", " + stamp + " }'";
-    const Result r = runShell(gen + " | timeout -s KILL 120 " + kCli + " stream - -o /dev/null");
+    // Stamps that do not advance fail the unit check (issue 26.9); the memory is what is tested.
+    const std::string check = std::string(stamp) == "1" ? " --no-unit-check" : "";
+    const Result r =
+        runShell(gen + " | timeout -s KILL 120 " + kCli + " stream - -o /dev/null" + check);
     EXPECT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find(std::to_string(n) + " lines, " + std::to_string(n) + " rows fused"),
               std::string::npos)

@@ -310,3 +310,9 @@ def test_an_allocation_failure_is_a_memory_error():
         f.update_batch(Boom(), np.zeros((3, 3)))
     with pytest.raises(ValueError, match="gyr: expected numbers"):
         f.update_batch("not numbers", np.zeros((3, 3)))
+
+
+def test_wmm_says_a_height_outside_the_model_is_outside_its_validity():
+    assert azimuth.wmm(48.0, 11.0, 0.0, 2026.0)["in_validity"]
+    assert not azimuth.wmm(48.0, 11.0, -7000e3, 2026.0)["in_validity"]  # 7000 km down
+    assert not azimuth.wmm(48.0, 11.0, 2000e3, 2026.0)["in_validity"]

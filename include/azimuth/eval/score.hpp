@@ -52,8 +52,12 @@ struct TrialResult {
 /// Trial name of a recording file: the file name without .csv / .csv.gz.
 std::string trialName(const std::string& path);
 /// The recordings (*.csv, *.csv.gz) of a directory, sorted, without the metadata tables
-/// baselines.csv, zoo.csv and splits.csv. Throws if there are none.
-std::vector<std::string> listRecordings(const std::string& dir);
+/// baselines.csv, zoo.csv and splits.csv and eval's own results.csv and groups.csv. Throws if
+/// there are none. An entry that cannot be
+/// examined (a symbolic-link loop, a dangling link, no permission) is skipped and, when `skipped`
+/// is given, listed there with the reason.
+std::vector<std::string> listRecordings(const std::string& dir,
+                                        std::vector<std::string>* skipped = nullptr);
 
 TrialResult evaluateTrial(const std::string& file, const FilterSpec& filter, const EvalOptions& o);
 /// The reference itself, `delay` rows late, scored like a filter's output (rows where the row

@@ -77,6 +77,8 @@ class CsvReader {
   std::int64_t arrivalNs() const { return arrival_ns_; }
   /// The header line as read (empty when the names were given).
   const std::string& headerLine() const { return header_line_; }
+  /// The line just read was the input's last and had no line ending (a file cut while written).
+  bool lastLineCut() const { return unterminated_; }
   /// The field separator found in the header line (or, with the names given, the first line).
   char delimiter() const { return delim_; }
   /// Index of the first header among `names` (case-insensitive), or -1.
@@ -117,7 +119,9 @@ class CsvReader {
   std::string unquoted_;  ///< fields that held "" escapes, unescaped (spans point into it)
   std::string buffer_;
   char delim_ = ',';
-  bool delim_known_ = true;  ///< false while names were given and no line has been read
+  bool delim_known_ = true;
+  bool unterminated_ = false;  ///< the last line read ended without a line ending  ///< false while
+                               ///< names were given and no line has been read
   long line_ = 0;
   std::string header_line_;  ///< the header as read (fd mode: a repeat of it is skipped)
   bool fd_mode_ = false;

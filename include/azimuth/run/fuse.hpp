@@ -61,6 +61,8 @@ struct FusedRow {
 
 struct FuseSummary {
   long rows = 0;
+  /// The input's last line, cut (no line ending, not a full row): why it was not read. Empty: none.
+  std::string cut_last_line;
   long not_initialised = 0;
   long gyr_missing = 0, acc_missing = 0, mag_missing = 0;
   long tilt_updates = 0, heading_updates = 0;

@@ -5,8 +5,9 @@
 //   geodetic (lat, lon, h) -> geocentric spherical (r, lat'), Schmidt semi-normalised associated
 //   Legendre functions P_n^m(sin lat') and their derivatives, the field's spherical components
 //   X', Y', Z' summed to degree 12, rotated by lat' - lat into the ellipsoidal frame.
-// Validity 2025.0-2030.0; outside it the field is still computed (secular variation extrapolated)
-// and `in_validity` is false.
+// Validity 2025.0-2030.0 and heights from 1 km below to 850 km above the ellipsoid (the model's
+// stated range); outside them the field is still computed (secular variation extrapolated, the
+// potential continued) and `in_validity` is false.
 #pragma once
 
 #include <cmath>
@@ -19,6 +20,8 @@ namespace azimuth::wmm {
 constexpr int kMaxDegree = 12;
 constexpr double kModelEpoch = detail::kEpoch;
 constexpr double kValidUntil = detail::kEpoch + 5.0;
+constexpr double kMinHeightM = -1e3;  ///< the model's stated range of heights [m]
+constexpr double kMaxHeightM = 850e3;
 
 /// Where and when: geodetic latitude and longitude [deg] on WGS-84, height above the ellipsoid
 /// [m], and the decimal year (2026.5 = the middle of 2026).
@@ -36,7 +39,7 @@ struct Field {
   double f_nT = 0;             ///< total intensity
   double declination_rad = 0;  ///< D: magnetic north east of true north
   double inclination_rad = 0;  ///< I: dip, positive when the field points down
-  bool in_validity = false;    ///< the date is inside 2025.0-2030.0
+  bool in_validity = false;    ///< the date is in 2025.0-2030.0 and the height in -1 .. 850 km
 };
 
 /// The field at `where`. Latitudes within 1e-7 deg of a pole are evaluated there, where the
@@ -106,7 +109,8 @@ inline Field field(const Location& where) {
   out.f_nT = std::sqrt(out.h_nT * out.h_nT + out.z_nT * out.z_nT);
   out.declination_rad = std::atan2(out.y_nT, out.x_nT);
   out.inclination_rad = std::atan2(out.z_nT, out.h_nT);
-  out.in_validity = where.decimal_year >= kModelEpoch && where.decimal_year <= kValidUntil;
+  out.in_validity = where.decimal_year >= kModelEpoch && where.decimal_year <= kValidUntil &&
+                    where.height_m >= kMinHeightM && where.height_m <= kMaxHeightM;
   return out;
 }
 

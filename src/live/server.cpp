@@ -67,6 +67,9 @@ std::string toJson(const LiveState& s) {
   return j + "}";
 }
 
+/// Workers of the page's server: 100 event readers and the page's own requests.
+constexpr std::size_t kWorkers = 128;
+
 struct LiveServer::Impl {
   httplib::Server server;
   std::thread thread;
@@ -79,9 +82,36 @@ struct LiveServer::Impl {
   bool stopping = false;
 };
 
+namespace {
+bool isLoopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+bool isWildcard(const std::string& host) {
+  return host == "0.0.0.0" || host == "::";
+}
+/// The Host header values that name this server: a page reached under another name is a DNS
+/// rebinding (a web page's script talking to the user's loopback) and is refused. A wildcard
+/// bind answers to any name (and is warned about when it is made).
+bool hostAllowed(const std::string& header, const std::string& host, int port) {
+  if (isWildcard(host)) return true;
+  const std::string p = ":" + std::to_string(port);
+  const std::string self = host.find(':') != std::string::npos ? "[" + host + "]" : host;
+  if (header == self + p || header == self) return true;
+  return isLoopback(host) &&
+         (header == "localhost" + p || header == "127.0.0.1" + p || header == "[::1]" + p);
+}
+}  // namespace
+
 LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl>()) {
-  const std::size_t colon = address.rfind(':');
-  impl_->host = colon == std::string::npos ? "127.0.0.1" : address.substr(0, colon);
+  // [HOST]:PORT for an IPv6 address, HOST:PORT, or PORT alone (loopback).
+  std::size_t colon = address.rfind(':');
+  std::string host = colon == std::string::npos ? "127.0.0.1" : address.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  else if (host.find(':') != std::string::npos)
+    throw std::invalid_argument("--serve '" + address +
+                                "': an IPv6 address goes in brackets, [::1]:PORT");
+  impl_->host = host;
   const std::string port = colon == std::string::npos ? address : address.substr(colon + 1);
   std::size_t used = 0;
   try {
@@ -92,6 +122,28 @@ LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl
   if (used != port.size() || impl_->port < 1 || impl_->port > 65535 || impl_->host.empty())
     throw std::invalid_argument("--serve '" + address + "': expected [HOST:]PORT (PORT 1-65535)");
   Impl& im = *impl_;
+  // Every reader of /events holds a worker while it reads: enough workers for 100 readers and
+  // the page's own requests; a peer that sends nothing is dropped after 5 s.
+  im.server.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
+  im.server.set_read_timeout(5, 0);
+  im.server.set_write_timeout(5, 0);
+  // Nothing but the page itself: no framing, no scripts or styles from elsewhere, no sniffing.
+  im.server.set_default_headers(
+      {{"Content-Security-Policy",
+        "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+        "connect-src 'self'; img-src 'self' data:; frame-ancestors 'none'; base-uri 'none'; "
+        "form-action 'none'"},
+       {"X-Content-Type-Options", "nosniff"},
+       {"X-Frame-Options", "DENY"},
+       {"Referrer-Policy", "no-referrer"}});
+  im.server.set_pre_routing_handler([&im](const httplib::Request& req, httplib::Response& res) {
+    if (hostAllowed(req.get_header_value("Host"), im.host, im.port))
+      return httplib::Server::HandlerResponse::Unhandled;
+    res.status = 421;  // Misdirected Request
+    res.set_content("this server answers to " + im.host + ":" + std::to_string(im.port) + "\n",
+                    "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
   im.server.Get("/", [&im](const httplib::Request&, httplib::Response& res) {
     std::string page = livePage();
     const std::string mark = "/*INITIAL_STATE*/null";
@@ -134,6 +186,12 @@ LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl
                              std::to_string(im.port) +
                              " (in use, or not an address of this machine?)");
   im.thread = std::thread([&im] { im.server.listen_after_bind(); });
+  if (!isLoopback(im.host))
+    std::fprintf(
+        stderr,
+        "azimuth: warning: --serve %s: the page is reachable from other machines%s; anyone "
+        "who reaches port %d can read the orientation stream\n",
+        address.c_str(), isWildcard(im.host) ? " (every network interface)" : "", im.port);
 }
 
 LiveServer::~LiveServer() {
@@ -157,7 +215,9 @@ void LiveServer::publish(const LiveState& s) {
 }
 
 std::string LiveServer::url() const {
-  return "http://" + impl_->host + ":" + std::to_string(impl_->port) + "/";
+  const std::string& h = impl_->host;
+  return "http://" + (h.find(':') != std::string::npos ? "[" + h + "]" : h) + ":" +
+         std::to_string(impl_->port) + "/";
 }
 
 }  // namespace azimuth::live

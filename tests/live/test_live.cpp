@@ -700,4 +700,67 @@ TEST(Live, TheCalibrationPageCountsTheRowsAndMarksTheCoverageNeeded) {
       << html.substr(html.find("coverageNeed"), 200);
 }
 
+// 26.6 (in part): the page's server answers 100 event readers at once and still serves /state,
+// refuses a page reached under another name (DNS rebinding), sends its security headers, takes
+// an IPv6 address, and says when it is reachable from other machines.
+TEST(Live, ThePageServesAHundredReadersAndRefusesForeignHosts) {
+  if (findTool({"/usr/bin/curl"}).empty()) GTEST_SKIP() << "curl not found: skipped";
+  const std::string ex = std::string(AZIMUTH_SOURCE_DIR) + "/examples/synthetic_rotation.csv.gz";
+  const int port = 20000 + static_cast<int>(::getpid() % 1000);
+  const std::string base = "http://127.0.0.1:" + std::to_string(port);
+  const fs::path log = tmp("serve.log");
+  Proc s(std::string(kCli) + " replay " + ex + " --to - 2>/dev/null | " + kCli +
+             " stream - --serve " + std::to_string(port) + " -o /dev/null",
+         log);
+  waitForText(log, "live page at");
+  const fs::path readers = tmp("readers.log");
+  Proc many("for i in $(seq 1 100); do curl -s -N --max-time 4 " + base +
+                "/events > /dev/null & done; wait",
+            readers);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const Result state =
+      runShell("curl -s -o /dev/null -w '%{http_code}' --max-time 3 " + base + "/state");
+  EXPECT_EQ(state.out, "200") << "/state with 100 readers on /events: " << state.out;
+  const Result foreign = runShell(
+      "curl -s -o /dev/null -w '%{http_code}' --max-time 3 -H "
+      "'Host: rebound.example:" +
+      std::to_string(port) + "' " + base + "/state");
+  EXPECT_EQ(foreign.out, "421") << "a page reached under another name";
+  const Result named =
+      runShell("curl -s -o /dev/null -w '%{http_code}' --max-time 3 http://localhost:" +
+               std::to_string(port) + "/state");
+  EXPECT_EQ(named.out, "200") << "localhost names the loopback server";
+  const Result headers = runShell("curl -s -D - -o /dev/null --max-time 3 " + base + "/");
+  for (const char* h : {"Content-Security-Policy: default-src 'none'",
+                        "X-Content-Type-Options: nosniff", "X-Frame-Options: DENY"})
+    EXPECT_NE(headers.out.find(h), std::string::npos) << h << "\n" << headers.out;
+  many.wait(10);
+  s.signal(SIGINT);
+  s.wait(10);
+  // IPv6 loopback, in brackets; a wildcard address is warned about.
+  const fs::path log6 = tmp("serve6.log");
+  Proc s6(std::string(kCli) + " replay " + ex + " --to - --seconds 3 2>/dev/null | " + kCli +
+              " stream - --serve [::1]:" + std::to_string(port + 1) + " -o /dev/null",
+          log6);
+  waitForText(log6, "live page at");
+  if (readText(log6).find("cannot listen") == std::string::npos) {
+    const Result v6 =
+        runShell("curl -s -o /dev/null -w '%{http_code}' --max-time 3 'http://[::1]:" +
+                 std::to_string(port + 1) + "/state'");
+    EXPECT_EQ(v6.out, "200") << readText(log6);
+    EXPECT_NE(readText(log6).find("http://[::1]:"), std::string::npos) << readText(log6);
+  }
+  s6.wait(10);
+  const Result wild =
+      runShell(std::string(kCli) + " replay " + ex + " --to - --seconds 1 2>/dev/null | " + kCli +
+               " stream - --serve 0.0.0.0:" + std::to_string(port + 2) + " -o /dev/null");
+  EXPECT_NE(wild.out.find("the page is reachable from other machines (every network interface)"),
+            std::string::npos)
+      << wild.out;
+  const Result bare =
+      runShell("timeout 10 " + std::string(kCli) + " stream - --serve ::1:8080 < /dev/null");
+  EXPECT_NE(bare.out.find("an IPv6 address goes in brackets, [::1]:PORT"), std::string::npos)
+      << bare.out;
+}
+
 }  // namespace

@@ -100,28 +100,29 @@ bool hostAllowed(const std::string& header, const std::string& host, int port) {
   return isLoopback(host) &&
          (header == "localhost" + p || header == "127.0.0.1" + p || header == "[::1]" + p);
 }
-}  // namespace
 
-LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl>()) {
-  // [HOST]:PORT for an IPv6 address, HOST:PORT, or PORT alone (loopback).
-  std::size_t colon = address.rfind(':');
-  std::string host = colon == std::string::npos ? "127.0.0.1" : address.substr(0, colon);
+/// [HOST]:PORT for an IPv6 address, HOST:PORT, or PORT alone (loopback).
+void parseAddress(const std::string& address, std::string& host, int& port_number) {
+  const std::size_t colon = address.rfind(':');
+  host = colon == std::string::npos ? "127.0.0.1" : address.substr(0, colon);
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
     host = host.substr(1, host.size() - 2);
   else if (host.find(':') != std::string::npos)
     throw std::invalid_argument("--serve '" + address +
                                 "': an IPv6 address goes in brackets, [::1]:PORT");
-  impl_->host = host;
   const std::string port = colon == std::string::npos ? address : address.substr(colon + 1);
   std::size_t used = 0;
   try {
-    impl_->port = std::stoi(port, &used);
+    port_number = std::stoi(port, &used);
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != port.size() || impl_->port < 1 || impl_->port > 65535 || impl_->host.empty())
+  if (used != port.size() || port_number < 1 || port_number > 65535 || host.empty())
     throw std::invalid_argument("--serve '" + address + "': expected [HOST:]PORT (PORT 1-65535)");
-  Impl& im = *impl_;
+}
+
+/// Workers and timeouts, the security headers and the Host check.
+void guard(LiveServer::Impl& im) {
   // Every reader of /events holds a worker while it reads: enough workers for 100 readers and
   // the page's own requests; a peer that sends nothing is dropped after 5 s.
   im.server.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
@@ -144,6 +145,10 @@ LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl
                     "text/plain");
     return httplib::Server::HandlerResponse::Handled;
   });
+}
+
+/// The page, the latest state, and the stream of states.
+void routes(LiveServer::Impl& im) {
   im.server.Get("/", [&im](const httplib::Request&, httplib::Response& res) {
     std::string page = livePage();
     const std::string mark = "/*INITIAL_STATE*/null";
@@ -181,6 +186,15 @@ LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl
           return true;
         });
   });
+}
+
+}  // namespace
+
+LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl>()) {
+  Impl& im = *impl_;
+  parseAddress(address, im.host, im.port);
+  guard(im);
+  routes(im);
   if (!im.server.bind_to_port(im.host.c_str(), im.port))
     throw std::runtime_error("--serve: cannot listen on " + im.host + ":" +
                              std::to_string(im.port) +

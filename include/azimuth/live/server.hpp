@@ -53,9 +53,10 @@ class LiveServer {
   /// Publishes a new state (the page is updated at most 30 times a second).
   void publish(const LiveState& s);
   std::string url() const;
+  /// The server's parts (defined in server.cpp, built there by named steps).
+  struct Impl;
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

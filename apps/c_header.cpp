@@ -1,28 +1,21 @@
 // `azimuth filters --c-header`: include/azimuth/azimuth_params.h, the C API's parameter structs
 // and status bits, generated from the core's tables (a test checks the file is this output).
-#include <cfloat>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 #include "azimuth/core/filters/paper_qkf.hpp"
 #include "azimuth/core/filters/qkf.hpp"
 #include "azimuth/core/status.hpp"
+#include "azimuth/io/csv.hpp"
 #include "cli_common.hpp"
 
 namespace azimuth_cli {
 
 namespace {
 /// The shortest decimal within a few ulp of v (a default in degrees comes back from radians as
-/// 3.0000000000000004).
+/// 3.0000000000000004), a C floating literal.
 std::string shortest(double v) {
-  char b[40];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(b, sizeof(b), "%.*g", digits, v);
-    if (std::fabs(std::strtod(b, nullptr) - v) <= 4 * DBL_EPSILON * std::fabs(v)) break;
-  }
-  std::string s = b;
+  std::string s = azimuth::io::shortestDecimal(v, 4);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
 }
@@ -75,7 +68,8 @@ std::string cParamsHeader() {
       " * (include/azimuth/core/params.hpp, each filter's Params::table(), core/status.hpp); do "
       "not\n"
       " * edit by hand. Included by azimuth/azimuth.h, which defines az_real. */\n"
-      "#ifndef AZIMUTH_AZIMUTH_PARAMS_H\n#define AZIMUTH_AZIMUTH_PARAMS_H\n\n";
+      "#ifndef AZIMUTH_AZIMUTH_PARAMS_H\n#define AZIMUTH_AZIMUTH_PARAMS_H\n\n"
+      "/* clang-format off */\n\n";
   s += paramsBlock<azimuth::QkfParams<double>>("az_qkf", "qkf");
   s += paramsBlock<azimuth::PaperQkfParams<double>>("az_paper_qkf", "qkf-paper");
   s += "/* Status bits of an update (docs/status.md). */\n";
@@ -84,7 +78,7 @@ std::string cParamsHeader() {
     std::snprintf(v, sizeof(v), "0x%06xu", b.bit);
     s += std::string("#define AZ_STATUS_") + b.name + " " + v + "  /* " + b.label + " */\n";
   }
-  s += "\n#endif /* AZIMUTH_AZIMUTH_PARAMS_H */\n";
+  s += "\n/* clang-format on */\n\n#endif /* AZIMUTH_AZIMUTH_PARAMS_H */\n";
   return s;
 }
 

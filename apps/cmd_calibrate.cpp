@@ -92,9 +92,8 @@ void printMag(const azimuth::calib::MagCalibration& c, std::size_t samples) {
   const char* ax = "xyz";
   std::printf("magnetometer, %s method, %zu samples\n", cb::magMethodName(c.method), samples);
   const azimuth::Mat3<double> ang = c.model.axisAngles() * (180.0 / azimuth::kPi<double>);
-  // Standard errors exist where the method computes them (error separation); the other fits
-  // print their values and their quality figures only.
-  const bool has_std = c.method == cb::MagMethod::kErrorSeparation;
+  // The other fits than error separation print their values and quality figures only.
+  const bool has_std = c.hasStandardErrors();
   std::printf("Table 1: angles between sensing axes and body axes [deg]\n");
   for (int i = 0; i < 3; ++i) {
     std::printf("  %c_m: %9.4f %9.4f %9.4f", ax[i], ang(i, 0), ang(i, 1), ang(i, 2));
@@ -110,10 +109,11 @@ void printMag(const azimuth::calib::MagCalibration& c, std::size_t samples) {
       std::printf("  k_%c = %.2f LSB per %s    b_%c = %.2f LSB\n", ax[i], c.model.k(i), unit, ax[i],
                   c.model.b(i));
   }
-  if (!has_std)
+  if (has_std)
+    std::printf("  dip %.3f deg\n", c.dip_deg);
+  else
     std::printf("  (no standard errors: the %s fit does not give them; its quality is below)\n",
                 cb::magMethodName(c.method));
-  if (c.method == cb::MagMethod::kErrorSeparation) std::printf("  dip %.3f deg\n", c.dip_deg);
   std::printf("quality: residual %.3f LSB, direction coverage %.2f, corrected |h| spread %.5f\n",
               c.residual_rms_lsb, c.coverage, c.norm_spread);
 }

@@ -70,9 +70,6 @@ void start() {
 void update(const float* r, float dt) {
   az_qkf_update(&g_filter, r, r + 3, r + 6, dt);
 }
-void convert(const float* in, float* out) {
-  std::memcpy(out, in, 9 * sizeof(float));
-}
 #elif COST_FILTER == COST_AZ_PAPER_QKF
 az_paper_qkf g_filter;
 constexpr const char* kName = "azimuth qkf-paper (C API)";
@@ -82,9 +79,6 @@ void start() {
 }
 void update(const float* r, float dt) {
   az_paper_qkf_update(&g_filter, r, r + 3, r + 6, dt);
-}
-void convert(const float* in, float* out) {
-  std::memcpy(out, in, 9 * sizeof(float));
 }
 #elif COST_FILTER == COST_FUSION
 FusionAhrs g_filter;
@@ -124,14 +118,14 @@ void start() {
 void update(const float* r, float) {
   g_filter->update(r, r + 3, r + 6);
 }
-void convert(const float* in, float* out) {
-  std::memcpy(out, in, 9 * sizeof(float));
-}
 #else
 constexpr const char* kName = "none";
 constexpr std::uint32_t kObjectSize = 0;
 void start() {}
 void update(const float*, float) {}
+#endif
+#if COST_FILTER != COST_FUSION
+/// Every filter but Fusion takes the input in SI units as it is.
 void convert(const float* in, float* out) {
   std::memcpy(out, in, 9 * sizeof(float));
 }

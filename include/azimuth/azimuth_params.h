@@ -4,6 +4,8 @@
 #ifndef AZIMUTH_AZIMUTH_PARAMS_H
 #define AZIMUTH_AZIMUTH_PARAMS_H
 
+/* clang-format off */
+
 /* The parameters of `qkf`, in the order and the units of its table (docs/parameters.md). */
 typedef struct az_qkf_params {
   az_real gyr_noise_deg;  /* [deg/s/sqrt(Hz)] gyro white-noise density (1e-05 .. 10.0) */
@@ -76,5 +78,7 @@ typedef struct az_paper_qkf_params {
 #define AZ_STATUS_TILT_REACQUIRED 0x100000u  /* tilt re-acquired */
 #define AZ_STATUS_HEADING_REACQUIRED 0x200000u  /* heading re-acquired */
 #define AZ_STATUS_PARAMS_REFUSED 0x400000u  /* parameters refused */
+
+/* clang-format on */
 
 #endif /* AZIMUTH_AZIMUTH_PARAMS_H */

@@ -333,7 +333,7 @@ py::dict magFit(const calib::MagCalibration& c) {
   d["b"] = toArray(c.model.b);
   d["axis_angles_deg"] = mat3(c.model.axisAngles() * (180.0 / kPi<double>));
   d["residual_rms_lsb"] = c.residual_rms_lsb;
-  if (c.method == calib::MagMethod::kErrorSeparation) {  // the method that computes them
+  if (c.hasStandardErrors()) {
     d["dip_deg"] = c.dip_deg;
     d["k_std"] = toArray(c.k_std);
     d["b_std"] = toArray(c.b_std);

@@ -1,5 +1,6 @@
 #include "azimuth/calib/calibration_file.hpp"
 
+#include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
 
 #include <Eigen/SVD>
@@ -139,8 +140,7 @@ std::string withMagnetometer(const std::string& doc, const MagCalibration& c) {
                        {"axis_angles_deg", mat(ang)},
                        {"residual_rms_lsb", c.residual_rms_lsb},
                        {"quality", {{"coverage", c.coverage}, {"norm_spread", c.norm_spread}}}};
-  // Standard errors and the dip exist where the method computes them (error separation).
-  if (c.method == MagMethod::kErrorSeparation) {
+  if (c.hasStandardErrors()) {
     json& m = j["magnetometer"];
     m["k_std"] = vec(c.k_std);
     m["b_std"] = vec(c.b_std);
@@ -266,16 +266,6 @@ struct ExportedSensor {
   const LinearSensorModel<double>* model;
 };
 
-/// The shortest decimal that reads back as v exactly.
-std::string num17(double v) {
-  char b[40];
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::snprintf(b, sizeof(b), "%.*g", digits, v);
-    if (std::strtod(b, nullptr) == v) break;
-  }
-  return b;
-}
-
 std::vector<ExportedSensor> exportedSensors(const SensorCalibration<double>& c) {
   return {{"gyr", "gyroscope", "rad/s", c.has_gyr, &c.gyr},
           {"acc", "accelerometer", "m/s^2", c.has_acc, &c.acc},
@@ -300,9 +290,10 @@ std::string exportCHeader(const SensorCalibration<double>& c, const std::string&
     const LinearSensorModel<double> m = e.present ? *e.model : LinearSensorModel<double>();
     models += std::string(models.empty() ? "" : ", \\\n    ") + "/* " + e.key + " */ {{";
     for (int i = 0; i < 9; ++i)
-      models += std::string(i ? ", " : "") + "(az_real)" + num17(m.M(i / 3, i % 3));
+      models += std::string(i ? ", " : "") + "(az_real)" + io::shortestDecimal(m.M(i / 3, i % 3));
     models += "}, {";
-    for (int i = 0; i < 3; ++i) models += std::string(i ? ", " : "") + "(az_real)" + num17(m.o(i));
+    for (int i = 0; i < 3; ++i)
+      models += std::string(i ? ", " : "") + "(az_real)" + io::shortestDecimal(m.o(i));
     models += "}}";
   }
   s += flags + "\\\n    " + models + " }\n\n#endif /* AZIMUTH_CALIBRATION_H */\n";
@@ -312,11 +303,13 @@ std::string exportCHeader(const SensorCalibration<double>& c, const std::string&
 std::string matlabMatrix(const Mat3<double>& m) {
   std::string s = "[";
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) s += num17(m(i, j)) + (j < 2 ? ", " : i < 2 ? "; " : "]");
+    for (int j = 0; j < 3; ++j)
+      s += io::shortestDecimal(m(i, j)) + (j < 2 ? ", " : i < 2 ? "; " : "]");
   return s;
 }
 std::string matlabColumn(const Vec3<double>& v) {
-  return "[" + num17(v(0)) + "; " + num17(v(1)) + "; " + num17(v(2)) + "]";
+  return "[" + io::shortestDecimal(v(0)) + "; " + io::shortestDecimal(v(1)) + "; " +
+         io::shortestDecimal(v(2)) + "]";
 }
 
 std::string exportMatlab(const SensorCalibration<double>& c, const std::string& source) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <new>
 #include <type_traits>
 
@@ -24,6 +25,7 @@ constexpr std::uint32_t kObjectTag = 0x4b515a41u;  // "AZQK": an initialised obj
 constexpr std::uint32_t kStateTag = 0x53515a41u;   // "AZQS": a saved state
 constexpr std::uint8_t kStateFormat = 1;
 constexpr std::size_t kStateHeader = 16;
+constexpr Real kNaN = std::numeric_limits<Real>::quiet_NaN();
 
 template <typename F>
 struct Holder {
@@ -56,10 +58,6 @@ static_assert(0 AZ_PAPER_QKF_PARAM_FIELDS(AZ_COUNT) == kTableSize<PaperQkf::Para
               "azimuth_params.h is not the table's: regenerate it (azimuth filters --c-header)");
 #undef AZ_COUNT
 
-template <typename F, typename C>
-Holder<F>* holder(C* f) {
-  return f ? reinterpret_cast<Holder<F>*>(f->opaque.bytes) : nullptr;
-}
 template <typename F, typename C>
 const F* live(const C* f) {
   const auto* h = f ? reinterpret_cast<const Holder<F>*>(f->opaque.bytes) : nullptr;
@@ -125,24 +123,21 @@ void toC(const PaperQkf::Params& p, az_paper_qkf_params& c) {
 }
 
 V3 vec(const az_real* v) {
-  const Real nan = std::numeric_limits<Real>::quiet_NaN();
-  return v ? V3(v[0], v[1], v[2]) : V3(nan, nan, nan);
+  return v ? V3(v[0], v[1], v[2]) : V3(kNaN, kNaN, kNaN);
 }
 
 template <typename F>
 void quaternionOf(const F* f, az_real q[4]) {
-  const Real nan = std::numeric_limits<Real>::quiet_NaN();
   const bool ok = f && f->state().initialised;
   const auto& v = f ? f->quaternion() : azimuth::Quaternion<Real>::identity();
-  q[0] = ok ? v.w : nan;
-  q[1] = ok ? v.x : nan;
-  q[2] = ok ? v.y : nan;
-  q[3] = ok ? v.z : nan;
+  q[0] = ok ? v.w : kNaN;
+  q[1] = ok ? v.x : kNaN;
+  q[2] = ok ? v.y : kNaN;
+  q[3] = ok ? v.z : kNaN;
 }
 template <typename F>
 az_euler eulerOf(const F* f) {
-  const Real nan = std::numeric_limits<Real>::quiet_NaN();
-  if (!f || !f->state().initialised) return {nan, nan, nan};
+  if (!f || !f->state().initialised) return {kNaN, kNaN, kNaN};
   const auto e = f->euler();
   return {e.roll, e.pitch, e.yaw};
 }
@@ -282,27 +277,25 @@ az_euler az_qkf_euler(const az_qkf* f) {
 
 az_real az_qkf_heading(const az_qkf* f) {
   const Qkf* q = live<Qkf>(f);
-  if (!q || !q->state().initialised) return std::numeric_limits<Real>::quiet_NaN();
+  if (!q || !q->state().initialised) return kNaN;
   return q->heading();
 }
 
 az_real az_qkf_true_heading(const az_qkf* f, az_real declination) {
   const Qkf* q = live<Qkf>(f);
-  if (!q || !q->state().initialised) return std::numeric_limits<Real>::quiet_NaN();
+  if (!q || !q->state().initialised) return kNaN;
   return azimuth::wrapTwoPi(q->heading() - q->params().declination + declination);
 }
 
 void az_qkf_bias(const az_qkf* f, az_real bias_b[3]) {
   if (!bias_b) return;
   const Qkf* q = live<Qkf>(f);
-  const Real nan = std::numeric_limits<Real>::quiet_NaN();
-  for (int i = 0; i < 3; ++i) bias_b[i] = q ? q->bias()[i] : nan;
+  for (int i = 0; i < 3; ++i) bias_b[i] = q ? q->bias()[i] : kNaN;
 }
 
 az_uncertainty az_qkf_uncertainty(const az_qkf* f) {
   const Qkf* q = live<Qkf>(f);
-  const Real nan = std::numeric_limits<Real>::quiet_NaN();
-  if (!q || !q->state().initialised) return {nan, nan, {nan, nan, nan}};
+  if (!q || !q->state().initialised) return {kNaN, kNaN, {kNaN, kNaN, kNaN}};
   const V3 b = q->biasSigma();
   return {q->tiltSigma(), q->headingSigma(), {b.x(), b.y(), b.z()}};
 }

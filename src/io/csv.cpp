@@ -14,6 +14,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -487,6 +488,17 @@ bool endsWith(const std::string& s, const char* suffix) {
 }
 constexpr std::size_t kWriteBlock = 1 << 16;
 }  // namespace
+
+std::string shortestDecimal(double v, int tolerance_ulps) {
+  char b[40];
+  const double tolerance = tolerance_ulps * std::numeric_limits<double>::epsilon() * std::fabs(v);
+  // From 6 digits up: %g drops trailing zeros, so 0.5 stays 0.5 and 10 stays 10 (not 1e+01).
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof(b), "%.*g", digits, v);
+    if (std::fabs(std::strtod(b, nullptr) - v) <= tolerance) break;
+  }
+  return b;
+}
 
 CsvWriter::CsvWriter(const std::string& path, Mode mode) : path_(path) {
   // Standard output by any name is the process's own stream (opening /dev/stdout anew would

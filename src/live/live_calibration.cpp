@@ -16,8 +16,6 @@ namespace azimuth::live {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-/// When the page was last updated (for the rate in its bar).
-Clock::time_point g_last_shown = Clock::now();
 
 int openSource(const Source& src) {
   std::string why;
@@ -66,9 +64,10 @@ void refit(const calib::MagSession& session, const LiveCalibrationOptions& o,
   }
 }
 
-/// The progress line on the terminal (rewritten in place) or the log, and the page.
+/// The progress line on the terminal (rewritten in place) or the log, and the page;
+/// `since_s`: the time since the last call [s] (the rate in the page's bar).
 void show(const LiveCalibrationSummary& sum, const LiveCalibrationOptions& o, long malformed,
-          std::FILE* log, bool tty, LiveServer* server, LiveState& st) {
+          double since_s, std::FILE* log, bool tty, LiveServer* server, LiveState& st) {
   char line[200];
   std::snprintf(line, sizeof line,
                 "calibrate: %ld samples, coverage %.2f (need %.2f), |h| spread %.4f (need <= "
@@ -78,15 +77,9 @@ void show(const LiveCalibrationSummary& sum, const LiveCalibrationOptions& o, lo
   std::fprintf(log, tty ? "\r%s   " : "%s\n", line);
   std::fflush(log);
   if (!server) return;
-  // The bar: rows read (the samples, and the lines without a usable field) and their rate.
-  const auto now = Clock::now();
-  const long rows = sum.samples;
-  if (st.rows > 0 || rows > 0) {
-    const double dt = std::chrono::duration<double>(now - g_last_shown).count();
-    if (dt > 0 && st.rows > 0) st.rate_hz = static_cast<double>(rows - st.rows) / dt;
-  }
-  g_last_shown = now;
-  st.rows = rows;
+  // The bar: the samples read as its rows, and their rate since the last update.
+  if (since_s > 0 && st.rows > 0) st.rate_hz = static_cast<double>(sum.samples - st.rows) / since_s;
+  st.rows = sum.samples;
   st.min_coverage = o.min_coverage;
   st.samples = sum.samples;
   st.coverage = sum.result.coverage;
@@ -149,10 +142,11 @@ LiveCalibrationSummary runLiveMagCalibration(const LiveCalibrationOptions& o, st
     }
     const bool end = !got || g_stop.load();
     const auto now = Clock::now();
-    if (!end && std::chrono::duration<double>(now - last).count() < o.update_s) continue;
+    const double since = std::chrono::duration<double>(now - last).count();
+    if (!end && since < o.update_s) continue;
     last = now;
     refit(session, o, sum);
-    show(sum, o, malformed, log, tty, server.get(), st);
+    show(sum, o, malformed, since, log, tty, server.get(), st);
     if (sum.thresholds_reached || end) break;
   }
   if (tty) std::fprintf(log, "\n");

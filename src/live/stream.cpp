@@ -219,7 +219,8 @@ class UnitGate {
     window_.push_back(s);
     // Half a second (its stamps read in a plausible unit) and 50 rows, or kMaxRows whatever the
     // stamps say (stamps that do not advance must not grow the window for ever).
-    if ((window_.size() < 50 || run::windowSpan(window_) < 0.5) && window_.size() < kMaxRows)
+    if ((window_.size() < 50 || run::windowSpan(window_, o_.fuse.input.units.time) < 0.5) &&
+        window_.size() < kMaxRows)
       return true;
     const auto r = run::checkUnits(window_, o_.fuse, has_mag);
     checked_ = true;

@@ -144,7 +144,9 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   };
   while ((more = next(s))) {
     first.push_back(s);
-    if ((first.size() >= 50 && windowSpan(first) >= window_s) || first.size() >= 20000) break;
+    if ((first.size() >= 50 && windowSpan(first, opt.input.units.time) >= window_s) ||
+        first.size() >= 20000)
+      break;
   }
   const bool has_mag = in.hasMag() && !opt.ignore_mag;
   const UnitCheckResult check = checkUnits(first, opt, has_mag);

@@ -109,25 +109,37 @@ Readings gather(const std::vector<io::ImuSample>& s, const SensorCalibration<dou
 
 /// The time stamps' unit. Returns the factor that makes the stamps plausible: 1 when they are,
 /// that of the unit suggested when they are not, 0 when no unit makes them so.
+/// The unit, of s, ms, us and ns, in which stamps read at `rate_hz` in `stated` have a plausible
+/// rate (1 Hz to 20 kHz): `stated` itself when they do. False when none gives one.
+bool plausibleTimeUnit(double rate_hz, io::TimeUnit stated, io::TimeUnit& unit) {
+  const auto plausible = [](double r) { return r >= 1.0 && r <= 20000.0; };
+  unit = stated;
+  if (plausible(rate_hz)) return true;
+  for (io::TimeUnit u : {io::TimeUnit::kS, io::TimeUnit::kMs, io::TimeUnit::kUs, io::TimeUnit::kNs})
+    if (u != stated && plausible(rate_hz * io::toSi(stated) / io::toSi(u))) {
+      unit = u;
+      return true;
+    }
+  return false;
+}
+
+/// The time stamps' unit. Returns the factor that makes the stamps plausible: 1 when they are,
+/// that of the unit suggested when they are not, 0 when no unit makes them so.
 double checkTime(const UnitCheckInput& in, UnitCheckResult& r) {
   if (!in.time_used || !std::isfinite(r.dt)) return 1.0;
   const double rate = 1.0 / r.dt;
-  if (rate >= 1.0 && rate <= 20000.0) return 1.0;
+  io::TimeUnit u;
+  const bool found = plausibleTimeUnit(rate, in.units.time, u);
+  if (found && u == in.units.time) return 1.0;
   std::string msg = fmt("time: the rows are %.3g s apart (%.3g Hz) read in ", r.dt, rate) +
                     io::name(in.units.time);
-  double scale = 0;
-  for (io::TimeUnit u :
-       {io::TimeUnit::kS, io::TimeUnit::kMs, io::TimeUnit::kUs, io::TimeUnit::kNs}) {
-    const double alt = rate * io::toSi(in.units.time) / io::toSi(u);
-    if (u != in.units.time && alt >= 1.0 && alt <= 20000.0) {
-      msg += std::string("; in ") + io::name(u) +
-             fmt(" it would be %.4g Hz: add --time-unit ", alt) + io::name(u);
-      scale = io::toSi(u) / io::toSi(in.units.time);
-      break;
-    }
-  }
+  if (found)
+    msg += std::string("; in ") + io::name(u) +
+           fmt(" it would be %.4g Hz: add --time-unit ",
+               rate * io::toSi(in.units.time) / io::toSi(u)) +
+           io::name(u);
   r.problems.push_back(msg + " (or --rate HZ)");
-  return scale;
+  return found ? io::toSi(u) / io::toSi(in.units.time) : 0.0;
 }
 
 void checkAccelerometer(const UnitCheckInput& in, const SensorCalibration<double>& cal,
@@ -297,14 +309,13 @@ void checkGyroscopeAtRest(const UnitCheckInput& in, const SensorCalibration<doub
 
 }  // namespace
 
-double windowSpan(const std::vector<io::ImuSample>& w) {
+double windowSpan(const std::vector<io::ImuSample>& w, io::TimeUnit stated) {
   if (w.size() < 2) return 0;
   const double span = w.back().t - w.front().t;
   if (!(span > 0)) return span;
-  const double rate = static_cast<double>(w.size() - 1) / span;
-  for (double f : {1.0, 1e-3, 1e-6, 1e-9, 1e3})
-    if (rate / f >= 1.0 && rate / f <= 20000.0) return span * f;
-  return span;
+  io::TimeUnit u;
+  if (!plausibleTimeUnit(static_cast<double>(w.size() - 1) / span, stated, u)) return span;
+  return span * io::toSi(u) / io::toSi(stated);
 }
 
 UnitCheckResult checkUnits(const UnitCheckInput& in) {

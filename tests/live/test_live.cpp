@@ -115,10 +115,12 @@ long numberBefore(const std::string& text, const std::string& prefix, const std:
   return -1;
 }
 
-#define REQUIRE_TOOLS()                                                                         \
-  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())                                       \
-    GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped"; \
-  const fs::path piece = broadPiece(8);                                                         \
+#define REQUIRE_SOCAT()                                   \
+  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty()) \
+  GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped"
+#define REQUIRE_TOOLS()                 \
+  REQUIRE_SOCAT();                      \
+  const fs::path piece = broadPiece(8); \
   if (piece.empty()) GTEST_SKIP() << "BROAD trial 02 not found in " AZIMUTH_BROAD_DIR ": skipped"
 
 TEST(Live, StreamFollowsAReplayedRecordingAsItArrivesAndEqualsFuse) {
@@ -394,8 +396,7 @@ static void waitForText(const fs::path& log, const std::string& text) {
 // stop on Ctrl-C and SIGTERM at once (before, both ignored them: the header read retried on
 // every interrupted read, the replay slept through the gap, 900 s here, without a word).
 TEST(Live, ASilentDeviceAndAReplayGapStopOnASignal) {
-  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())
-    GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped";
+  REQUIRE_SOCAT();
   const fs::path dir = tmp("silent");
   fs::create_directories(dir);
   PtyPair pty(dir);
@@ -631,8 +632,7 @@ TEST(Live, StreamOnATerminalSaysWhereTheRowsGoInsteadOfFloodingIt) {
 // 29.6: replay into a pseudo-terminal that nobody reads fills it and blocks; Ctrl-C still stops
 // it (before: blocked in write(), it ignored the signal). And --start skips a recording's rest.
 TEST(Live, ReplayIntoATerminalNobodyReadsStopsOnCtrlC) {
-  if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())
-    GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped";
+  REQUIRE_SOCAT();
   const fs::path dir = tmp("unread");
   fs::create_directories(dir);
   PtyPair pty(dir);

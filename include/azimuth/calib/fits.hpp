@@ -116,6 +116,9 @@ struct MagCalibration {
   double norm_spread = 0;  ///< std of |h_b| / mean |h_b| after correction
   std::vector<CharacteristicPoint> curves;
   std::string field_unit = "any";  ///< "uT", or "any" (Earth-field units, |h| = 1)
+  /// The fit gave the dip and the standard errors (k_std, b_std, angle_std_deg): error separation
+  /// does; the ellipsoid and traditional fits leave them zero, and nothing shows or stores them.
+  bool hasStandardErrors() const { return method == MagMethod::kErrorSeparation; }
 };
 MagCalibration calibrateMag(const MagSession& s, MagMethod method, const MagOptions& o = {});
 

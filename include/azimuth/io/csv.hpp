@@ -135,6 +135,10 @@ class CsvReader {
 /// decides; an exact tie goes to printf); everything else goes to printf.
 int formatGeneral(char* out, double v, int digits);
 
+/// The shortest decimal (printf %g) that reads back within `tolerance_ulps` ulps of v (0: as v
+/// exactly): numbers written for people and for other programs' source (generated headers).
+std::string shortestDecimal(double v, int tolerance_ulps = 0);
+
 /// Writes CSV rows to a file or standard output ("-"); a path ending in ".gz" is gzip-compressed.
 /// Rows are formatted into a buffer and written in blocks; flush() pushes what is buffered. A
 /// regular file is written under a temporary name beside it and renamed into place by close();

@@ -36,10 +36,10 @@ struct UnitCheckResult {
 };
 
 UnitCheckResult checkUnits(const UnitCheckInput& in);
-/// How long the window lasts [s], its stamps read in the unit (s, ms, us or ns) that gives it a
-/// plausible rate (1 Hz to 20 kHz): the window is filled to a span in seconds even when the time
-/// unit is wrong, so that the gyroscope is judged in the same attempt as the time stamps.
-double windowSpan(const std::vector<io::ImuSample>& window);
+/// How long the window lasts [s], its stamps (read in `stated`) taken in the unit that gives them
+/// a plausible rate, as the unit check suggests it: the window is filled to a span in seconds
+/// even when the time unit is wrong, so that the gyroscope is judged in the same attempt.
+double windowSpan(const std::vector<io::ImuSample>& window, io::TimeUnit stated);
 /// checkUnits on the first samples of a recording read and fused with `o` (its units,
 /// calibration and rate; the magnetometer only when `has_mag` and not 6D).
 UnitCheckResult checkUnits(const std::vector<io::ImuSample>& window, const FuseOptions& o,

@@ -7,12 +7,15 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/calib/session_csv.hpp"
+#include "azimuth/io/axes.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/io/imu_csv.hpp"
 #include "azimuth/io/output.hpp"
 #include "azimuth/io/units.hpp"
 #include "azimuth/live/live_calibration.hpp"
 #include "azimuth/live/source.hpp"
 #include "cli_common.hpp"
+#include "fuse_args.hpp"
 
 namespace azimuth_cli {
 
@@ -29,6 +32,8 @@ struct CalibArgs {
   Place place;
   double dip_deg = std::nan(""), field_uT = 0;
   std::size_t min_samples = 100;
+  AxesArgs mount;                            ///< calibrate mount
+  std::string calibration, time_unit = "s";  ///< calibrate apply
 };
 
 // The magnetometer calibration's output unit: uT needs the field's strength (given, or the World
@@ -204,6 +209,80 @@ int runCalibrateExport(const CalibArgs& a, bool out_given) {
   return 0;
 }
 
+// calibrate mount --mag-axes y,x,-z [-o CAL.json]: the mounting section of the calibration file.
+int runCalibrateMount(const CalibArgs& a) {
+  namespace cb = azimuth::calib;
+  if (!a.session.empty())
+    throw std::invalid_argument("calibrate mount takes no SESSION (" + a.session +
+                                "): the axes come from --axes, --gyr-axes, --acc-axes, --mag-axes");
+  if (!a.mount.given())
+    throw std::invalid_argument(
+        "calibrate mount: give the axes: --axes (the part's in the body frame), --gyr-axes, "
+        "--acc-axes or --mag-axes (a sensor's in the part's), e.g. --mag-axes y,x,-z");
+  azimuth::SensorCalibration<double> c;
+  applyAxesOptions(a.mount, c, a.out);
+  const std::string doc = cb::withMounting(cb::readTextOrEmpty(a.out), c);
+  cb::parseCalibration(doc, a.out);  // what fuse will read back
+  std::printf(
+      "mounting (each sensor's axes in the body frame): gyroscope %s, accelerometer %s, "
+      "magnetometer %s\n",
+      azimuth::io::describeAxes(c.gyr_mount).c_str(),
+      azimuth::io::describeAxes(c.acc_mount).c_str(),
+      azimuth::io::describeAxes(c.mag_mount).c_str());
+  azimuth::io::writeFileAtomic(a.out, doc);
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
+
+// calibrate apply RAW.csv --calibration CAL.json [-o OUT.csv]: raw readings to SI, to stdout
+// unless -o is given, in the layout fuse reads (t_s, gyr_*, acc_*, mag_*).
+int runCalibrateApply(const CalibArgs& a, bool out_given) {
+  namespace io = azimuth::io;
+  if (a.calibration.empty())
+    throw std::invalid_argument(
+        "calibrate apply: give --calibration CAL.json (the models to apply)");
+  const auto cal = azimuth::calib::loadCalibration(a.calibration);
+  const std::string out_path = out_given ? a.out : "-";
+  io::refuseSameFile({a.session, a.calibration}, out_path);
+  io::ImuCsvOptions in_opt;
+  in_opt.read_reference = false;
+  in_opt.units.time = io::parseTimeUnit(a.time_unit);
+  io::ColumnsOption columns = io::parseColumnsOption(a.columns, true);
+  in_opt.columns = std::move(columns.map);
+  in_opt.header = std::move(columns.order);
+  io::ImuCsvReader in(a.session, in_opt);
+  io::CsvWriter out(out_path);
+  std::vector<std::string> header = {"t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z"};
+  const bool mag = in.hasMag();
+  if (mag)
+    for (const char* c : {"mag_x", "mag_y", "mag_z"}) header.push_back(c);
+  out.writeHeader(header);
+  io::ImuSample s;
+  long rows = 0;
+  while (in.next(s)) {
+    cal.apply(s.gyr_b, s.acc_b, s.mag_b);
+    out.fieldTime(s.t);
+    for (const auto* v : {&s.gyr_b, &s.acc_b, &s.mag_b}) {
+      if (v == &s.mag_b && !mag) break;
+      for (int i = 0; i < 3; ++i) out.field((*v)(i), 10);
+    }
+    out.endRow();
+    ++rows;
+  }
+  out.close();
+  const auto what = [&](bool model, const char* sensor, const char* unit) {
+    return std::string(sensor) + (model ? std::string(" calibrated to ") + unit : " as read");
+  };
+  std::fprintf(
+      stderr, "calibrate apply: %ld rows, %s, %s%s%s%s -> %s\n", rows,
+      what(cal.has_gyr, "gyroscope", "rad/s").c_str(),
+      what(cal.has_acc, "accelerometer", "m/s^2").c_str(), mag ? ", " : "",
+      mag ? what(cal.has_mag, "magnetometer", cal.mag_unit_any ? "Earth-field units" : "uT").c_str()
+          : "",
+      cal.has_mount ? "; the mounting applied" : "", out_path == "-" ? "stdout" : out_path.c_str());
+  return 0;
+}
+
 int runCalibrateLive(const CalibArgs& a) {
   namespace lv = azimuth::live;
   if (a.sensor != "mag")
@@ -230,31 +309,15 @@ int runCalibrateLive(const CalibArgs& a) {
   const auto sum = lv::runLiveMagCalibration(o, stderr);
   return sum.samples > 0 ? 0 : 1;
 }
-}  // namespace
-
-Command addCalibrate(CLI::App& app) {
-  auto args = std::make_shared<CalibArgs>();
-  CalibArgs& ca = *args;
-  // ---- calibrate ----
-  auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
-  calc->add_option("SENSOR", ca.sensor,
-                   "mag, accel or gyro (fit), or export (write a calibration file for firmware "
-                   "or other tools)")
-      ->required()
-      ->check(CLI::IsMember({"mag", "accel", "gyro", "export"}));
-  calc->add_option(
-      "SESSION", ca.session,
-      "session CSV (layouts in docs/calibration.md); for export, the calibration JSON");
-  calc->add_option("--format", ca.format,
-                   "export: c-header (az_calibration for include/azimuth/azimuth.h), matlab, json")
-      ->check(CLI::IsMember({"c-header", "matlab", "json"}))
-      ->capture_default_str();
+/// calibrate mag --live SOURCE and its options.
+void addLiveOptions(CLI::App* calc, CalibArgs& ca) {
   calc->add_option("--live", ca.live,
                    "mag: calibrate from a live SOURCE (device, tcp://HOST:PORT or -) while the "
                    "sensor is turned");
   calc->add_option("--serve", ca.serve, "--live: show coverage and fit on a page at [HOST:]PORT");
   calc->add_option("--baud", ca.baud, "--live: serial baud rate")->capture_default_str();
-  calc->add_option("--columns", ca.columns, "--live: NAME=HEADER,... or the columns in order");
+  calc->add_option("--columns", ca.columns,
+                   "--live and apply: NAME=HEADER,... or the columns in order");
   calc->add_option("--min-coverage", ca.min_coverage,
                    "--live: direction coverage to reach (fraction of 26 bins)")
       ->check(finiteIn(0.1, 1))
@@ -266,6 +329,34 @@ Command addCalibrate(CLI::App& app) {
   calc->add_option("--live-min-samples", ca.live_min_samples, "--live: samples at least")
       ->check(CLI::Range(30L, 100000000L))
       ->capture_default_str();
+}
+}  // namespace
+
+Command addCalibrate(CLI::App& app) {
+  auto args = std::make_shared<CalibArgs>();
+  CalibArgs& ca = *args;
+  // ---- calibrate ----
+  auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
+  calc->add_option("SENSOR", ca.sensor,
+                   "mag, accel or gyro (fit), mount (record how the sensors' axes lie, "
+                   "--axes / --mag-axes ...), apply (raw readings to SI with --calibration), or "
+                   "export (write a calibration file for firmware or other tools)")
+      ->required()
+      ->check(CLI::IsMember({"mag", "accel", "gyro", "mount", "apply", "export"}));
+  calc->add_option(
+      "SESSION", ca.session,
+      "session CSV (layouts in docs/calibration.md); for export, the calibration JSON; for "
+      "apply, the raw recording");
+  calc->add_option("--calibration", ca.calibration,
+                   "apply: the calibration JSON whose models (and mounting) to apply");
+  calc->add_option("--time-unit", ca.time_unit, "apply: unit of the time column (written as t_s)")
+      ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
+      ->capture_default_str();
+  calc->add_option("--format", ca.format,
+                   "export: c-header (az_calibration for include/azimuth/azimuth.h), matlab, json")
+      ->check(CLI::IsMember({"c-header", "matlab", "json"}))
+      ->capture_default_str();
+  addLiveOptions(calc, ca);
   calc->add_option("-o,--output", ca.out, "calibration JSON (added to when it exists)")
       ->capture_default_str();
   calc->add_option("--method", ca.method,
@@ -291,15 +382,27 @@ Command addCalibrate(CLI::App& app) {
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
 
+  addAxesOptions(calc, ca.mount);
+
   return {calc, [args, calc] {
             const CalibArgs& a = *args;
+            if (a.sensor == "mount") return runCalibrateMount(a);
+            if (a.mount.given())
+              throw std::invalid_argument(
+                  "--axes and the --*-axes options are for calibrate mount: a fit is made in "
+                  "the sensor's own axes; record how they lie with azimuth calibrate mount "
+                  "--mag-axes ... -o " +
+                  a.out);
             if (!a.live.empty()) return runCalibrateLive(a);
             if (a.session.empty())
               throw std::invalid_argument(
-                  a.sensor == "export"
-                      ? "calibrate export: give the calibration JSON to export"
-                      : "calibrate: give a SESSION file (or, for mag, --live SOURCE)");
+                  a.sensor == "export"  ? "calibrate export: give the calibration JSON to export"
+                  : a.sensor == "apply" ? "calibrate apply: give the raw recording (CSV) to apply "
+                                          "--calibration to"
+                                        : "calibrate: give a SESSION file (or, for mag, --live "
+                                          "SOURCE)");
             if (a.sensor == "export") return runCalibrateExport(a, calc->count("--output") > 0);
+            if (a.sensor == "apply") return runCalibrateApply(a, calc->count("--output") > 0);
             return runCalibrate(a);
           }};
 }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "azimuth/calib/calibration_file.hpp"
+#include "azimuth/io/axes.hpp"
 #include "azimuth/io/units.hpp"
 #include "azimuth/run/fuse.hpp"
 #include "cli_common.hpp"
@@ -43,6 +44,7 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
                                   " calibrates the magnetometer (raw LSB in, its own unit out); "
                                   "drop it");
   }
+  applyAxesOptions(a.mount, opt.calibration, a.calibration);
   opt.frame = a.frame == "enu" ? azimuth::NavFrame::kEnu : azimuth::NavFrame::kNed;
   opt.rate_hz = a.rate;
   opt.input.rate_hz = a.rate;  // also lets a file without a time column be read
@@ -63,6 +65,27 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
     north = b;
   }
   return pf;
+}
+
+void applyAxesOptions(const AxesArgs& a, azimuth::SensorCalibration<double>& cal,
+                      const std::string& file) {
+  namespace io = azimuth::io;
+  if (!a.given()) return;
+  if (cal.has_mount)
+    throw std::invalid_argument(
+        "--axes: " + file +
+        " gives the mounting already (its \"mounting\" section); use the file or the options");
+  const azimuth::Mat3<double> whole =
+      a.axes.empty() ? azimuth::Mat3<double>::Identity() : io::parseAxes(a.axes, "--axes");
+  // --axes turns the whole part (its gyroscope's and accelerometer's axes) into the body frame;
+  // a sensor's own option says how its axes lie in the part's: v_b = R_axes R_sensor v_s.
+  const auto one = [&](const std::string& spec, const char* option) {
+    return spec.empty() ? whole : azimuth::Mat3<double>(whole * io::parseAxes(spec, option));
+  };
+  cal.gyr_mount = one(a.gyr, "--gyr-axes");
+  cal.acc_mount = one(a.acc, "--acc-axes");
+  cal.mag_mount = one(a.mag, "--mag-axes");
+  cal.has_mount = true;
 }
 
 int noOrientationError(const char* what, long lines, long rows, long not_initialised,
@@ -143,6 +166,7 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_option("--time-unit", a.time_unit, "unit of the time column")
       ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
       ->capture_default_str();
+  addAxesOptions(c, a.mount);
   c->add_flag("--no-unit-check", a.no_unit_check,
               "fuse even when the first seconds do not look like the stated units");
   c->add_option("--columns", a.columns,
@@ -157,6 +181,40 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_option("--digits", a.digits, "significant digits of the quaternion (17: all of a double)")
       ->check(CLI::Range(3, 17))
       ->capture_default_str();
+}
+
+/// A mounting spec checked as the options are parsed (a bad one is a usage error, exit 2).
+CLI::Validator axesSpec(const std::string& option) {
+  return CLI::Validator(
+      [option](const std::string& spec) {
+        try {
+          azimuth::io::parseAxes(spec, option);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          const std::string m = e.what();  // CLI11 names the option itself
+          return m.rfind(option + ": ", 0) == 0 ? m.substr(option.size() + 2) : m;
+        }
+      },
+      "AXES");
+}
+
+void addAxesOptions(CLI::App* c, AxesArgs& a) {
+  c->add_option("--axes", a.axes,
+                "the sensor's axes in the body frame: y,x,-z (body x = sensor y, body y = sensor "
+                "x, body z = -sensor z; the 24 right-handed orders), q:w,x,y,z (q_bs) or "
+                "rpy_deg:roll,pitch,yaw")
+      ->check(axesSpec("--axes"));
+  c->add_option("--gyr-axes", a.gyr,
+                "the gyroscope's axes in the part's (those of the accelerometer; same forms as "
+                "--axes, applied before it)")
+      ->check(axesSpec("--gyr-axes"));
+  c->add_option("--acc-axes", a.acc,
+                "the accelerometer's axes in the part's (those of the gyroscope; same forms)")
+      ->check(axesSpec("--acc-axes"));
+  c->add_option("--mag-axes", a.mag,
+                "the magnetometer's axes in the part's (those of the gyroscope and accelerometer; "
+                "same forms): many 9-axis parts need y,x,-z")
+      ->check(axesSpec("--mag-axes"));
 }
 
 Command addFuse(CLI::App& app) {

@@ -145,6 +145,14 @@ class Filter:
         return f"azimuth.Filter({self.name!r}, frame={self.frame!r})"
 
 
+def axes(spec: str) -> np.ndarray:
+    """The mounting of --axes as a rotation matrix R_bs (v_b = R_bs @ v_s): "y,x,-z" (body x =
+    sensor y, body y = sensor x, body z = -sensor z; the 24 right-handed orders), "q:w,x,y,z"
+    (q_bs, scalar first) or "rpy_deg:roll,pitch,yaw". ValueError for a mirror image or a bad
+    spec."""
+    return np.asarray(_core.axes(str(spec)))
+
+
 def wmm(lat_deg: float, lon_deg: float, height_m: float = 0.0,
         decimal_year: float = 2025.0) -> dict[str, Any]:
     """The World Magnetic Model 2025 at a place and time: x, y, z (north, east, down), h and f in
@@ -197,7 +205,8 @@ class Calibration:
     def __init__(self, document: Optional[dict[str, Any]] = None) -> None:
         self.document: dict[str, Any] = document or {"schema": "azimuth-calibration", "version": 1}
         self._models = _core.parse_calibration(json.dumps(self.document), "<calibration>") \
-            if any(k in self.document for k in ("gyroscope", "accelerometer", "magnetometer")) else {}
+            if any(k in self.document
+                   for k in ("gyroscope", "accelerometer", "magnetometer", "mounting")) else {}
 
     @classmethod
     def load(cls, path: str) -> "Calibration":
@@ -218,11 +227,20 @@ class Calibration:
                     if k in ("gyroscope", "accelerometer", "magnetometer")})
         return Calibration(doc)
 
+    def with_mounting(self, axes: str = "", gyr: str = "", acc: str = "",
+                      mag: str = "") -> "Calibration":
+        """A copy with the mounting section `azimuth calibrate mount` writes: `axes` the part's
+        axes in the body frame, `gyr` / `acc` / `mag` a sensor's in the part's, each as
+        azimuth.axes() takes it ("y,x,-z", "q:w,x,y,z", "rpy_deg:r,p,y")."""
+        text = _core.mounting_json(json.dumps(self.document), axes, gyr, acc, mag)
+        return Calibration(json.loads(text))
+
     def apply(self, gyr: Optional[npt.ArrayLike] = None, acc: Optional[npt.ArrayLike] = None,
               mag: Optional[npt.ArrayLike] = None
               ) -> tuple[Optional[np.ndarray], Optional[np.ndarray], Optional[np.ndarray]]:
-        """Applies the models present to (N, 3) raw readings; returns (gyr, acc, mag), each
-        calibrated, passed through unchanged where the file has no model, or None."""
+        """Applies the models present to (N, 3) raw readings, then the mounting (v_b = R_bs v),
+        as fuse does; returns (gyr, acc, mag), each calibrated, passed through unchanged where
+        the file has neither, or None."""
         out: list[Optional[np.ndarray]] = []
         for key, raw in (("gyroscope", gyr), ("accelerometer", acc), ("magnetometer", mag)):
             if raw is None:
@@ -232,7 +250,9 @@ class Calibration:
             if a.ndim != 2 or a.shape[1] != 3:
                 raise ValueError(f"{key}: expected shape (N, 3), got {a.shape}")
             m = self._models.get(key)
-            out.append(a if m is None else a @ np.asarray(m["M"]).T + np.asarray(m["o"]))
+            v = a if m is None else a @ np.asarray(m["M"]).T + np.asarray(m["o"])
+            mount = self._models.get("mounting")
+            out.append(v if mount is None else v @ np.asarray(mount[key]).T)
         return out[0], out[1], out[2]
 
 

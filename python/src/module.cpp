@@ -18,6 +18,7 @@
 #include "azimuth/core/models/wmm.hpp"
 #include "azimuth/core/status.hpp"
 #include "azimuth/eval/metrics.hpp"
+#include "azimuth/io/axes.hpp"
 #include "azimuth/paper/values.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
@@ -324,6 +325,15 @@ auto calibErrors(Fn&& fn) {
   }
 }
 
+/// A calibration's mounting: R_bs per sensor.
+py::dict mountingDict(const SensorCalibration<double>& c) {
+  py::dict mount;
+  mount["gyroscope"] = mat3(c.gyr_mount);
+  mount["accelerometer"] = mat3(c.acc_mount);
+  mount["magnetometer"] = mat3(c.mag_mount);
+  return mount;
+}
+
 py::dict magFit(const calib::MagCalibration& c) {
   py::dict d;
   d["method"] = calib::magMethodName(c.method);
@@ -582,6 +592,10 @@ void bindCalibration(py::module_& m) {
       return d;
     });
   });
+}
+
+/// The calibration file as fuse reads it, and the mounting (io/axes.hpp).
+void bindCalibrationFile(py::module_& m) {
   m.def("parse_calibration", [](const std::string& text, const std::string& name) {
     return calibErrors([&] {
       const auto c = calib::parseCalibration(text, name);
@@ -589,7 +603,28 @@ void bindCalibration(py::module_& m) {
       if (c.has_gyr) d["gyroscope"] = linear(c.gyr);
       if (c.has_acc) d["accelerometer"] = linear(c.acc);
       if (c.has_mag) d["magnetometer"] = linear(c.mag);
+      if (c.has_mount) d["mounting"] = mountingDict(c);
       return d;
+    });
+  });
+  // The mounting spec of --axes (io/axes.hpp): R_bs, v_b = R_bs v_s.
+  m.def("axes", [](const std::string& spec) {
+    return calibErrors([&] { return mat3(azimuth::io::parseAxes(spec, "axes")); });
+  });
+  m.def("mounting_json", [](const std::string& doc, const std::string& axes, const std::string& gyr,
+                            const std::string& acc, const std::string& mag) {
+    return calibErrors([&] {
+      SensorCalibration<double> c;
+      const Mat3<double> whole =
+          axes.empty() ? Mat3<double>::Identity() : azimuth::io::parseAxes(axes, "axes");
+      const auto one = [&](const std::string& spec, const char* name) {
+        return spec.empty() ? whole : Mat3<double>(whole * azimuth::io::parseAxes(spec, name));
+      };
+      c.gyr_mount = one(gyr, "gyr");
+      c.acc_mount = one(acc, "acc");
+      c.mag_mount = one(mag, "mag");
+      c.has_mount = true;
+      return calib::withMounting(doc, c);
     });
   });
 }
@@ -661,6 +696,7 @@ PYBIND11_MODULE(_core, m) {
   bindFilters(m);
   bindBenchmarkLoop(m);
   bindCalibration(m);
+  bindCalibrationFile(m);
   bindSimulation(m);
   bindWmm(m);
   bindEvaluation(m);

@@ -1,5 +1,7 @@
 #include "azimuth/calib/calibration_file.hpp"
 
+#include "azimuth/core/math/quaternion.hpp"
+#include "azimuth/io/axes.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
 
@@ -23,6 +25,10 @@ using json = nlohmann::json;
 namespace {
 constexpr const char* kSchema = "azimuth-calibration";
 constexpr int kVersion = 1;
+constexpr const char* kMountingConvention =
+    "each sensor's axes in the body frame, applied after its model: \"y,x,-z\" is body x = "
+    "sensor y, body y = sensor x, body z = -sensor z; q:w,x,y,z is q_bs (v_b = q_bs * v_s); "
+    "rpy_deg:roll,pitch,yaw is R_bs = Rz(yaw) Ry(pitch) Rx(roll)";
 
 json mat(const Mat3<double>& m) {
   json j = json::array();
@@ -118,7 +124,50 @@ LinearSensorModel<double> readLinear(const json& sec, const std::string& name) {
   m.o = readVec(field(sec, name + ".", "o"), name + ".o");
   return m;
 }
+/// The "mounting" section: each sensor's axes in the body frame as an --axes spec ("y,x,-z",
+/// "q:w,x,y,z", "rpy_deg:r,p,y"), applied after its model (io/axes.hpp).
+void readMounting(const json& sec, SensorCalibration<double>& c) {
+  if (!sec.is_object())
+    throw CalibrationError("calibration file: field 'mounting' must be an object");
+  for (const auto& [key, value] : sec.items()) {
+    Mat3<double>* m = key == "gyroscope"       ? &c.gyr_mount
+                      : key == "accelerometer" ? &c.acc_mount
+                      : key == "magnetometer"  ? &c.mag_mount
+                                               : nullptr;
+    if (key == "convention") continue;
+    if (!m)
+      throw CalibrationError("calibration file: field 'mounting." + key +
+                             "' is not a sensor (gyroscope, accelerometer, magnetometer)");
+    if (!value.is_string())
+      throw CalibrationError("calibration file: field 'mounting." + key +
+                             "' must be a string such as \"y,x,-z\"");
+    try {
+      *m = io::parseAxes(value.get<std::string>(), "mounting." + key);
+    } catch (const std::invalid_argument& e) {
+      throw CalibrationError(std::string("calibration file: field ") + e.what());
+    }
+    c.has_mount = true;
+  }
+}
 }  // namespace
+
+std::string withMounting(const std::string& doc, const SensorCalibration<double>& c) {
+  json j = parseOrNew(doc);
+  json m = json::object();
+  m["convention"] = kMountingConvention;
+  const auto spec = [](const Mat3<double>& r) {
+    const std::string name = io::axesName(r);
+    if (!name.empty()) return name;
+    const auto q = Quaternion<double>::fromRotationMatrix(r);
+    return "q:" + io::shortestDecimal(q.w) + "," + io::shortestDecimal(q.x) + "," +
+           io::shortestDecimal(q.y) + "," + io::shortestDecimal(q.z);
+  };
+  m["gyroscope"] = spec(c.gyr_mount);
+  m["accelerometer"] = spec(c.acc_mount);
+  m["magnetometer"] = spec(c.mag_mount);
+  j["mounting"] = m;
+  return j.dump(2) + "\n";
+}
 
 std::string readTextOrEmpty(const std::string& path) {
   return io::readRegularFile(path, kMaxCalibrationFileBytes);
@@ -225,9 +274,11 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
             "calibration file: field 'magnetometer.unit' must be \"uT\" or \"any\"");
       c.mag_unit_any = u != "uT";
     }
-    if (!c.has_gyr && !c.has_acc && !c.has_mag)
+    if (j.contains("mounting")) readMounting(j["mounting"], c);
+    if (!c.has_gyr && !c.has_acc && !c.has_mag && !c.has_mount)
       throw CalibrationError(
-          "calibration file: no 'gyroscope', 'accelerometer' or 'magnetometer' section");
+          "calibration file: no 'gyroscope', 'accelerometer', 'magnetometer' or 'mounting' "
+          "section");
     return c;
   } catch (const CalibrationError& e) {
     std::string msg = e.what();
@@ -345,8 +396,24 @@ std::string exportJson(const SensorCalibration<double>& c, const std::string& so
 }
 }  // namespace
 
-std::string exportCalibration(const SensorCalibration<double>& c, ExportFormat format,
+std::string exportCalibration(const SensorCalibration<double>& cal, ExportFormat format,
                               const std::string& source) {
+  // A mounting is folded into the models, exactly: R (M raw + o) = (R M) raw + R o; a sensor with
+  // a mounting and no model gets the model M = R, o = 0.
+  SensorCalibration<double> c = cal;
+  if (c.has_mount) {
+    const auto fold = [](bool& has, LinearSensorModel<double>& m, const Mat3<double>& r) {
+      if (r.isIdentity(0)) return;
+      if (!has) m = LinearSensorModel<double>();
+      m.M = r * m.M;
+      m.o = r * m.o;
+      has = true;
+    };
+    fold(c.has_gyr, c.gyr, c.gyr_mount);
+    fold(c.has_acc, c.acc, c.acc_mount);
+    fold(c.has_mag, c.mag, c.mag_mount);
+    c.has_mount = false;
+  }
   switch (format) {
     case ExportFormat::kCHeader:
       return exportCHeader(c, source);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "azimuth/core/status.hpp"
@@ -11,6 +12,56 @@
 #include "azimuth/run/unit_check.hpp"
 
 namespace azimuth::run {
+
+namespace {
+std::string windowNote(double from_s, double to_s) {
+  char b[128];
+  std::snprintf(b, sizeof(b), " [seen in %.1f .. %.1f s, where the recording turns]", from_s, to_s);
+  return b;
+}
+
+/// A file that begins at rest (a logger started, then the sensor picked up) shows neither its
+/// axes nor its gyro scale there, and a turn about one axis leaves axis orders open: reads on
+/// (the rows are kept in `first`, to be fused) to the first window that turns, then doubles it
+/// from there until the axes are decided, within kMotionSearchS. What that window shows is added
+/// to `check`. Returns whether the input has more rows.
+template <typename Next>
+bool judgeLaterMotion(std::vector<io::ImuSample>& first, Next& next, const FuseOptions& opt,
+                      bool has_mag, UnitCheckResult& check) {
+  const std::size_t n = first.size();
+  const bool moving_at_start = check.rotation_segments >= kMinRotationSegments;
+  std::size_t from = moving_at_start ? 0 : first.size();  // where the turning window begins
+  std::size_t due = moving_at_start ? 2 * n : first.size() + n / 2;
+  bool found_motion = moving_at_start, more = true;
+  UnitCheckResult last;
+  bool have_last = false;
+  io::ImuSample s;
+  while ((more = next(s))) {
+    first.push_back(s);
+    if (windowSpan(first, opt.input.units.time) > kMotionSearchS || first.size() > 200000) break;
+    if (first.size() < due) continue;
+    if (!found_motion) from = first.size() - n;
+    const std::vector<io::ImuSample> w(first.begin() + static_cast<std::ptrdiff_t>(from),
+                                       first.end());
+    const UnitCheckResult moving = checkUnits(w, opt, has_mag, true);
+    if (!found_motion && moving.rotation_segments < kMinRotationSegments) {
+      due = first.size() + n / 2;
+      continue;
+    }
+    found_motion = true;
+    last = moving;
+    last.dt = w.back().t;  // the window's end, for the note
+    have_last = true;
+    if (!moving.axes_undecided) break;
+    due = from + 2 * (first.size() - from);
+  }
+  if (have_last)
+    for (const auto& p : last.problems)
+      check.problems.push_back(
+          p + windowNote(first[from].t - first.front().t, last.dt - first.front().t));
+  return more;
+}
+}  // namespace
 
 Fuser::Fuser(AnyFilter& filter, const FuseOptions& options) : filter_(filter), options_(options) {
   filter_.reset();
@@ -149,7 +200,10 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
       break;
   }
   const bool has_mag = in.hasMag() && !opt.ignore_mag;
-  const UnitCheckResult check = checkUnits(first, opt, has_mag);
+  UnitCheckResult check = checkUnits(first, opt, has_mag);
+  if (opt.unit_check && !live_in && more && check.problems.empty() &&
+      (check.rotation_segments < kMinRotationSegments || check.axes_undecided))
+    more = judgeLaterMotion(first, next, opt, has_mag, check);
   if (opt.unit_check && !check.problems.empty())
     throw UnitMismatch(mismatchMessage(in.path(), first.size(), check));
   if (has_mag && magUnitIsAny(opt.input.units, opt.calibration) && std::isfinite(check.mag_norm) &&

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "azimuth/core/math/so3.hpp"
+#include "azimuth/io/axes.hpp"
 
 namespace azimuth::run {
 
@@ -29,16 +30,17 @@ double angleBetween(const V& a, const V& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-// How well gyro rates scaled by `c` carry each segment's start direction to its end direction
-// (mean angle error [rad] over the segments), for the acc and, if present, the mag directions.
 struct Segment {
   std::size_t begin, end;
 };
-double rotationError(const std::vector<io::ImuSample>& s, const std::vector<V>& gyr,
-                     const std::vector<V>& acc, const std::vector<V>& mag,
-                     const std::vector<Segment>& segs, double c) {
-  double sum = 0;
-  int n = 0;
+
+/// The rotation dq_k over each segment from the gyro rates scaled by `c`: for a vector fixed in
+/// the navigation frame, f_b(end) = dq^* f_b(begin) dq; returned as that conjugate, `back`.
+std::vector<Quaternion<double>> segmentRotations(const std::vector<io::ImuSample>& s,
+                                                 const std::vector<V>& gyr,
+                                                 const std::vector<Segment>& segs, double c) {
+  std::vector<Quaternion<double>> out;
+  out.reserve(segs.size());
   for (const auto& g : segs) {
     Quaternion<double> dq = Quaternion<double>::identity();
     for (std::size_t k = g.begin + 1; k <= g.end; ++k) {
@@ -46,17 +48,99 @@ double rotationError(const std::vector<io::ImuSample>& s, const std::vector<V>& 
       if (!(dt > 0) || !gyr[k].allFinite()) continue;
       dq = dq * so3::exp(V(c * gyr[k] * dt));
     }
-    // f_b(end) = dq^* f_b(begin) dq for a vector fixed in the navigation frame.
-    const Quaternion<double> back = dq.conjugate();
-    sum += angleBetween(back.rotate(acc[g.begin]), acc[g.end]);
-    ++n;
-    if (!mag.empty() && mag[g.begin].allFinite() && mag[g.end].allFinite()) {
-      sum += angleBetween(back.rotate(mag[g.begin]), mag[g.end]);
-      ++n;
+    out.push_back(dq.conjugate());
+  }
+  return out;
+}
+
+/// Sum and count of the angles [rad] between where the rotations carry each segment's start
+/// direction `dir` (taken through the axes `r`: r dir) and its end direction.
+struct AngleSum {
+  double sum = 0;
+  int n = 0;
+  double mean() const { return n > 0 ? sum / n : std::nan(""); }
+};
+AngleSum directionErrors(const std::vector<Quaternion<double>>& back, const std::vector<V>& dir,
+                         const std::vector<Segment>& segs, const Mat3<double>& r) {
+  AngleSum a;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const V& u = dir[segs[i].begin];
+    const V& v = dir[segs[i].end];
+    if (!u.allFinite() || !v.allFinite()) continue;
+    a.sum += angleBetween(back[i].rotate(V(r * u)), V(r * v));
+    ++a.n;
+  }
+  return a;
+}
+double directionError(const std::vector<Quaternion<double>>& back, const std::vector<V>& dir,
+                      const std::vector<Segment>& segs, const Mat3<double>& r) {
+  return directionErrors(back, dir, segs, r).mean();
+}
+
+// How well gyro rates scaled by `c` carry each segment's start direction to its end direction
+// (mean angle error [rad] over the segments), for the acc and, if present, the mag directions.
+double rotationError(const std::vector<io::ImuSample>& s, const std::vector<V>& gyr,
+                     const std::vector<V>& acc, const std::vector<V>& mag,
+                     const std::vector<Segment>& segs, double c) {
+  const auto back = segmentRotations(s, gyr, segs, c);
+  const Mat3<double> id = Mat3<double>::Identity();
+  AngleSum a = directionErrors(back, acc, segs, id);
+  if (!mag.empty()) {
+    const AngleSum m = directionErrors(back, mag, segs, id);
+    a.sum += m.sum;
+    a.n += m.n;
+  }
+  return a.mean();
+}
+
+/// The signed permutation of a sensor's axes that best explains how its direction turned.
+struct AxesFit {
+  int best = 0;            ///< index into io::rightHandedPermutations() (0: as read)
+  double as_read = 0;      ///< directionError as read [rad]
+  double best_error = 0;   ///< and through the best permutation [rad]
+  bool undecided = false;  ///< two axis orders explain the turning about equally well
+  bool found() const { return best != 0; }
+};
+
+/// A permutation is named only when it explains the motion clearly: under half the error as
+/// read, a mean error below 8 deg, the axes as read off by more than 1.5 deg and 15 % of the
+/// segments' mean turn, and no
+/// other order within 1.5 times its error (a turn about one axis leaves the others open: then
+/// the fit is undecided, and a longer window is looked at).
+AxesFit fitAxes(const std::vector<Quaternion<double>>& back, const std::vector<V>& dir,
+                const std::vector<Segment>& segs) {
+  const auto& perms = io::rightHandedPermutations();
+  AxesFit f;
+  f.as_read = directionError(back, dir, segs, perms[0]);
+  f.best_error = f.as_read;
+  if (!std::isfinite(f.as_read)) return f;
+  double best = f.as_read, second = 1e300;
+  int best_i = 0;
+  for (std::size_t i = 1; i < perms.size(); ++i) {
+    const double e = directionError(back, dir, segs, perms[i]);
+    if (e < best) {
+      second = best;
+      best = e;
+      best_i = static_cast<int>(i);
+    } else if (e < second) {
+      second = e;
     }
   }
-  return n > 0 ? sum / n : std::nan("");
+  // The mean turn of the segments by the gyro: a wrong order's error grows with it.
+  double turn = 0;
+  for (const auto& q : back) turn += 2 * std::acos(std::min(1.0, std::abs(q.w)));
+  turn /= static_cast<double>(back.size());
+  const double deg = kPi<double> / 180;
+  const bool clear =
+      best < 0.5 * f.as_read && best < 8 * deg && f.as_read > std::max(1.5 * deg, 0.15 * turn);
+  f.undecided = second < 1.5 * best && (best_i != 0 ? clear : second < 8 * deg);
+  if (best_i != 0 && clear && !f.undecided) {
+    f.best = best_i;
+    f.best_error = best;
+  }
+  return f;
 }
+
 }  // namespace
 
 bool magUnitIsAny(const io::InputUnits& units, const SensorCalibration<double>& cal) {
@@ -64,13 +148,14 @@ bool magUnitIsAny(const io::InputUnits& units, const SensorCalibration<double>& 
 }
 
 UnitCheckResult checkUnits(const std::vector<io::ImuSample>& window, const FuseOptions& o,
-                           bool has_mag) {
+                           bool has_mag, bool motion_only) {
   UnitCheckInput ci;
   ci.samples = &window;
   ci.units = o.input.units;
   ci.calibration = &o.calibration;
   ci.has_mag = has_mag && !o.ignore_mag;
   ci.time_used = o.rate_hz <= 0;
+  ci.motion_only = motion_only;
   return checkUnits(ci);
 }
 
@@ -275,6 +360,65 @@ void checkGyroscopeByRotation(const UnitCheckInput& in, const SensorCalibration<
   }
 }
 
+/// The axes flag that gives `sensor` the mounting `total` (its axes in the body frame), as the
+/// message says it: the flag alone, or, past a mounting already given, what it would have to be.
+std::string axesAdvice(const char* flag, const Mat3<double>& total, const Mat3<double>& given,
+                       bool has_mount) {
+  const std::string name = io::describeAxes(total);
+  if (!has_mount || given.isIdentity(1e-12)) return std::string(": add ") + flag + " " + name;
+  return std::string(": its axes would be ") + name + " of the body's, not " +
+         io::describeAxes(given) + " as the mounting given (" + flag + ", --axes) makes them";
+}
+
+/// The accelerometer's and magnetometer's axes against the gyroscope's: the signed permutation
+/// that explains how each direction turned with the gyro rates scaled by `c`. A permutation found
+/// is applied to the directions (so that the gyro's scale is judged on them); true if one was.
+bool checkAxes(const UnitCheckInput& in, const Readings& d, std::vector<V>& acc_dir,
+               std::vector<V>& mag_dir, const std::vector<Segment>& segs, double c,
+               UnitCheckResult& r) {
+  const auto back = segmentRotations(*in.samples, d.gyr, segs, c);
+  const AxesFit fa = fitAxes(back, acc_dir, segs);
+  const AxesFit fm = mag_dir.empty() ? AxesFit{} : fitAxes(back, mag_dir, segs);
+  r.axes_undecided = fa.undecided || fm.undecided;
+  if (!fa.found() && !fm.found()) return false;
+  const auto& perms = io::rightHandedPermutations();
+  const SensorCalibration<double> none;
+  const SensorCalibration<double>& cal = in.calibration ? *in.calibration : none;
+  const double deg = 180 / kPi<double>;
+  const auto off = [&](const AxesFit& f) {
+    return fmt(" (its direction off by %.2g deg on average that way, %.3g deg as read)",
+               f.best_error * deg, f.as_read * deg);
+  };
+  if (fa.found() && fm.found() && fa.best == fm.best) {
+    // Both turn the same wrong way: the gyroscope is the odd one. With the accelerometer's axes
+    // as the body's, the gyroscope's are P^T of them.
+    const Mat3<double>& p = perms[static_cast<std::size_t>(fa.best)];
+    r.gyr_axes = io::describeAxes(p.transpose() * cal.gyr_mount);
+    r.problems.push_back(
+        "gyroscope: the accelerometer and the magnetometer both turn as if their axes were " +
+        io::axesName(p) + " of the gyroscope's" + off(fm) +
+        axesAdvice("--gyr-axes", p.transpose() * cal.gyr_mount, cal.gyr_mount, cal.has_mount));
+  } else {
+    const auto report = [&](const AxesFit& f, const char* sensor, const char* flag,
+                            const Mat3<double>& given, std::string& axes) {
+      if (!f.found()) return;
+      const Mat3<double>& p = perms[static_cast<std::size_t>(f.best)];
+      axes = io::describeAxes(p * given);
+      r.problems.push_back(std::string(sensor) + ": it turns as if its axes were " +
+                           io::axesName(p) + " of the gyroscope's" + off(f) +
+                           axesAdvice(flag, p * given, given, cal.has_mount));
+    };
+    report(fa, "accelerometer", "--acc-axes", cal.acc_mount, r.acc_axes);
+    report(fm, "magnetometer", "--mag-axes", cal.mag_mount, r.mag_axes);
+  }
+  for (auto* dirs : {&acc_dir, &mag_dir}) {
+    const AxesFit& f = dirs == &acc_dir ? fa : fm;
+    if (f.found())
+      for (auto& v : *dirs) v = perms[static_cast<std::size_t>(f.best)] * v;
+  }
+  return true;
+}
+
 /// Too still to judge by rotation: only a rate no gyro has at rest is flagged.
 void checkGyroscopeAtRest(const UnitCheckInput& in, const SensorCalibration<double>& cal,
                           const Readings& d, const std::vector<V>& acc_dir,
@@ -347,8 +491,10 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
   const double g = kStandardGravity<double>;
   const bool acc_directions_ok = acc_ok || (r.acc_norm * g >= 3.0 && r.acc_norm * g <= 30.0) ||
                                  (r.acc_norm / g >= 3.0 && r.acc_norm / g <= 30.0);
-  if (!acc_directions_ok || !(time_scale > 0) || (s.back().t - s.front().t) * time_scale < 0.5)
+  if (!acc_directions_ok || !(time_scale > 0) || (s.back().t - s.front().t) * time_scale < 0.5) {
+    if (in.motion_only) r.problems.clear();
     return r;
+  }
   std::vector<io::ImuSample> rescaled;
   UnitCheckInput timed = in;
   if (time_scale != 1.0) {
@@ -364,10 +510,24 @@ UnitCheckResult checkUnits(const UnitCheckInput& in) {
   }
   const std::vector<Segment> segs = rotationSegments(*timed.samples, acc_dir, mag_dir);
   r.rotation_segments = static_cast<int>(segs.size());
-  if (segs.size() >= 5)
+  if (in.motion_only) r.problems.clear();  // the first window's checks say those
+  if (segs.size() >= kMinRotationSegments) {
+    // The axes first, so that a magnetometer mounted another way does not pass for a gyro scale;
+    // a gyro scale found (deg/s read as rad/s) is then used to look at the axes once more.
+    const std::vector<V> acc_read = acc_dir, mag_read = mag_dir;
+    const bool axes = checkAxes(timed, d, acc_dir, mag_dir, segs, 1.0, r);
+    const std::size_t gyr_flagged = r.problems.size();
     checkGyroscopeByRotation(timed, cal, d, acc_dir, mag_dir, segs, r);
-  else
+    if (!axes && gyr_flagged < r.problems.size()) {  // the gyro's scale was wrong
+      acc_dir = acc_read;
+      mag_dir = mag_read;
+      const bool undecided = r.axes_undecided;
+      checkAxes(timed, d, acc_dir, mag_dir, segs, r.gyr_scale_fit, r);
+      r.axes_undecided = r.axes_undecided || undecided;
+    }
+  } else if (!in.motion_only) {
     checkGyroscopeAtRest(timed, cal, d, acc_dir, mag_dir, r);
+  }
   return r;
 }
 

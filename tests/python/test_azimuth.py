@@ -192,6 +192,30 @@ def test_calibration_file_round_trip_with_the_command_line(tmp_path):
         azimuth.Calibration.load(str(bad))
 
 
+def test_mounting_the_same_as_the_command_line(tmp_path):
+    # azimuth.axes follows --mag-axes: body x = sensor y, body y = sensor x, body z = -sensor z.
+    r = azimuth.axes("y,x,-z")
+    assert np.array_equal(r @ np.array([1.0, 2.0, 3.0]), [2.0, 1.0, -3.0])
+    assert np.allclose(azimuth.axes("rpy_deg:0,0,90"), azimuth.axes("-y,x,z"), atol=1e-12)
+    with pytest.raises(ValueError, match="mirror image"):
+        azimuth.axes("y,x,z")
+    # A file written by `calibrate mount` and one by Calibration.with_mounting apply alike, and as
+    # fuse applies them (after the model).
+    cli_file = tmp_path / "mount.json"
+    subprocess.run([CLI, "calibrate", "mount", "--mag-axes", "y,x,-z", "-o", str(cli_file)],
+                   check=True, capture_output=True)
+    from_cli = azimuth.Calibration.load(str(cli_file))
+    ours = azimuth.Calibration().with_mounting(mag="y,x,-z")
+    assert ours.document["mounting"]["magnetometer"] == "y,x,-z"
+    raw = np.array([[1.0, 2.0, 3.0], [-4.0, 5.0, 6.5]])
+    for cal in (from_cli, ours):
+        gyr, _, mag = cal.apply(gyr=raw, mag=raw)
+        assert np.array_equal(gyr, raw)
+        assert np.array_equal(mag, raw[:, [1, 0, 2]] * [1, 1, -1])
+    with pytest.raises(ValueError, match="mirror image"):
+        azimuth.Calibration().with_mounting(mag="x,y,-z")
+
+
 def test_errors_the_broad_way():
     q_ref = np.tile([1.0, 0, 0, 0], (3, 1))
     h = np.radians(10)

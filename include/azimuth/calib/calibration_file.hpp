@@ -22,6 +22,9 @@ std::string readTextOrEmpty(const std::string& path);
 std::string withMagnetometer(const std::string& doc, const MagCalibration& c);
 std::string withAccelerometer(const std::string& doc, const AccelCalibration& c);
 std::string withGyroscope(const std::string& doc, const GyroCalibration& c);
+/// Sets the "mounting" section from `c`'s (has_mount): each sensor's axes in the body frame, as
+/// --axes takes them ("y,x,-z", or "q:w,x,y,z" to every digit), applied after its model.
+std::string withMounting(const std::string& doc, const SensorCalibration<double>& c);
 
 /// Parses and validates a calibration file into the models that `fuse` applies.
 SensorCalibration<double> loadCalibration(const std::string& path);
@@ -37,6 +40,7 @@ enum class ExportFormat {
 ExportFormat exportFormatFromName(const std::string& name);
 /// The calibration in `format`: every model as out = M raw + o (column vectors), and, where the
 /// format holds it, the same model as out = M (raw - h), h = -M^-1 o. `source` names the file.
+/// A mounting is folded into the models (R M and R o; M = R, o = 0 for a sensor without one).
 std::string exportCalibration(const SensorCalibration<double>& c, ExportFormat format,
                               const std::string& source);
 

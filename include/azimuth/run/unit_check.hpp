@@ -4,6 +4,8 @@
 // column in ms read as s, raw readings without a calibration or calibrated ones with one) shows
 // in the data: |acc| at rest is g, |mag| is the Earth's 20-65 uT, the gyro integrates to the
 // rotation that the acc and mag directions show, and the sample period is between 50 us and 1 s.
+// The same turning shows a sensor whose axes are not the gyroscope's (a magnetometer with x and y
+// swapped and z inverted): the signed permutation that explains it is named with the flag to add.
 #pragma once
 
 #include <string>
@@ -21,6 +23,9 @@ struct UnitCheckInput {
   const SensorCalibration<double>* calibration = nullptr;  ///< applied before fusing, if any
   bool has_mag = false;
   bool time_used = true;  ///< false when --rate gives dt (the time column is not used)
+  /// Only what the turning shows (the axes, the gyro's scale): a later window of a recording
+  /// that began at rest, its other checks made on the first one.
+  bool motion_only = false;
 };
 
 struct UnitCheckResult {
@@ -33,9 +38,18 @@ struct UnitCheckResult {
   /// 0.2 s segments turned enough to judge (0: the window was too still).
   double gyr_scale_fit = 1;
   int rotation_segments = 0;
+  /// The mounting (io::describeAxes) that explains each sensor's motion when the one given does
+  /// not; empty when it does or the window did not turn enough to tell.
+  std::string gyr_axes, acc_axes, mag_axes;
+  /// The window turned about too few axes to tell two axis orders of a sensor apart.
+  bool axes_undecided = false;
 };
 
 UnitCheckResult checkUnits(const UnitCheckInput& in);
+/// The rotation-based checks need this many 0.2 s segments that turned by 3 deg or more.
+constexpr int kMinRotationSegments = 5;
+/// A file that starts at rest is searched this far [s] for a window that turns.
+constexpr double kMotionSearchS = 300.0;
 /// How long the window lasts [s], its stamps (read in `stated`) taken in the unit that gives them
 /// a plausible rate, as the unit check suggests it: the window is filled to a span in seconds
 /// even when the time unit is wrong, so that the gyroscope is judged in the same attempt.
@@ -43,7 +57,7 @@ double windowSpan(const std::vector<io::ImuSample>& window, io::TimeUnit stated)
 /// checkUnits on the first samples of a recording read and fused with `o` (its units,
 /// calibration and rate; the magnetometer only when `has_mag` and not 6D).
 UnitCheckResult checkUnits(const std::vector<io::ImuSample>& window, const FuseOptions& o,
-                           bool has_mag);
+                           bool has_mag, bool motion_only = false);
 /// The error for a mismatch: "SOURCE: the first N rows do not fit ...", one line per problem.
 std::string mismatchMessage(const std::string& source, std::size_t rows, const UnitCheckResult& r);
 /// The magnetometer's unit is unknown: MagUnit::kAny, or a calibration written in unit "any".

@@ -89,12 +89,23 @@ struct SensorCalibration {
   /// the field's strength: |h| = 1 in Earth-field units); only directions and ratios are
   /// meaningful.
   bool mag_unit_any = false;
+  /// Mounting: how each sensor's axes lie in the body frame, v_b = R_bs v_s (R_bs a rotation),
+  /// applied after the models, which are fitted in the sensor's own axes. Only when has_mount;
+  /// identity otherwise. A signed permutation (--mag-axes y,x,-z) moves the numbers exactly.
+  bool has_mount = false;
+  Mat3<T> gyr_mount = Mat3<T>::Identity(), acc_mount = Mat3<T>::Identity(),
+          mag_mount = Mat3<T>::Identity();
 
-  /// Applies the models present (NaN components stay NaN).
+  /// Applies the models present, then the mounting (NaN components stay NaN).
   void apply(Vec3<T>& gyr_b, Vec3<T>& acc_b, Vec3<T>& mag_b) const {
     if (has_gyr) gyr_b = gyr.apply(gyr_b);
     if (has_acc) acc_b = acc.apply(acc_b);
     if (has_mag) mag_b = mag.apply(mag_b);
+    if (has_mount) {
+      gyr_b = gyr_mount * gyr_b;
+      acc_b = acc_mount * acc_b;
+      mag_b = mag_mount * mag_b;
+    }
   }
 };
 

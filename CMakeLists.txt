@@ -145,13 +145,14 @@ azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp src/run
 azimuth_host_library(sim SOURCES src/sim/simulator.cpp src/sim/zoo.cpp PUBLIC azimuth_core azimuth_io)
 # azimuth::calib — calibration fits (magnetometer, accelerometer, gyroscope) and the JSON file.
 azimuth_host_library(calib SOURCES src/calib/fits.cpp src/calib/calibration_file.cpp
-  src/calib/session_csv.cpp
+  src/calib/session_csv.cpp src/calib/allan.cpp
   PUBLIC azimuth_core azimuth_io PRIVATE nlohmann_json::nlohmann_json)
 
 # azimuth::eval — orientation error metrics (BROAD recipe), scoring, reports and SVG plots.
 find_package(Threads REQUIRED)
 azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/eval/report.cpp src/eval/ablation.cpp
-  src/eval/plot.cpp src/eval/html.cpp PUBLIC azimuth_core azimuth_run
+  src/eval/plot.cpp src/eval/html.cpp src/eval/noise_page.cpp PUBLIC azimuth_core azimuth_run
+  azimuth_calib
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 azimuth_embed(azimuth_eval kReportCss src/eval/report.css)
 

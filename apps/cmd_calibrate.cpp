@@ -7,6 +7,7 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/calib/session_csv.hpp"
+#include "azimuth/eval/noise_page.hpp"
 #include "azimuth/io/axes.hpp"
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/imu_csv.hpp"
@@ -33,7 +34,8 @@ struct CalibArgs {
   double dip_deg = std::nan(""), field_uT = 0;
   std::size_t min_samples = 100;
   AxesArgs mount;                            ///< calibrate mount
-  std::string calibration, time_unit = "s";  ///< calibrate apply
+  std::string calibration, time_unit = "s";  ///< calibrate apply and noise
+  std::string page;                          ///< calibrate noise --page
 };
 
 // The magnetometer calibration's output unit: uT needs the field's strength (given, or the World
@@ -196,8 +198,9 @@ int runCalibrateExport(const CalibArgs& a, bool out_given) {
   namespace cb = azimuth::calib;
   if (!a.live.empty()) throw std::invalid_argument("calibrate export reads a file, not --live");
   const auto cal = cb::loadCalibration(a.session);
+  const auto noise = cb::noiseParameters(cb::readTextOrEmpty(a.session), a.session);
   const std::string text =
-      cb::exportCalibration(cal, cb::exportFormatFromName(a.format), a.session);
+      cb::exportCalibration(cal, cb::exportFormatFromName(a.format), a.session, noise);
   if (!out_given) {
     std::fwrite(text.data(), 1, text.size(), stdout);
     return 0;
@@ -234,6 +237,18 @@ int runCalibrateMount(const CalibArgs& a) {
   return 0;
 }
 
+/// How apply and noise read a recording: --columns and --time-unit; the reference not read.
+azimuth::io::ImuCsvOptions recordingOptions(const CalibArgs& a) {
+  namespace io = azimuth::io;
+  io::ImuCsvOptions o;
+  o.read_reference = false;
+  o.units.time = io::parseTimeUnit(a.time_unit);
+  io::ColumnsOption columns = io::parseColumnsOption(a.columns, true);
+  o.columns = std::move(columns.map);
+  o.header = std::move(columns.order);
+  return o;
+}
+
 // calibrate apply RAW.csv --calibration CAL.json [-o OUT.csv]: raw readings to SI, to stdout
 // unless -o is given, in the layout fuse reads (t_s, gyr_*, acc_*, mag_*).
 int runCalibrateApply(const CalibArgs& a, bool out_given) {
@@ -244,13 +259,7 @@ int runCalibrateApply(const CalibArgs& a, bool out_given) {
   const auto cal = azimuth::calib::loadCalibration(a.calibration);
   const std::string out_path = out_given ? a.out : "-";
   io::refuseSameFile({a.session, a.calibration}, out_path);
-  io::ImuCsvOptions in_opt;
-  in_opt.read_reference = false;
-  in_opt.units.time = io::parseTimeUnit(a.time_unit);
-  io::ColumnsOption columns = io::parseColumnsOption(a.columns, true);
-  in_opt.columns = std::move(columns.map);
-  in_opt.header = std::move(columns.order);
-  io::ImuCsvReader in(a.session, in_opt);
+  io::ImuCsvReader in(a.session, recordingOptions(a));
   io::CsvWriter out(out_path);
   std::vector<std::string> header = {"t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z"};
   const bool mag = in.hasMag();
@@ -280,6 +289,57 @@ int runCalibrateApply(const CalibArgs& a, bool out_given) {
       mag ? what(cal.has_mag, "magnetometer", cal.mag_unit_any ? "Earth-field units" : "uT").c_str()
           : "",
       cal.has_mount ? "; the mounting applied" : "", out_path == "-" ? "stdout" : out_path.c_str());
+  return 0;
+}
+
+/// A recording's samples through `cal` (raw -> SI), its columns and time unit from the options.
+std::vector<azimuth::io::ImuSample> readCalibrated(const CalibArgs& a,
+                                                   const azimuth::SensorCalibration<double>& cal,
+                                                   bool& has_mag) {
+  namespace io = azimuth::io;
+  io::ImuCsvReader in(a.session, recordingOptions(a));
+  std::vector<io::ImuSample> out;
+  io::ImuSample s;
+  while (in.next(s)) {
+    cal.apply(s.gyr_b, s.acc_b, s.mag_b);
+    out.push_back(s);
+  }
+  has_mag = in.hasMag();
+  return out;
+}
+
+// calibrate noise REST.csv [--calibration CAL.json] [-o CAL.json] [--page noise.html].
+int runCalibrateNoise(const CalibArgs& a) {
+  namespace cb = azimuth::calib;
+  const azimuth::SensorCalibration<double> cal = a.calibration.empty()
+                                                     ? azimuth::SensorCalibration<double>()
+                                                     : cb::loadCalibration(a.calibration);
+  bool has_mag = false;
+  const auto samples = readCalibrated(a, cal, has_mag);
+  const auto nc = cb::calibrateNoise(samples, has_mag);
+  std::printf("noise: %ld samples at %.5g Hz over %.1f s at rest%s\n", nc.samples, nc.rate_hz,
+              nc.duration_s,
+              a.calibration.empty() ? "" : (" (through " + a.calibration + ")").c_str());
+  std::printf("  sensor axis  N (white density)  B (bias instability)  K (rate random walk)\n");
+  for (const auto& x : nc.axes) {
+    const char* u = x.sensor == "gyr" ? "rad/s" : x.sensor == "acc" ? "m/s^2" : "unit";
+    std::printf("  %-6s %-4c %10.4g %s/sqrt(Hz) %10.4g %s %10.4g %s/sqrt(s)\n", x.sensor.c_str(),
+                'x' + x.axis, x.fit.white, u, x.fit.instability, u, x.fit.rate_random_walk, u);
+  }
+  std::printf("the default filter's parameters for this sensor:");
+  for (const auto& [k, v] : nc.filter_params) std::printf(" %s=%.4g", k.c_str(), v);
+  if (nc.filter_params.size() < 4)
+    std::printf(" (no rate random walk shows in %.0f s: bias_drift_deg keeps its default)",
+                nc.duration_s);
+  std::printf("\n");
+  const std::string doc = cb::withNoise(cb::readTextOrEmpty(a.out), nc);
+  cb::parseCalibration(doc, a.out);
+  azimuth::io::writeFileAtomic(a.out, doc);
+  std::printf("wrote %s (fuse --calibration %s uses them)\n", a.out.c_str(), a.out.c_str());
+  if (!a.page.empty()) {
+    azimuth::io::writeFileAtomic(a.page, azimuth::eval::noisePage(nc, a.session));
+    std::printf("wrote %s\n", a.page.c_str());
+  }
   return 0;
 }
 
@@ -338,18 +398,22 @@ Command addCalibrate(CLI::App& app) {
   // ---- calibrate ----
   auto* calc = app.add_subcommand("calibrate", "fit sensor calibrations from a session recording");
   calc->add_option("SENSOR", ca.sensor,
-                   "mag, accel or gyro (fit), mount (record how the sensors' axes lie, "
+                   "mag, accel or gyro (fit), noise (Allan deviation of a recording at rest: the "
+                   "filter's noise parameters), mount (record how the sensors' axes lie, "
                    "--axes / --mag-axes ...), apply (raw readings to SI with --calibration), or "
                    "export (write a calibration file for firmware or other tools)")
       ->required()
-      ->check(CLI::IsMember({"mag", "accel", "gyro", "mount", "apply", "export"}));
+      ->check(CLI::IsMember({"mag", "accel", "gyro", "noise", "mount", "apply", "export"}));
   calc->add_option(
       "SESSION", ca.session,
       "session CSV (layouts in docs/calibration.md); for export, the calibration JSON; for "
       "apply, the raw recording");
   calc->add_option("--calibration", ca.calibration,
-                   "apply: the calibration JSON whose models (and mounting) to apply");
-  calc->add_option("--time-unit", ca.time_unit, "apply: unit of the time column (written as t_s)")
+                   "apply and noise: the calibration JSON whose models (and mounting) to apply "
+                   "to the raw readings");
+  calc->add_option("--page", ca.page, "noise: an HTML page of the Allan deviations and the fits");
+  calc->add_option("--time-unit", ca.time_unit,
+                   "apply and noise: unit of the time column (written as t_s)")
       ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
       ->capture_default_str();
   calc->add_option("--format", ca.format,
@@ -403,6 +467,7 @@ Command addCalibrate(CLI::App& app) {
                                           "SOURCE)");
             if (a.sensor == "export") return runCalibrateExport(a, calc->count("--output") > 0);
             if (a.sensor == "apply") return runCalibrateApply(a, calc->count("--output") > 0);
+            if (a.sensor == "noise") return runCalibrateNoise(a);
             return runCalibrate(a);
           }};
 }

@@ -1,5 +1,7 @@
 // azimuth fuse: a recording through a filter (and the options stream shares).
+#include <algorithm>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <stdexcept>
 
@@ -12,6 +14,48 @@
 
 namespace azimuth_cli {
 
+/// The noise parameters of a calibration file (calibrate noise): with --use-noise, set for the
+/// filters that have them, each unless --param gives it; without it, only said to be there (on the
+/// zoo they did not help: docs/calibration.md).
+void addNoiseParameters(const std::string& file, const std::string& filter, bool use,
+                        std::map<std::string, double>& overrides) {
+  const auto noise = azimuth::calib::noiseParameters(azimuth::calib::readTextOrEmpty(file), file);
+  if (noise.empty()) {
+    if (use)
+      throw std::invalid_argument("--use-noise: " + file +
+                                  " has no noise section (azimuth calibrate noise REST.csv -o " +
+                                  file + ")");
+    return;
+  }
+  if (!use) {
+    std::fprintf(stderr,
+                 "fuse: %s holds the sensor's measured noise (calibrate noise); --use-noise "
+                 "makes it %s's parameters\n",
+                 file.c_str(), filter.c_str());
+    return;
+  }
+  const auto info = azimuth::run::filterInfo(filter);
+  std::string used, kept;
+  char b[64];
+  for (const auto& [k, v] : noise) {
+    const bool has = std::any_of(info.params.begin(), info.params.end(),
+                                 [&](const auto& p) { return p.name == k; });
+    if (!has) continue;
+    if (overrides.count(k)) {
+      kept += " " + k;
+      continue;
+    }
+    overrides[k] = v;
+    std::snprintf(b, sizeof(b), " %s=%.4g", k.c_str(), v);
+    used += b;
+  }
+  if (used.empty() && kept.empty())
+    throw std::invalid_argument("--use-noise: " + file + "'s noise parameters are qkf's; " +
+                                filter + " has none of them");
+  std::fprintf(stderr, "fuse: noise parameters from %s:%s%s%s\n", file.c_str(), used.c_str(),
+               kept.empty() ? "" : "; --param given for", kept.c_str());
+}
+
 /// Filter, units, columns, calibration and true north from the options fuse and stream share.
 /// A --columns list without '=' names the columns of an input without a header line in order.
 PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order) {
@@ -19,7 +63,13 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   PreparedFuse pf;
   std::vector<std::string> params = a.params;
   pf.name = splitFilterSpec(a.filter, params);
-  pf.filter = azimuth::run::makeFilter(pf.name, azimuth::run::parseParamList(params));
+  auto overrides = azimuth::run::parseParamList(params);
+  if (a.use_noise && a.calibration.empty())
+    throw std::invalid_argument(
+        "--use-noise: give --calibration FILE with a noise section "
+        "(azimuth calibrate noise REST.csv -o FILE)");
+  if (!a.calibration.empty()) addNoiseParameters(a.calibration, pf.name, a.use_noise, overrides);
+  pf.filter = azimuth::run::makeFilter(pf.name, overrides);
   azimuth::run::FuseOptions& opt = pf.opt;
   opt.input.units.gyr = io::parseGyrUnit(a.gyr_unit);
   opt.input.units.acc = io::parseAccUnit(a.acc_unit);
@@ -153,6 +203,9 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_flag("--6d", a.six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
   c->add_option("--calibration", a.calibration,
                 "calibration JSON (azimuth calibrate): the columns hold raw readings [LSB]");
+  c->add_flag("--use-noise", a.use_noise,
+              "the calibration's measured noise (calibrate noise) as the filter's noise "
+              "parameters (--param still wins)");
   c->add_option("--gyr-unit", a.gyr_unit, "unit of the gyro columns")
       ->check(CLI::IsMember({"rad/s", "deg/s"}))
       ->capture_default_str();

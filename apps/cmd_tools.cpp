@@ -1,8 +1,10 @@
 // azimuth simulate, azimuth paper and azimuth filters.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
+#include "azimuth/io/imu_csv.hpp"
 #include "azimuth/paper/paper.hpp"
 #include "azimuth/paper/values.hpp"
 #include "azimuth/sim/simulator.hpp"
@@ -17,7 +19,25 @@ struct SimulateArgs {
   unsigned seed = 1;
   double duration = 0;
   int zoo_count = azimuth::sim::kZooMembers;
+  int member = 1;
 };
+int simulateZooRest(const SimulateArgs& a) {
+  const auto members = azimuth::sim::zooMembers(a.seed, std::max(a.zoo_count, a.member));
+  const auto m = azimuth::sim::atRest(members[static_cast<std::size_t>(a.member - 1)],
+                                      a.duration > 0 ? a.duration : 600.0);
+  const auto rows = azimuth::sim::simulateZooMember(m);
+  azimuth::io::ReferenceCsvWriter w(a.raw_out, {9, 10});
+  for (const auto& r : rows) w.row(r.t, r.gyr, r.acc, r.mag, r.q_nb, r.movement);
+  w.close();
+  std::fprintf(stderr,
+               "simulate: %s at rest, %zu samples at %g Hz (%g s) -> %s; its noise densities: gyro "
+               "%.4g deg/s/sqrt(Hz), acc %.4g m/s^2/sqrt(Hz), mag %.4g uT/sqrt(Hz); bias drift "
+               "%.4g deg/s/sqrt(s); magnetometer in %s\n",
+               m.name.c_str(), rows.size(), m.rate_hz, m.duration_s, a.raw_out.c_str(),
+               m.gyr_noise_dps, m.acc_noise, m.mag_noise_uT, m.bias_drift_dps, m.mag_unit.c_str());
+  return 0;
+}
+
 struct FiltersArgs {
   bool markdown = false, status = false, c_header = false;
   std::string name;
@@ -30,7 +50,9 @@ Command addSimulate(CLI::App& app) {
   for (const auto& [n, d] : azimuth::sim::scenarioList()) scen_help += "\n  " + n + ": " + d;
   scen_help +=
       "\n  zoo: the sensor zoo, -o names a directory: one recording per simulated sensor and "
-      "motion (BROAD layout, score with azimuth eval --data DIR) and zoo.csv";
+      "motion (BROAD layout, score with azimuth eval --data DIR) and zoo.csv"
+      "\n  zoo-rest: zoo member --member N's sensor lying still for --duration s (600 by default; "
+      "BROAD layout, the member's units): a recording for azimuth calibrate noise";
   auto* simc =
       app.add_subcommand("simulate", "simulate sensors and platform: raw readings and truth");
   simc->add_option("SCENARIO", a->scenario, scen_help)->required();
@@ -44,6 +66,9 @@ Command addSimulate(CLI::App& app) {
   simc->add_option("--count", a->zoo_count, "zoo: number of members")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  simc->add_option("--member", a->member, "zoo-rest: the zoo member (1-based, of --count)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   simc->footer(scen_help);
   return {simc, [a] {
             if (a->scenario == "zoo") {
@@ -52,6 +77,7 @@ Command addSimulate(CLI::App& app) {
                            a->raw_out.c_str());
               return 0;
             }
+            if (a->scenario == "zoo-rest") return simulateZooRest(*a);
             auto s = azimuth::paper::sensors();
             s.seed = a->seed;
             const auto sc = azimuth::sim::runScenario(a->scenario, s, {}, a->duration);

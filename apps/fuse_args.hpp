@@ -24,6 +24,7 @@ struct FuseArgs {
   std::string gyr_unit = "rad/s", acc_unit = "m/s2", mag_unit = "uT", time_unit = "s";
   double rate = 0, declination_deg = std::nan("");
   bool six_d = false, no_unit_check = false;
+  bool use_noise = false;  ///< --use-noise: the calibration's measured noise as qkf's parameters
   int digits = 9;
   Place place;
 };

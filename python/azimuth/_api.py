@@ -227,6 +227,13 @@ class Calibration:
                     if k in ("gyroscope", "accelerometer", "magnetometer")})
         return Calibration(doc)
 
+    def noise_parameters(self) -> dict[str, float]:
+        """The sensor's measured noise (`azimuth calibrate noise`) as the default filter's
+        parameters, {} without a noise section: ``azimuth.Filter("qkf", **cal.noise_parameters())``
+        uses them, as ``fuse --use-noise`` does."""
+        noise = self.document.get("noise", {})
+        return {str(k): float(v) for k, v in noise.get("parameters", {}).items()}
+
     def with_mounting(self, axes: str = "", gyr: str = "", acc: str = "",
                       mag: str = "") -> "Calibration":
         """A copy with the mounting section `azimuth calibrate mount` writes: `axes` the part's

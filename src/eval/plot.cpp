@@ -48,7 +48,50 @@ void openSvg(std::ostringstream& o, double width, double height, const std::stri
 }
 }  // namespace
 
-std::string toSvg(const LineChart& c) {
+namespace {
+/// The chart's series with a log axis taken as log10 of its values (a value <= 0 leaves a gap).
+LineChart logTransformed(const LineChart& in) {
+  LineChart c = in;
+  const auto lg = [](std::vector<double>& v) {
+    for (double& x : v) x = x > 0 ? std::log10(x) : std::nan("");
+  };
+  for (auto& s : c.series) {
+    if (in.log_x) lg(s.x);
+    if (in.log_y) lg(s.y);
+  }
+  return c;
+}
+
+/// Grid lines with their labels (powers of ten on a log axis), the frame and the axis labels.
+void drawAxes(std::ostringstream& o, const LineChart& c, const Frame& f, double x0, double x1,
+              double y0, double y1) {
+  const double pw = c.width - f.l - f.r, ph = c.height - f.t - f.b;
+  auto X = [&](double x) { return f.l + (x - x0) / (x1 - x0) * pw; };
+  auto Y = [&](double y) { return f.t + (1 - (y - y0) / (y1 - y0)) * ph; };
+  const auto label = [](double v, bool log) { return log ? num(std::pow(10.0, v)) : num(v); };
+  const double xs =
+      c.log_x ? std::max(1.0, std::round(tickStep(x1 - x0, 8))) : tickStep(x1 - x0, 8);
+  const double ys =
+      c.log_y ? std::max(1.0, std::round(tickStep(y1 - y0, 6))) : tickStep(y1 - y0, 6);
+  for (double v = std::ceil(x0 / xs) * xs; v <= x1 + 1e-9; v += xs)
+    o << "<line x1='" << X(v) << "' y1='" << f.t << "' x2='" << X(v) << "' y2='" << f.t + ph
+      << "' stroke='#eee'/><text x='" << X(v) << "' y='" << f.t + ph + 15
+      << "' text-anchor='middle'>" << label(v, c.log_x) << "</text>\n";
+  for (double v = std::ceil(y0 / ys) * ys; v <= y1 + 1e-9; v += ys)
+    o << "<line x1='" << f.l << "' y1='" << Y(v) << "' x2='" << f.l + pw << "' y2='" << Y(v)
+      << "' stroke='#eee'/><text x='" << f.l - 5 << "' y='" << Y(v) + 4 << "' text-anchor='end'>"
+      << label(v, c.log_y) << "</text>\n";
+  o << "<rect x='" << f.l << "' y='" << f.t << "' width='" << pw << "' height='" << ph
+    << "' fill='none' stroke='#444'/>\n";
+  o << "<text x='" << f.l + pw / 2 << "' y='" << c.height - 12 << "' text-anchor='middle'>"
+    << esc(c.x_label) << "</text>\n";
+  o << "<text transform='translate(16," << f.t + ph / 2 << ") rotate(-90)' text-anchor='middle'>"
+    << esc(c.y_label) << "</text>\n";
+}
+}  // namespace
+
+std::string toSvg(const LineChart& chart) {
+  const LineChart c = chart.log_x || chart.log_y ? logTransformed(chart) : chart;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const auto& s : c.series)
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
@@ -70,21 +113,7 @@ std::string toSvg(const LineChart& c) {
   auto Y = [&](double y) { return f.t + (1 - (y - y0) / (y1 - y0)) * ph; };
   std::ostringstream o;
   openSvg(o, c.width, c.height, c.title);
-  const double xs = tickStep(x1 - x0, 8), ys = tickStep(y1 - y0, 6);
-  for (double v = std::ceil(x0 / xs) * xs; v <= x1 + 1e-9; v += xs)
-    o << "<line x1='" << X(v) << "' y1='" << f.t << "' x2='" << X(v) << "' y2='" << f.t + ph
-      << "' stroke='#eee'/><text x='" << X(v) << "' y='" << f.t + ph + 15
-      << "' text-anchor='middle'>" << num(v) << "</text>\n";
-  for (double v = std::ceil(y0 / ys) * ys; v <= y1 + 1e-9; v += ys)
-    o << "<line x1='" << f.l << "' y1='" << Y(v) << "' x2='" << f.l + pw << "' y2='" << Y(v)
-      << "' stroke='#eee'/><text x='" << f.l - 5 << "' y='" << Y(v) + 4 << "' text-anchor='end'>"
-      << num(v) << "</text>\n";
-  o << "<rect x='" << f.l << "' y='" << f.t << "' width='" << pw << "' height='" << ph
-    << "' fill='none' stroke='#444'/>\n";
-  o << "<text x='" << f.l + pw / 2 << "' y='" << c.height - 12 << "' text-anchor='middle'>"
-    << esc(c.x_label) << "</text>\n";
-  o << "<text transform='translate(16," << f.t + ph / 2 << ") rotate(-90)' text-anchor='middle'>"
-    << esc(c.y_label) << "</text>\n";
+  drawAxes(o, c, f, x0, x1, y0, y1);
   for (size_t k = 0; k < c.series.size(); ++k) {
     const auto& s = c.series[k];
     const std::string col = s.color.empty() ? kPalette[k % 10] : s.color;

@@ -256,6 +256,18 @@ Motion swingMotion(std::mt19937& rng, double rest, double yaw0) {
   return mo;
 }
 
+// At rest on a table: one attitude, a few degrees off level.
+Motion restMotion(std::mt19937& rng, double yaw0) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Motion mo;
+  const double pitch = deg2rad(-3 + 6 * u(rng)), roll = deg2rad(-3 + 6 * u(rng));
+  const Q q = quatFromEuler(yaw0, pitch, roll);
+  mo.attitude = [q](double) { return q; };
+  mo.accel_n = [](double) { return V::Zero(); };
+  mo.vibration_b = [](double) -> V { return V::Zero(); };
+  return mo;
+}
+
 Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0, 1);
   const double rest = 2.0 + 3.0 * u(rng);  // every motion starts at rest for 2-5 s
@@ -266,6 +278,7 @@ Motion makeMotion(const ZooMember& m, std::mt19937& rng) {
   if (m.motion == "slow-turn") return slowTurnMotion(rng, rest, yaw0);
   if (m.motion == "vehicle") return vehicleMotion(m, rng, rest, yaw0);
   if (m.motion == "swing") return swingMotion(rng, rest, yaw0);
+  if (m.motion == "rest") return restMotion(rng, yaw0);
   throw std::invalid_argument("zoo: unknown motion '" + m.motion + "'");
 }
 
@@ -489,8 +502,9 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
   const double sg = deg2rad(m.gyr_noise_dps) * std::sqrt(m.rate_hz);
   const double sa = m.acc_noise * std::sqrt(m.rate_hz);
   const double sm = m.mag_noise_uT * std::sqrt(m.rate_hz);
-  const double range = deg2rad(m.gyr_range_dps), gyr_lsb = range / 32768.0;
-  const double acc_lsb = 32 * kStandardGravity<double> / 65536.0, mag_lsb = 0.15;
+  const double range = deg2rad(m.gyr_range_dps);
+  const ZooLsb lsb = zooLsb(m);
+  const double gyr_lsb = lsb.gyr, acc_lsb = lsb.acc, mag_lsb = lsb.mag_uT;
   const Disturbances d = drawDisturbances(m, rng, n01);
   const long n = static_cast<long>(m.duration_s * m.rate_hz);
   std::vector<ZooRow> out;
@@ -542,6 +556,29 @@ std::vector<ZooRow> simulateZooMember(const ZooMember& m) {
     out.push_back(r);
   }
   return out;
+}
+
+ZooLsb zooLsb(const ZooMember& m) {
+  ZooLsb l;
+  l.gyr = deg2rad(m.gyr_range_dps) / 32768.0;
+  l.acc = 32 * kStandardGravity<double> / 65536.0;
+  l.mag_uT = 0.15;
+  return l;
+}
+
+ZooMember atRest(const ZooMember& m, double duration_s) {
+  ZooMember r = m;
+  r.name = m.name + "_rest";
+  r.motion = "rest";
+  r.duration_s = duration_s;
+  r.jitter = 0;
+  r.gaps = 0;
+  r.magnet_beside = r.magnet_attached = false;
+  r.corrupt_start = false;
+  r.vibration = r.sustained_acceleration = false;
+  r.bias_transient_dps = 0;
+  r.mag_skew_s = 0;
+  return r;
 }
 
 int writeZoo(const std::string& dir, unsigned seed, int count) {

@@ -356,6 +356,43 @@ TEST(CApi, TheExportedCalibrationHeaderAppliesLikeTheHost) {
     EXPECT_NEAR(v[i], expect[i], 2e-6 * std::max(1.0, std::fabs(expect[i]))) << i;
 }
 
+// A calibration file's noise section (calibrate noise) exported as a C function that sets the
+// measured parameters in az_qkf_params: compiled, run, and read back with az_qkf_get_params.
+TEST(CApi, TheExportedNoiseParametersSetTheFiltersParameters) {
+  const std::string src = AZIMUTH_SOURCE_DIR;
+  const fs::path cal = clitest::tmp("noise.json"), header = clitest::tmp("calibration.h");
+  std::ofstream(cal) << R"({"schema": "azimuth-calibration", "version": 1, "noise": {"filter":
+      "qkf", "parameters": {"gyr_noise_deg": 0.0123, "acc_noise": 0.0021, "mag_noise": 0.0035,
+      "bias_drift_deg": 0.00042}}})";
+  const clitest::Result ex = clitest::runCli("calibrate export " + cal.string() +
+                                             " --format c-header -o " + header.string());
+  ASSERT_EQ(ex.code, 0) << ex.out;
+  const fs::path prog = clitest::tmp("noise.c"), exe = clitest::tmp("noise");
+  std::ofstream(prog) << "#include <stdio.h>\n#include \"calibration.h\"\n"
+                         "int main(void) {\n"
+                         "  az_qkf_params p; az_qkf f; az_qkf_params q;\n"
+                         "  az_qkf_params_default(&p);\n"
+                         "  if (az_calibration_noise_params(&p) != AZ_OK) return 2;\n"
+                         "  if (az_qkf_init(&f, &p, 100) != AZ_OK) return 3;\n"
+                         "  az_qkf_get_params(&f, &q);\n"
+                         "  printf(\"%.9g %.9g %.9g %.9g\\n\", (double)q.gyr_noise_deg,"
+                         " (double)q.acc_noise, (double)q.mag_noise, (double)q.bias_drift_deg);\n"
+                         "  return 0;\n}\n";
+  const clitest::Result cc = runShell(
+      "cc -std=c99 -Wall -Wextra -pedantic -Werror -I" + header.parent_path().string() + " -I" +
+      src + "/include " + prog.string() + " " + AZIMUTH_C_LIBRARY + " -lm -o " + exe.string());
+  ASSERT_EQ(cc.code, 0) << cc.out;
+  const clitest::Result out = runShell(exe.string());
+  ASSERT_EQ(out.code, 0) << out.out;
+  std::istringstream in(out.out);
+  double v[4];
+  for (double& x : v) in >> x;
+  EXPECT_NEAR(v[0], 0.0123, 1e-6);
+  EXPECT_NEAR(v[1], 0.0021, 1e-7);
+  EXPECT_NEAR(v[2], 0.0035, 1e-7);
+  EXPECT_NEAR(v[3], 0.00042, 1e-8);
+}
+
 // The firmware example built for the host (driver_stdio.c) on the bundled recording: its
 // orientation is fuse's (float against double), and `azimuth stream` reads its lines.
 TEST(CApi, TheFirmwareExampleOnTheHostPrintsFusesOrientationInLinesStreamReads) {

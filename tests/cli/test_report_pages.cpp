@@ -166,3 +166,28 @@ TEST(ReportPages, EvalPageShowsItsTablesInTheBrowser) {
   }
   EXPECT_EQ(found, 2);
 }
+
+// The calibrate noise page: the three sensors' Allan charts (inline SVG, with their titles and
+// legends as text) and the tables of the fits and the parameters, rendered without an error.
+TEST(ReportPages, NoisePageShowsTheAllanChartsAndTheFitsInTheBrowser) {
+  const std::string browser = findBrowser();
+  if (browser.empty()) GTEST_SKIP() << "no chromium found (install Debian's chromium): skipped";
+  const fs::path rest = tmp("rest.csv.gz"), page = tmp("noise.html");
+  ASSERT_EQ(runCli("simulate zoo-rest --member 5 --duration 90 -o " + rest.string()).code, 0);
+  const Result r = runCli("calibrate noise " + rest.string() + " -o " + tmp("n.json").string() +
+                          " --page " + page.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const Rendered shown = render(browser, page);
+  EXPECT_TRUE(shown.errors.empty()) << shown.errors.front();
+  for (const char* s : {"Gyroscope: Allan deviation", "Accelerometer: Allan deviation",
+                        "Magnetometer: Allan deviation", "x measured", "z fit", "white N/sqrt(tau)",
+                        "Fits per axis", "The default filter's noise parameters", "gyr_noise_deg"})
+    EXPECT_NE(shown.text.find(s), std::string::npos) << s << " not rendered";
+  // The charts are drawn: points and lines in each of the three SVGs.
+  const std::string html = readText(page);
+  std::size_t svgs = 0, circles = 0;
+  for (std::size_t i = 0; (i = html.find("<svg", i)) != std::string::npos; ++i) ++svgs;
+  for (std::size_t i = 0; (i = html.find("<circle", i)) != std::string::npos; ++i) ++circles;
+  EXPECT_EQ(svgs, 3u);
+  EXPECT_GT(circles, 9u * 20);
+}

@@ -340,3 +340,18 @@ def test_wmm_says_a_height_outside_the_model_is_outside_its_validity():
     assert azimuth.wmm(48.0, 11.0, 0.0, 2026.0)["in_validity"]
     assert not azimuth.wmm(48.0, 11.0, -7000e3, 2026.0)["in_validity"]  # 7000 km down
     assert not azimuth.wmm(48.0, 11.0, 2000e3, 2026.0)["in_validity"]
+
+
+def test_noise_parameters_from_calibrate_noise(tmp_path):
+    rest = tmp_path / "rest.csv.gz"
+    cal_file = tmp_path / "noise.json"
+    subprocess.run([CLI, "simulate", "zoo-rest", "--member", "3", "--duration", "120", "-o",
+                    str(rest)], check=True, capture_output=True)
+    subprocess.run([CLI, "calibrate", "noise", str(rest), "-o", str(cal_file)], check=True,
+                   capture_output=True)
+    params = azimuth.Calibration.load(str(cal_file)).noise_parameters()
+    # Member 3's gyro: 0.003947 deg/s/sqrt(Hz) (azimuth simulate zoo-rest says so).
+    assert abs(params["gyr_noise_deg"] / 0.003947 - 1) < 0.1
+    f = azimuth.Filter("qkf", rate=100.0, **params)
+    assert abs(f.parameters["gyr_noise_deg"] - params["gyr_noise_deg"]) < 1e-12
+    assert azimuth.Calibration().noise_parameters() == {}

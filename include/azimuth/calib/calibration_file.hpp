@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <string>
 
+#include "azimuth/calib/allan.hpp"
 #include "azimuth/calib/fits.hpp"
 
 namespace azimuth::calib {
@@ -26,6 +28,13 @@ std::string withGyroscope(const std::string& doc, const GyroCalibration& c);
 /// --axes takes them ("y,x,-z", or "q:w,x,y,z" to every digit), applied after its model.
 std::string withMounting(const std::string& doc, const SensorCalibration<double>& c);
 
+/// Adds (replaces) the "noise" section: the Allan fit of every axis and the default filter's noise
+/// parameters for this sensor (calibrate noise).
+std::string withNoise(const std::string& doc, const NoiseCalibration& c);
+/// The filter parameters of the "noise" section (name -> value in the table's unit; empty when
+/// the file has none), for `filter` ("qkf"; other filters get none). Throws CalibrationError.
+std::map<std::string, double> noiseParameters(const std::string& text, const std::string& name);
+
 /// Parses and validates a calibration file into the models that `fuse` applies.
 SensorCalibration<double> loadCalibration(const std::string& path);
 SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name);
@@ -41,7 +50,10 @@ ExportFormat exportFormatFromName(const std::string& name);
 /// The calibration in `format`: every model as out = M raw + o (column vectors), and, where the
 /// format holds it, the same model as out = M (raw - h), h = -M^-1 o. `source` names the file.
 /// A mounting is folded into the models (R M and R o; M = R, o = 0 for a sensor without one).
+/// `noise`: the file's noise parameters (noiseParameters), written as a function that sets them
+/// in az_qkf_params (c-header), as variables (matlab), or as an object (json).
 std::string exportCalibration(const SensorCalibration<double>& c, ExportFormat format,
-                              const std::string& source);
+                              const std::string& source,
+                              const std::map<std::string, double>& noise = {});
 
 }  // namespace azimuth::calib

@@ -20,6 +20,7 @@ struct LineChart {
   std::string title, x_label, y_label;
   std::vector<Series> series;
   double width = 900, height = 360;
+  bool log_x = false, log_y = false;  ///< logarithmic axes (ticks at powers of ten)
 };
 
 struct BarChart {

@@ -70,6 +70,19 @@ struct ZooRow {
 };
 std::vector<ZooRow> simulateZooMember(const ZooMember& m);
 
+/// A member's quantisation steps: 16-bit gyro over +-range [rad/s], 16-bit accelerometer over
+/// +-16 g [m/s^2], magnetometer 0.15 uT. Quantisation adds white noise of variance lsb^2 / 12 per
+/// sample, which a noise characterisation measures with the sensor's own.
+struct ZooLsb {
+  double gyr = 0, acc = 0, mag_uT = 0;
+};
+ZooLsb zooLsb(const ZooMember& m);
+
+/// The member's sensor lying still for `duration_s` (motion "rest"), warmed up and undisturbed:
+/// its noise, bias and drift, quantisation, units and errors, without jitter, gaps, magnets, a
+/// corrupt start or the start-up transient. What `calibrate noise` is given.
+ZooMember atRest(const ZooMember& m, double duration_s);
+
 /// Writes every member as DIR/<name>.csv.gz (BROAD layout) and DIR/zoo.csv (the members' draws).
 /// Returns the number of files written.
 int writeZoo(const std::string& dir, unsigned seed = 1, int count = kZooMembers);

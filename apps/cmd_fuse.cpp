@@ -100,6 +100,7 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.input.rate_hz = a.rate;  // also lets a file without a time column be read
   opt.ignore_mag = a.six_d;
   opt.digits = a.digits;
+  opt.outputs = azimuth::run::parseOutputs(a.outputs);
   opt.unit_check = !a.no_unit_check;
   if (std::isfinite(a.declination_deg) && a.place.given())
     throw std::invalid_argument("--declination and --lat/--lon both give true north: use one");
@@ -231,6 +232,22 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
                 "magnetic declination [deg, east positive]: adds heading_true_deg")
       ->check(finiteIn(-180, 180));
   addPlaceOptions(c, a.place, "true north from the World Magnetic Model (adds heading_true_deg)");
+  c->add_option("--outputs", a.outputs,
+                "columns after t_s: default (quaternion,euler,heading,bias,status), all, or a "
+                "list of quaternion, euler, heading, bias, status, gravity, lin_acc, lin_acc_n, "
+                "sigma, disturbance, hard_iron (docs/recordings.md)")
+      ->check(CLI::Validator(
+          [](const std::string& v) {
+            try {
+              azimuth::run::parseOutputs(v);
+              return std::string();
+            } catch (const std::invalid_argument& e) {
+              const std::string m = e.what();
+              return m.rfind("--outputs: ", 0) == 0 ? m.substr(11) : m;
+            }
+          },
+          "LIST"))
+      ->capture_default_str();
   c->add_option("--digits", a.digits, "significant digits of the quaternion (17: all of a double)")
       ->check(CLI::Range(3, 17))
       ->capture_default_str();

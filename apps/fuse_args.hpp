@@ -26,6 +26,7 @@ struct FuseArgs {
   bool six_d = false, no_unit_check = false;
   bool use_noise = false;  ///< --use-noise: the calibration's measured noise as qkf's parameters
   int digits = 9;
+  std::string outputs = "default";  ///< --outputs (run::parseOutputs)
   Place place;
 };
 

@@ -51,13 +51,35 @@ class BatchResult:
     """The outputs of ``Filter.update_batch``, one row per input row (NaN before the filter is
     initialised): quaternion (N, 4) w, x, y, z; euler (N, 3) ZYX yaw, pitch, roll [rad] in the
     filter's frame; heading (N,) clockwise from north [rad, 0..2pi); bias (N, 3) the gyro-bias
-    estimate [rad/s] (NaN for filters without one); status (N,) Status bits."""
+    estimate [rad/s] (NaN for filters without one); status (N,) Status bits. The outputs of
+    `fuse --outputs`, under its names: gravity (N, 3) what the accelerometer reads at rest
+    [m/s^2, body]; lin_acc (N, 3) the accelerometer less it [m/s^2, body]; lin_acc_n (N, 3) the
+    same in the navigation frame; tilt_sigma, heading_sigma (N,) 1-sigma [rad]; bias_sigma (N, 3)
+    [rad/s]; hard_iron (N, 3) the offset subtracted [the magnetometer's unit] (NaN where the
+    filter has none)."""
 
     quaternion: np.ndarray
     euler: np.ndarray
     heading: np.ndarray
     bias: np.ndarray
     status: np.ndarray
+    gravity: np.ndarray
+    lin_acc: np.ndarray
+    lin_acc_n: np.ndarray
+    tilt_sigma: np.ndarray
+    heading_sigma: np.ndarray
+    bias_sigma: np.ndarray
+    hard_iron: np.ndarray
+
+    @property
+    def mag_disturbed(self) -> np.ndarray:
+        """(N,) bool: the field was judged disturbed (not fused) on that row."""
+        return (self.status & int(Status["MAG_REJECTED"])) != 0
+
+    @property
+    def acc_disturbed(self) -> np.ndarray:
+        """(N,) bool: the accelerometer was rejected (a sustained acceleration) on that row."""
+        return (self.status & int(Status["ACC_REJECTED"])) != 0
 
     def flags(self, k: int) -> Status:
         """The status of row k as named flags."""
@@ -131,6 +153,51 @@ class Filter:
     def status(self) -> Status:
         """The status of the last sample, as named flags."""
         return Status(self._f.status_bits)
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """What the accelerometer reads at rest in this attitude [m/s^2, body]."""
+        return self._f.outputs["gravity"]
+
+    @property
+    def lin_acc(self) -> np.ndarray:
+        """The accelerometer less gravity [m/s^2, body]."""
+        return self._f.outputs["lin_acc"]
+
+    @property
+    def lin_acc_n(self) -> np.ndarray:
+        """The linear acceleration in the navigation frame [m/s^2] (x-io Fusion's "earth")."""
+        return self._f.outputs["lin_acc_n"]
+
+    @property
+    def tilt_sigma(self) -> float:
+        """1-sigma of the tilt [rad] (NaN for filters without a covariance)."""
+        return float(self._f.outputs["tilt_sigma"])
+
+    @property
+    def heading_sigma(self) -> float:
+        """1-sigma of the heading [rad]."""
+        return float(self._f.outputs["heading_sigma"])
+
+    @property
+    def bias_sigma(self) -> np.ndarray:
+        """1-sigma of the gyro-bias estimate [rad/s]."""
+        return self._f.outputs["bias_sigma"]
+
+    @property
+    def hard_iron(self) -> np.ndarray:
+        """The hard-iron offset subtracted [the magnetometer's unit], zero while none is."""
+        return self._f.outputs["hard_iron"]
+
+    @property
+    def mag_disturbed(self) -> bool:
+        """The field was judged disturbed (not fused) on the last sample."""
+        return bool(self.status & Status["MAG_REJECTED"])
+
+    @property
+    def acc_disturbed(self) -> bool:
+        """The accelerometer was rejected on the last sample."""
+        return bool(self.status & Status["ACC_REJECTED"])
 
     @property
     def name(self) -> str:

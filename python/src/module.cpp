@@ -143,6 +143,67 @@ class FilterLock {
   std::unique_lock<std::mutex> lock_;
 };
 
+/// The arrays of update_batch, one row per sample, and the row written into them.
+struct BatchOut {
+  py::array_t<double> q, e, h, b, gravity, lin_acc, lin_acc_n, tilt_sigma, heading_sigma,
+      bias_sigma, hard_iron;
+  py::array_t<std::uint32_t> st;
+  explicit BatchOut(py::ssize_t n)
+      : q({n, py::ssize_t(4)}),
+        e({n, py::ssize_t(3)}),
+        h(n),
+        b({n, py::ssize_t(3)}),
+        gravity({n, py::ssize_t(3)}),
+        lin_acc({n, py::ssize_t(3)}),
+        lin_acc_n({n, py::ssize_t(3)}),
+        tilt_sigma(n),
+        heading_sigma(n),
+        bias_sigma({n, py::ssize_t(3)}),
+        hard_iron({n, py::ssize_t(3)}),
+        st(n) {}
+  static void put3(py::array_t<double>& a, py::ssize_t k, const V& v) {
+    double* p = a.mutable_data() + 3 * k;
+    p[0] = v(0);
+    p[1] = v(1);
+    p[2] = v(2);
+  }
+  /// Called with the GIL released: raw pointers only.
+  void put(py::ssize_t k, const run::FusedRow& r) {
+    double* qo = q.mutable_data() + 4 * k;
+    qo[0] = r.q_nb.w;
+    qo[1] = r.q_nb.x;
+    qo[2] = r.q_nb.y;
+    qo[3] = r.q_nb.z;
+    put3(e, k, V(r.euler.yaw, r.euler.pitch, r.euler.roll));
+    h.mutable_data()[k] = r.heading;
+    put3(b, k, r.gyr_bias_b);
+    put3(gravity, k, r.gravity_b);
+    put3(lin_acc, k, r.lin_acc_b);
+    put3(lin_acc_n, k, r.lin_acc_n);
+    tilt_sigma.mutable_data()[k] = r.tilt_sigma;
+    heading_sigma.mutable_data()[k] = r.heading_sigma;
+    put3(bias_sigma, k, r.bias_sigma_b);
+    put3(hard_iron, k, r.hard_iron_b);
+    st.mutable_data()[k] = r.status;
+  }
+  py::dict dict() const {
+    py::dict d;
+    d["quaternion"] = q;
+    d["euler"] = e;
+    d["heading"] = h;
+    d["bias"] = b;
+    d["status"] = st;
+    d["gravity"] = gravity;
+    d["lin_acc"] = lin_acc;
+    d["lin_acc_n"] = lin_acc_n;
+    d["tilt_sigma"] = tilt_sigma;
+    d["heading_sigma"] = heading_sigma;
+    d["bias_sigma"] = bias_sigma;
+    d["hard_iron"] = hard_iron;
+    return d;
+  }
+};
+
 class PyFilter {
  public:
   PyFilter(const std::string& name, double rate, const std::string& frame, const py::dict& params)
@@ -194,18 +255,11 @@ class PyFilter {
     const Array& t = times.t;
     const Array& dts = times.dts;
     const int time_mode = times.mode;
-    py::array_t<double> q({n, py::ssize_t(4)}), e({n, py::ssize_t(3)}), h(n),
-        b({n, py::ssize_t(3)});
-    py::array_t<std::uint32_t> st(n);
+    BatchOut out(n);
     {
       const double* g = gyr.data();
       const double* a = acc.data();
       const double* m = has_mag ? mag.data() : nullptr;
-      double* qo = q.mutable_data();
-      double* eo = e.mutable_data();
-      double* ho = h.mutable_data();
-      double* bo = b.mutable_data();
-      std::uint32_t* so = st.mutable_data();
       const double* tp = time_mode == 1 ? t.data() : nullptr;
       const double* dp = time_mode == 2 ? dts.data() : nullptr;
       const double nan = std::nan("");
@@ -227,28 +281,13 @@ class PyFilter {
         const V mv = m ? V(m[3 * k], m[3 * k + 1], m[3 * k + 2]) : V::Constant(nan);
         row = fuser.update(V(g[3 * k], g[3 * k + 1], g[3 * k + 2]),
                            V(a[3 * k], a[3 * k + 1], a[3 * k + 2]), mv, dt);
-        qo[4 * k] = row.q_nb.w;
-        qo[4 * k + 1] = row.q_nb.x;
-        qo[4 * k + 2] = row.q_nb.y;
-        qo[4 * k + 3] = row.q_nb.z;
-        eo[3 * k] = row.euler.yaw;
-        eo[3 * k + 1] = row.euler.pitch;
-        eo[3 * k + 2] = row.euler.roll;
-        ho[k] = row.heading;
-        for (int i = 0; i < 3; ++i) bo[3 * k + i] = row.gyr_bias_b(i);
-        so[k] = row.status;
+        out.put(k, row);
       }
       row_ = row;
       if (n > 0) first_ = false;
       if (tp && n > 0) t_last_ = tp[n - 1];
     }
-    py::dict out;
-    out["quaternion"] = q;
-    out["euler"] = e;
-    out["heading"] = h;
-    out["bias"] = b;
-    out["status"] = st;
-    return out;
+    return out.dict();
   }
   py::array_t<double> quaternion() {
     const FilterLock lock(busy_);
@@ -274,6 +313,18 @@ class PyFilter {
   std::uint32_t status() {
     const FilterLock lock(busy_);
     return row_.status;
+  }
+  py::dict outputs() {
+    const FilterLock lock(busy_);
+    py::dict d;
+    d["gravity"] = toArray(row_.gravity_b);
+    d["lin_acc"] = toArray(row_.lin_acc_b);
+    d["lin_acc_n"] = toArray(row_.lin_acc_n);
+    d["tilt_sigma"] = row_.tilt_sigma;
+    d["heading_sigma"] = row_.heading_sigma;
+    d["bias_sigma"] = toArray(row_.bias_sigma_b);
+    d["hard_iron"] = toArray(row_.hard_iron_b);
+    return d;
   }
   std::string name() const { return name_; }
   double rate() const { return rate_; }
@@ -488,6 +539,7 @@ void bindFilters(py::module_& m) {
       .def_property_readonly("heading", &PyFilter::heading)
       .def_property_readonly("bias", &PyFilter::bias)
       .def_property_readonly("status_bits", &PyFilter::status)
+      .def_property_readonly("outputs", &PyFilter::outputs)
       .def_property_readonly("name", &PyFilter::name)
       .def_property_readonly("rate", &PyFilter::rate)
       .def_property_readonly("parameters", &PyFilter::parameters);

@@ -50,6 +50,15 @@ std::string toJson(const LiveState& s) {
        (s.heading_true_deg < 0 ? std::string("null") : num(s.heading_true_deg));
   j += ",\"bias\":[" + num(s.bias_dps[0], 4) + "," + num(s.bias_dps[1], 4) + "," +
        num(s.bias_dps[2], 4) + "]";
+  const auto v3 = [](const double* v, int d) {
+    return "[" + num(v[0], d) + "," + num(v[1], d) + "," + num(v[2], d) + "]";
+  };
+  j += ",\"gravity\":" + v3(s.gravity, 5) + ",\"lin_acc\":" + v3(s.lin_acc, 5) +
+       ",\"lin_acc_n\":" + v3(s.lin_acc_n, 5) + ",\"tilt_sigma_deg\":" + num(s.tilt_sigma_deg, 4) +
+       ",\"heading_sigma_deg\":" + num(s.heading_sigma_deg, 4) +
+       ",\"bias_sigma\":" + v3(s.bias_sigma_dps, 4) + ",\"hard_iron\":" + v3(s.hard_iron, 5) +
+       ",\"mag_disturbed\":" + (s.mag_disturbed ? "true" : "false") +
+       ",\"acc_disturbed\":" + (s.acc_disturbed ? "true" : "false");
   j += ",\"status\":" + std::to_string(s.status) +
        ",\"status_words\":" + quoted(statusWords(s.status));
   j += ",\"rate_hz\":" + num(s.rate_hz, 5) + ",\"latency_p50_ms\":" + num(s.latency_p50_ms, 4) +

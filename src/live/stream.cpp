@@ -183,7 +183,18 @@ class PagePublisher {
     st_.roll_deg = rad2deg(r.euler.roll);
     st_.heading_deg = rad2deg(r.heading);
     st_.heading_true_deg = true_north_ ? rad2deg(r.heading_true) : -1;
-    for (int k = 0; k < 3; ++k) st_.bias_dps[k] = rad2deg(r.gyr_bias_b(k));
+    for (int k = 0; k < 3; ++k) {
+      st_.bias_dps[k] = rad2deg(r.gyr_bias_b(k));
+      st_.gravity[k] = r.gravity_b(k);
+      st_.lin_acc[k] = r.lin_acc_b(k);
+      st_.lin_acc_n[k] = r.lin_acc_n(k);
+      st_.bias_sigma_dps[k] = rad2deg(r.bias_sigma_b(k));
+      st_.hard_iron[k] = r.hard_iron_b(k);
+    }
+    st_.tilt_sigma_deg = rad2deg(r.tilt_sigma);
+    st_.heading_sigma_deg = rad2deg(r.heading_sigma);
+    st_.mag_disturbed = (r.status & kStatusMagRejected) != 0;
+    st_.acc_disturbed = (r.status & kStatusAccRejected) != 0;
     st_.status = r.status;
     if (done - rate_ns_ >= 1'000'000'000) {
       st_.rate_hz =
@@ -262,7 +273,7 @@ class Session {
       rec_.line(h);
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
-    out_.writeHeader(run::fusedHeader(true_north_));
+    out_.writeHeader(run::fusedHeader(true_north_, o_.fuse.outputs));
     out_.flush();
   }
 
@@ -369,7 +380,7 @@ class Session {
       }
     }
     const run::FusedRow r = fuser_.next(s);
-    run::writeFusedRow(out_, s.t, r, o_.fuse.digits, true_north_);
+    run::writeFusedRow(out_, s.t, r, o_.fuse.digits, true_north_, o_.fuse.outputs);
     out_.flush();  // every row as computed, whatever the output is (docs/live.md)
     ++sum_.rows;
     const std::int64_t done = nowNs();

@@ -68,6 +68,20 @@ class Adapter final : public AnyFilter {
     }
     return n;
   }
+  Uncertainty uncertainty() const override {
+    Uncertainty u;
+    if constexpr (std::is_same_v<F, Qkf<double>>) {
+      u.tilt = f_.tiltSigma();
+      u.heading = f_.headingSigma();
+      u.bias = f_.biasSigma();
+    }
+    return u;
+  }
+  Vec3<double> hardIron() const override {
+    if constexpr (std::is_same_v<F, Qkf<double>>)
+      return f_.state().hard_iron.in_use ? f_.state().hard_iron.offset_b : Vec3<double>::Zero();
+    return AnyFilter::hardIron();
+  }
   const parts::SampleClock<double>::State* sampleClock() const override {
     if constexpr (std::is_same_v<F, Qkf<double>>) return &f_.state().clock;
     return nullptr;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <stdexcept>
 #include <vector>
 
 #include "azimuth/core/status.hpp"
@@ -93,6 +95,19 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
                            : nan;
   }
   row.gyr_bias_b = filter_.gyroBias();
+  const auto u = filter_.uncertainty();
+  row.tilt_sigma = u.tilt;
+  row.heading_sigma = u.heading;
+  row.bias_sigma_b = u.bias;
+  row.hard_iron_b = filter_.hardIron() / options_.mag_scale;
+  // Gravity as the accelerometer reads it at rest, from the NED attitude; the output frame's
+  // linear acceleration through the output quaternion.
+  const Quaternion<double> q_ned = filter_.quaternion();
+  row.gravity_b = (row.status & kStatusNotInitialised)
+                      ? Vec3<double>::Constant(nan)
+                      : q_ned.conjugate().rotate(Vec3<double>(0, 0, -kStandardGravity<double>));
+  row.lin_acc_b = acc_b - row.gravity_b;
+  row.lin_acc_n = row.q_nb.rotate(row.lin_acc_b);
   if (row.status & kStatusGyrMissing) ++sum_.gyr_missing;
   if (row.status & kStatusAccMissing) ++sum_.acc_missing;
   if (row.status & kStatusMagMissing) ++sum_.mag_missing;
@@ -142,29 +157,101 @@ FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOption
   return sum;
 }
 
-std::vector<std::string> fusedHeader(bool true_north) {
-  std::vector<std::string> h = {"t_s",     "qw",        "qx",       "qy",         "qz",
-                                "yaw_deg", "pitch_deg", "roll_deg", "heading_deg"};
-  if (true_north) h.push_back("heading_true_deg");
-  for (const char* c : {"bias_x", "bias_y", "bias_z", "status"}) h.push_back(c);
+namespace {
+const char* const kGroupNames[] = {"quaternion", "euler",       "heading",  "bias",
+                                   "status",     "gravity",     "lin_acc",  "lin_acc_n",
+                                   "sigma",      "disturbance", "hard_iron"};
+}  // namespace
+
+std::vector<std::string> outputGroupNames() {
+  return std::vector<std::string>(std::begin(kGroupNames), std::end(kGroupNames));
+}
+
+unsigned parseOutputs(const std::string& list) {
+  if (list == "default") return kOutDefault;
+  if (list == "all") return kOutAll;
+  unsigned out = 0;
+  std::string item;
+  const auto take = [&] {
+    if (item.empty()) return;
+    const auto* it = std::find(std::begin(kGroupNames), std::end(kGroupNames), item);
+    if (it == std::end(kGroupNames)) {
+      std::string names;
+      for (const char* n : kGroupNames) names += std::string(names.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("--outputs: '" + item + "' is not an output (" + names +
+                                  "; or default, all)");
+    }
+    out |= 1u << (it - std::begin(kGroupNames));
+    item.clear();
+  };
+  for (char c : list) {
+    if (c == ',')
+      take();
+    else if (c != ' ')
+      item += c;
+  }
+  take();
+  if (out == 0) throw std::invalid_argument("--outputs: name at least one output");
+  return out;
+}
+
+std::vector<std::string> fusedHeader(bool true_north, unsigned o) {
+  std::vector<std::string> h = {"t_s"};
+  const auto add = [&](unsigned bit, std::initializer_list<const char*> names) {
+    if (o & bit) h.insert(h.end(), names.begin(), names.end());
+  };
+  add(kOutQuaternion, {"qw", "qx", "qy", "qz"});
+  add(kOutEuler, {"yaw_deg", "pitch_deg", "roll_deg"});
+  add(kOutHeading, {"heading_deg"});
+  if ((o & kOutHeading) && true_north) h.push_back("heading_true_deg");
+  add(kOutBias, {"bias_x", "bias_y", "bias_z"});
+  add(kOutStatus, {"status"});
+  add(kOutGravity, {"gravity_x", "gravity_y", "gravity_z"});
+  add(kOutLinAcc, {"lin_acc_x", "lin_acc_y", "lin_acc_z"});
+  add(kOutLinAccN, {"lin_acc_n_x", "lin_acc_n_y", "lin_acc_n_z"});
+  add(kOutSigma,
+      {"tilt_sigma_deg", "heading_sigma_deg", "bias_sigma_x", "bias_sigma_y", "bias_sigma_z"});
+  add(kOutDisturbance, {"mag_disturbed", "acc_disturbed"});
+  add(kOutHardIron, {"hard_iron_x", "hard_iron_y", "hard_iron_z"});
   return h;
 }
 
-void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north) {
+void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north,
+                   unsigned o) {
+  const auto vec = [&](const Vec3<double>& v, int d) {
+    for (int i = 0; i < 3; ++i) out.field(v(i), d);
+  };
   out.fieldTime(t);
-  out.field(r.q_nb.w, digits);
-  out.field(r.q_nb.x, digits);
-  out.field(r.q_nb.y, digits);
-  out.field(r.q_nb.z, digits);
-  out.field(rad2deg(r.euler.yaw), 8);
-  out.field(rad2deg(r.euler.pitch), 8);
-  out.field(rad2deg(r.euler.roll), 8);
-  out.field(rad2deg(r.heading), 8);
-  if (true_north) out.field(rad2deg(r.heading_true), 8);
-  out.field(r.gyr_bias_b.x(), 6);
-  out.field(r.gyr_bias_b.y(), 6);
-  out.field(r.gyr_bias_b.z(), 6);
-  out.field(static_cast<long>(r.status));
+  if (o & kOutQuaternion) {
+    out.field(r.q_nb.w, digits);
+    out.field(r.q_nb.x, digits);
+    out.field(r.q_nb.y, digits);
+    out.field(r.q_nb.z, digits);
+  }
+  if (o & kOutEuler) {
+    out.field(rad2deg(r.euler.yaw), 8);
+    out.field(rad2deg(r.euler.pitch), 8);
+    out.field(rad2deg(r.euler.roll), 8);
+  }
+  if (o & kOutHeading) {
+    out.field(rad2deg(r.heading), 8);
+    if (true_north) out.field(rad2deg(r.heading_true), 8);
+  }
+  if (o & kOutBias) vec(r.gyr_bias_b, 6);
+  if (o & kOutStatus) out.field(static_cast<long>(r.status));
+  if (o & kOutGravity) vec(r.gravity_b, 7);
+  if (o & kOutLinAcc) vec(r.lin_acc_b, 7);
+  if (o & kOutLinAccN) vec(r.lin_acc_n, 7);
+  if (o & kOutSigma) {
+    out.field(rad2deg(r.tilt_sigma), 6);
+    out.field(rad2deg(r.heading_sigma), 6);
+    vec(Vec3<double>(r.bias_sigma_b * (180 / kPi<double>)), 6);
+  }
+  if (o & kOutDisturbance) {
+    out.field(static_cast<long>((r.status & kStatusMagRejected) != 0));
+    out.field(static_cast<long>((r.status & kStatusAccRejected) != 0));
+  }
+  if (o & kOutHardIron) vec(r.hard_iron_b, 7);
   out.endRow();
 }
 
@@ -213,11 +300,11 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   io::CsvWriter out(out_path);
   const bool live = live_in && out.live();
   const bool true_north = std::isfinite(opt.declination_rad);
-  out.writeHeader(fusedHeader(true_north));
+  out.writeHeader(fusedHeader(true_north, opt.outputs));
   if (live) out.flush();
   Fuser fuser(filter, opt);
   const auto sink = [&](const FusedRow& r) {
-    writeFusedRow(out, r.in->t, r, opt.digits, true_north);
+    writeFusedRow(out, r.in->t, r, opt.digits, true_north, opt.outputs);
     if (live) out.flush();
   };
   for (const auto& x : first) sink(fuser.next(x));

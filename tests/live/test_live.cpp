@@ -264,7 +264,7 @@ TEST(Live, ThePageShowsTheOrientationChangingAndTheStreamsNumbers) {
   const int port = 18000 + static_cast<int>(::getpid() % 1000);
   const fs::path out = tmp("stream.csv"), err = tmp("stream.err");
   Proc stream(std::string(kCli) + " stream " + pty.device.string() + " --serve " +
-                  std::to_string(port) + " --reconnect-timeout 2 -o " + out.string(),
+                  std::to_string(port) + " --reconnect-timeout 2 --outputs all -o " + out.string(),
               err);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   Proc replay(std::string(kCli) + " replay " + piece.string() + " --to " + pty.feed.string(),
@@ -305,7 +305,8 @@ TEST(Live, ThePageShowsTheOrientationChangingAndTheStreamsNumbers) {
     return end == text.c_str() ? std::nan("") : v;  // "-": no data shown
   };
   const double t = value("t"), heading = value("heading"), pitch = value("pitch"),
-               roll = value("roll");
+               roll = value("roll"), tilt_sigma = value("tiltSigma");
+  EXPECT_NE(html.find("id=\"magDisturbed\">clean<"), std::string::npos);
   ASSERT_TRUE(std::isfinite(t)) << html.substr(0, 2000);
   EXPECT_GT(t, 1.0) << "data had arrived";
   bool found = false;
@@ -318,6 +319,9 @@ TEST(Live, ThePageShowsTheOrientationChangingAndTheStreamsNumbers) {
     EXPECT_NEAR(heading, f[8], 0.051);
     EXPECT_NEAR(pitch, f[6], 0.051);
     EXPECT_NEAR(roll, f[7], 0.051);
+    // --outputs all: tilt_sigma_deg is column 22 (docs/recordings.md), shown to 2 decimals.
+    ASSERT_GT(f.size(), 22u);
+    EXPECT_NEAR(tilt_sigma, f[22], 0.0051);
   }
   EXPECT_TRUE(found) << "no row of the stream at t = " << t;
   // Loopback only unless another address is asked for: nothing listens on the other addresses.

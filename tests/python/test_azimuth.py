@@ -355,3 +355,35 @@ def test_noise_parameters_from_calibrate_noise(tmp_path):
     f = azimuth.Filter("qkf", rate=100.0, **params)
     assert abs(f.parameters["gyr_noise_deg"] - params["gyr_noise_deg"]) < 1e-12
     assert azimuth.Calibration().noise_parameters() == {}
+
+
+def test_outputs_under_the_names_fuse_writes(tmp_path):
+    raw = tmp_path / "raw.csv"
+    truth = tmp_path / "truth.csv"
+    out = tmp_path / "out.csv"
+    subprocess.run([CLI, "simulate", "random-motion", "--duration", "10", "-o", str(raw),
+                    "--truth", str(truth)], check=True, capture_output=True)
+    subprocess.run([CLI, "fuse", str(truth), "--outputs", "all", "-o", str(out)], check=True,
+                   capture_output=True)
+    rec = np.genfromtxt(truth, delimiter=",", names=True)
+    cli = np.genfromtxt(out, delimiter=",", names=True)
+    gyr = np.column_stack([rec["gyr_x"], rec["gyr_y"], rec["gyr_z"]])
+    acc = np.column_stack([rec["acc_x"], rec["acc_y"], rec["acc_z"]])
+    mag = np.column_stack([rec["mag_x"], rec["mag_y"], rec["mag_z"]])
+    f = azimuth.Filter("qkf")
+    res = f.update_batch(gyr, acc, mag, t=rec["t_s"])
+    for name in ("gravity", "lin_acc", "lin_acc_n", "hard_iron"):
+        ours = getattr(res, name)
+        theirs = np.column_stack([cli[f"{name}_{a}"] for a in "xyz"])
+        assert np.allclose(ours[5:], theirs[5:], atol=1e-5), name
+    assert np.allclose(np.degrees(res.tilt_sigma[5:]), cli["tilt_sigma_deg"][5:], atol=1e-5)
+    assert np.array_equal(res.mag_disturbed, cli["mag_disturbed"] == 1)
+    # gravity + lin_acc is the accelerometer; streaming gives the last row's values.
+    assert np.allclose(res.gravity[5:] + res.lin_acc[5:], acc[5:], atol=1e-9)
+    g = azimuth.Filter("qkf")
+    assert np.all(np.isnan(g.gravity))
+    for k in range(len(rec)):
+        g.update(gyr[k], acc[k], mag[k], dt=None if k == 0 else rec["t_s"][k] - rec["t_s"][k - 1])
+    assert np.allclose(g.lin_acc_n, res.lin_acc_n[-1])
+    assert g.tilt_sigma == pytest.approx(res.tilt_sigma[-1])
+    assert g.mag_disturbed is False

@@ -22,6 +22,12 @@ struct LiveState {
   double heading_true_deg = -1;    ///< < 0: no declination given
   double bias_dps[3] = {0, 0, 0};  ///< gyro bias estimate [deg/s], NaN if none
   std::uint32_t status = 0;
+  // The --outputs values, under fuse's column names: gravity_b, lin_acc_b, lin_acc_n [m/s^2],
+  // tilt and heading sigma [deg], bias sigma [deg/s], hard iron [magnetometer unit].
+  double gravity[3] = {0, 0, 0}, lin_acc[3] = {0, 0, 0}, lin_acc_n[3] = {0, 0, 0};
+  double tilt_sigma_deg = 0, heading_sigma_deg = 0, bias_sigma_dps[3] = {0, 0, 0};
+  double hard_iron[3] = {0, 0, 0};
+  bool mag_disturbed = false, acc_disturbed = false;
   double rate_hz = 0;  ///< rows per second over the last second
   double latency_p50_ms = 0, latency_p99_ms = 0;
   long rows = 0, malformed = 0, lost = 0, reconnects = 0;

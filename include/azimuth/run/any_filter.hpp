@@ -36,6 +36,14 @@ class AnyFilter {
     long tilt_updates = 0, heading_updates = 0;
   };
   virtual Innovations innovations() const { return {}; }
+  /// 1-sigma uncertainties: tilt, heading [rad], gyro bias [rad/s]; NaN for filters without.
+  struct Uncertainty {
+    double tilt = std::nan(""), heading = std::nan("");
+    Vec3<double> bias = Vec3<double>::Constant(std::nan(""));
+  };
+  virtual Uncertainty uncertainty() const { return {}; }
+  /// The hard-iron offset subtracted [input unit], zero while none is; NaN for filters without.
+  virtual Vec3<double> hardIron() const { return Vec3<double>::Constant(std::nan("")); }
   virtual void reset() = 0;
   virtual std::string name() const = 0;
   /// The parameters in effect, as name -> value (SI units).

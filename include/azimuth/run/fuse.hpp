@@ -16,6 +16,29 @@
 
 namespace azimuth::run {
 
+/// The groups of columns fuse and stream write after t_s (--outputs); docs/recordings.md lists
+/// each with its frame and unit.
+enum OutputGroup : unsigned {
+  kOutQuaternion = 1u << 0,   ///< qw, qx, qy, qz: q_nb
+  kOutEuler = 1u << 1,        ///< yaw_deg, pitch_deg, roll_deg (ZYX of q_nb)
+  kOutHeading = 1u << 2,      ///< heading_deg [, heading_true_deg]
+  kOutBias = 1u << 3,         ///< bias_x..z [rad/s], body
+  kOutStatus = 1u << 4,       ///< status (StatusFlag bits)
+  kOutGravity = 1u << 5,      ///< gravity_x..z [m/s^2], body: what the accelerometer reads at rest
+  kOutLinAcc = 1u << 6,       ///< lin_acc_x..z [m/s^2], body: accelerometer less gravity_b
+  kOutLinAccN = 1u << 7,      ///< lin_acc_n_x..z [m/s^2], navigation frame (Fusion's "earth")
+  kOutSigma = 1u << 8,        ///< tilt_sigma_deg, heading_sigma_deg, bias_sigma_x..z [deg/s]
+  kOutDisturbance = 1u << 9,  ///< mag_disturbed, acc_disturbed (0/1)
+  kOutHardIron = 1u << 10,    ///< hard_iron_x..z [magnetometer unit], body
+};
+constexpr unsigned kOutDefault = kOutQuaternion | kOutEuler | kOutHeading | kOutBias | kOutStatus;
+constexpr unsigned kOutAll = (kOutHardIron << 1) - 1;
+/// "default", "all" or a comma list of quaternion, euler, heading, bias, status, gravity,
+/// lin_acc, lin_acc_n, sigma, disturbance, hard_iron; throws std::invalid_argument naming them.
+unsigned parseOutputs(const std::string& list);
+/// The names of the groups, in their order.
+std::vector<std::string> outputGroupNames();
+
 struct FuseOptions {
   NavFrame frame = NavFrame::kNed;  ///< frame of the output quaternion and Euler angles
   double rate_hz = 0;               ///< > 0: dt = 1 / rate_hz; 0: dt from the time stamps
@@ -24,6 +47,8 @@ struct FuseOptions {
   SensorCalibration<double> calibration;
   /// Significant digits of the quaternion in the CSV output (17: every bit of a double).
   int digits = 9;
+  /// The column groups written (OutputGroup bits).
+  unsigned outputs = kOutDefault;
   /// Magnetometer readings are multiplied by this after calibration. fuseToCsv sets it for a
   /// magnetometer in an arbitrary unit (MagUnit::kAny, or a calibration file in unit "any") so that
   /// the first seconds' median |mag| is kNominalFieldUt: filters whose parameters are in uT then
@@ -57,6 +82,19 @@ struct FusedRow {
   double heading_true = 0;  ///< heading + declination [rad, 0..2pi), NaN without a declination
   Vec3<double> gyr_bias_b;  ///< the filter's gyro-bias estimate [rad/s], NaN if it has none
   std::uint32_t status = 0;
+  /// What the accelerometer reads at rest in this attitude, R_bn (0, 0, -g) in NED [m/s^2, body];
+  /// the accelerometer less it (x-io Fusion's convention) in the body and the navigation frame.
+  Vec3<double> gravity_b = kNanVec(), lin_acc_b = kNanVec(), lin_acc_n = kNanVec();
+  /// 1-sigma uncertainties: tilt, heading [rad]; gyro bias [rad/s]. NaN for filters without.
+  double tilt_sigma = std::nan(""), heading_sigma = std::nan("");
+  Vec3<double> bias_sigma_b = kNanVec();
+  /// The hard-iron offset subtracted [uT as the filter sees the field: the input converted by
+  /// its --mag-unit or calibration; for --mag-unit any the input's own unit], zero while none
+  /// is, NaN for filters that do not estimate one.
+  Vec3<double> hard_iron_b = kNanVec();
+
+ private:
+  static Vec3<double> kNanVec() { return Vec3<double>::Constant(std::nan("")); }
 };
 
 struct FuseSummary {
@@ -103,10 +141,11 @@ class Fuser {
 FuseSummary fuseStream(io::ImuCsvReader& in, AnyFilter& filter, const FuseOptions& options,
                        const std::function<void(const FusedRow&)>& sink);
 
-/// fuse's output columns (heading_true_deg only with a declination).
-std::vector<std::string> fusedHeader(bool true_north);
+/// fuse's output columns for `outputs` (heading_true_deg only with a declination).
+std::vector<std::string> fusedHeader(bool true_north, unsigned outputs = kOutDefault);
 /// One output row in those columns; t_s is `t` [s].
-void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north);
+void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, bool true_north,
+                   unsigned outputs = kOutDefault);
 
 /// Reads `in_path` ("-" = stdin, gzip accepted) and writes one CSV row per input row to
 /// `out_path` ("-" = stdout): t_s, qw, qx, qy, qz, yaw_deg, pitch_deg, roll_deg, heading_deg,

@@ -22,6 +22,11 @@
     $('yaw').textContent=f(s.yaw,1); $('pitch').textContent=f(s.pitch,1); $('roll').textContent=f(s.roll,1);
     $('bias').textContent=s.bias.map(function(b){return f(b,3);}).join(', ');
     $('status').textContent=s.status_words||'-';
+    $('tiltSigma').textContent=f(s.tilt_sigma_deg,2); $('headingSigma').textContent=f(s.heading_sigma_deg,2);
+    $('magDisturbed').textContent=s.mag_disturbed?'disturbed':'clean';
+    $('accDisturbed').textContent=s.acc_disturbed?'rejected':'fused';
+    $('linAccN').textContent=s.lin_acc_n.map(function(v){return f(v,2);}).join(', ');
+    $('hardIron').textContent=s.hard_iron.map(function(v){return f(v,2);}).join(', ');
     rose.setAttribute('transform','rotate('+(-(s.heading||0))+')');
     $('horizon').setAttribute('transform','rotate('+(-(s.roll||0))+') translate(0,'+(2*(s.pitch||0))+')');
     // R(q_nb) maps body to NED; the view maps NED to screen (x east, y south, z up) by P, and the

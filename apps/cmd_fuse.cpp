@@ -9,6 +9,7 @@
 #include "azimuth/io/axes.hpp"
 #include "azimuth/io/units.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/run/sensor_files.hpp"
 #include "cli_common.hpp"
 #include "fuse_args.hpp"
 
@@ -75,7 +76,11 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.input.units.acc = io::parseAccUnit(a.acc_unit);
   opt.input.units.mag = io::parseMagUnit(a.mag_unit);
   opt.input.units.time = io::parseTimeUnit(a.time_unit);
-  io::ColumnsOption columns = io::parseColumnsOptions(a.columns, true);
+  std::vector<std::string> table_columns;
+  for (const auto& c : a.columns)
+    if (c.rfind("gyr:", 0) != 0 && c.rfind("acc:", 0) != 0 && c.rfind("mag:", 0) != 0)
+      table_columns.push_back(c);
+  io::ColumnsOption columns = io::parseColumnsOptions(table_columns, true);
   opt.input.columns = std::move(columns.map);
   opt.input.header = columns.order;
   if (header_order) *header_order = std::move(columns.order);
@@ -158,13 +163,63 @@ int noOrientationError(const char* what, long lines, long rows, long not_initial
   return 1;
 }
 
+/// fuse --gyr G.csv --acc A.csv [--mag M.csv]: the files merged by time (run/sensor_files.hpp).
+azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& a, PreparedFuse& pf) {
+  namespace run = azimuth::run;
+  if (!a.input.empty())
+    throw std::invalid_argument(
+        "fuse: give INPUT (one table) or --gyr/--acc/--mag (one file per "
+        "sensor), not both");
+  if (a.gyr_file.empty() || a.acc_file.empty())
+    throw std::invalid_argument(
+        "fuse: one file per sensor needs --gyr FILE and --acc FILE (--mag FILE for the heading)");
+  const auto& units = pf.opt.input.units;
+  // --columns gyr:T,X,Y,Z (acc:, mag:): a sensor file's columns.
+  const auto columnsOf = [&](const char* kind) {
+    std::string spec;
+    for (const auto& c : a.columns)
+      if (c.rfind(std::string(kind) + ":", 0) == 0) spec = c.substr(4);
+    return spec;
+  };
+  run::SensorSeries g = run::readSensorFile(a.gyr_file, "gyr", units, columnsOf("gyr"));
+  run::SensorSeries acc = run::readSensorFile(a.acc_file, "acc", units, columnsOf("acc"));
+  run::SensorSeries mag;
+  const bool has_mag = !a.mag_file.empty();
+  if (has_mag) mag = run::readSensorFile(a.mag_file, "mag", units, columnsOf("mag"));
+  std::vector<run::SensorSeries*> all = {&g, &acc};
+  if (has_mag) all.push_back(&mag);
+  const std::string origin = run::alignSeries(all, units.time);
+  run::MergeSummary ms;
+  const auto rows = run::mergeSensors(g, &acc, has_mag ? &mag : nullptr, &ms);
+  const auto rate = [](const run::SensorSeries& s) { return s.period > 0 ? 1 / s.period : 0.0; };
+  std::fprintf(stderr,
+               "fuse: one file per sensor, merged by time from %s; one row per gyro sample\n",
+               origin.c_str());
+  for (const auto* s : all)
+    std::fprintf(stderr, "  %s %s: %zu samples at %.4g Hz (%s)\n", s->kind.c_str(), s->path.c_str(),
+                 s->t.size(), rate(*s), s->columns.c_str());
+  if (ms.acc_before + ms.mag_before > 0)
+    std::fprintf(stderr,
+                 "  before the first gyro sample (not used): %ld accelerometer, %ld magnetometer\n",
+                 ms.acc_before, ms.mag_before);
+  std::vector<std::string> paths = {a.gyr_file, a.acc_file};
+  if (has_mag) paths.push_back(a.mag_file);
+  azimuth::io::refuseSameFile(paths, a.output);
+  return run::fuseSamplesToCsv(rows, has_mag, a.gyr_file + " (with its sensors)", a.output,
+                               *pf.filter, pf.opt);
+}
+
 int runFuse(const FuseArgs& a) {
   PreparedFuse pf = prepareFuse(a);
   auto& filter = pf.filter;
   const auto& opt = pf.opt;
   const std::string& name = pf.name;
   const std::string& north = pf.north;
-  const auto sum = azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
+  const bool per_sensor = !a.gyr_file.empty() || !a.acc_file.empty() || !a.mag_file.empty();
+  if (!per_sensor && a.input.empty())
+    throw std::invalid_argument("fuse: give INPUT (a CSV, '-' for stdin) or --gyr/--acc/--mag");
+  const auto sum = per_sensor ? fuseSensorFiles(a, pf)
+                              : azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
   std::fprintf(stderr,
                "fuse: %ld rows, filter %s, frame %s; tilt fused %ld, heading fused %ld; "
                "not initialised %ld; missing gyr %ld, acc %ld, mag %ld; gaps %ld (%.3g s lost)%s\n",
@@ -226,7 +281,8 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_option("--columns", a.columns,
                 "column names: gyr_x=GyroX,acc_x=AccX,... or a file of name=header lines; "
                 "without '=' (t_ms,ax,ay,...) the columns of an input with no header line, in "
-                "order: any names, mapped by another --columns (repeatable)")
+                "order: any names, mapped by another --columns (repeatable); gyr:T,X,Y,Z (acc:, "
+                "mag:) the columns of a --gyr (--acc, --mag) file")
       ->allow_extra_args(false);
   c->add_option("--declination", a.declination_deg,
                 "magnetic declination [deg, east positive]: adds heading_true_deg")
@@ -294,10 +350,19 @@ Command addFuse(CLI::App& app) {
   auto* fuse = app.add_subcommand("fuse", "fuse an IMU recording (CSV) into orientation");
   fuse->add_option("INPUT", fa.input,
                    "IMU CSV (gzip accepted, '-' = stdin; separator , ; or tab): t_s, gyr_x..z, "
-                   "acc_x..z, mag_x..z (optional)")
-      ->required();
+                   "acc_x..z, mag_x..z (optional); or --gyr/--acc/--mag");
+  fuse->add_option("--gyr", fa.gyr_file,
+                   "one file per sensor: the gyroscope's (time and x, y, z), which drives: one "
+                   "row per gyro sample");
+  fuse->add_option("--acc", fa.acc_file, "one file per sensor: the accelerometer's");
+  fuse->add_option("--mag", fa.mag_file, "one file per sensor: the magnetometer's (optional)");
   fuse->add_option("-o,--output", fa.output, "output CSV ('-' = stdout)")->capture_default_str();
   addFuseOptions(fuse, fa);
+  // No input at all is a usage error (exit 2), as a missing required argument is.
+  fuse->parse_complete_callback([&fa] {
+    if (fa.input.empty() && fa.gyr_file.empty() && fa.acc_file.empty() && fa.mag_file.empty())
+      throw CLI::RequiredError("INPUT (a CSV, '-' for stdin) or --gyr and --acc");
+  });
   fuse->footer(filterNames() + "\nstatus column bits: azimuth filters --status");
 
   return {fuse, [args] { return runFuse(*args); }};

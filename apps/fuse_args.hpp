@@ -27,6 +27,8 @@ struct FuseArgs {
   bool use_noise = false;  ///< --use-noise: the calibration's measured noise as qkf's parameters
   int digits = 9;
   std::string outputs = "default";  ///< --outputs (run::parseOutputs)
+  /// fuse --gyr G.csv --acc A.csv [--mag M.csv]: one file per sensor (columns: --columns gyr:..).
+  std::string gyr_file, acc_file, mag_file;
   Place place;
 };
 

@@ -319,4 +319,35 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   return sum;
 }
 
+FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has_mag_in,
+                             const std::string& source, const std::string& out_path,
+                             AnyFilter& filter, const FuseOptions& options) {
+  FuseOptions opt = options;
+  std::vector<io::ImuSample> first;
+  for (const auto& x : samples) {
+    first.push_back(x);
+    if ((first.size() >= 50 && windowSpan(first, io::TimeUnit::kS) >= opt.unit_check_s) ||
+        first.size() >= 20000)
+      break;
+  }
+  const bool has_mag = has_mag_in && !opt.ignore_mag;
+  const UnitCheckResult check = checkUnits(first, opt, has_mag);
+  if (opt.unit_check && !check.problems.empty())
+    throw UnitMismatch(mismatchMessage(source, first.size(), check));
+  if (has_mag && magUnitIsAny(opt.input.units, opt.calibration) && std::isfinite(check.mag_norm) &&
+      check.mag_norm > 0)
+    opt.mag_scale *= kNominalFieldUt / check.mag_norm;
+  io::CsvWriter out(out_path);
+  const bool true_north = std::isfinite(opt.declination_rad);
+  out.writeHeader(fusedHeader(true_north, opt.outputs));
+  Fuser fuser(filter, opt);
+  for (const auto& x : samples)
+    writeFusedRow(out, x.t, fuser.next(x), opt.digits, true_north, opt.outputs);
+  out.close();
+  FuseSummary sum = fuser.summary();
+  sum.has_mag = has_mag;
+  sum.mag_scale = opt.mag_scale;
+  return sum;
+}
+
 }  // namespace azimuth::run

@@ -155,5 +155,10 @@ void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, 
 /// a pipe or a terminal and so is the output, each row is written as soon as it is computed.
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options);
+/// The same for samples already read (the rows of run::mergeSensors): the first seconds checked
+/// against the units (`source` names them in a mismatch), then every row written to `out_path`.
+FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has_mag,
+                             const std::string& source, const std::string& out_path,
+                             AnyFilter& filter, const FuseOptions& options);
 
 }  // namespace azimuth::run

@@ -1,0 +1,56 @@
+// Recordings written one file per sensor, each at its own rate and clock (host side): `fuse --gyr
+// G.csv --acc A.csv --mag M.csv`. Each file holds a time column and three values; the files are
+// merged by time with the gyroscope driving: one fused row per gyro sample, and the accelerometer
+// and magnetometer samples, each at its own time, carried to the gyro's times by the gyro's own
+// rotation (a vector fixed in the navigation frame, v_b(t) = dq^* v_b(t_s) dq, dq the rotation
+// from t_s to t): no value is interpolated or invented, and qkf's measurement intervals average
+// what each sample says at its own time. Integer time stamps (epoch ns, us, ms) are kept as
+// 64-bit integers and the common first stamp subtracted before they become doubles.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "azimuth/io/imu_csv.hpp"
+
+namespace azimuth::run {
+
+/// One sensor's samples as read: stamps in the file's unit, values in SI (the unit flags).
+struct SensorSeries {
+  std::string path, kind;               ///< kind: gyr, acc, mag
+  std::vector<std::int64_t> stamp_int;  ///< the stamps, when every one is an integer
+  std::vector<double> stamp;            ///< the stamps as read (file unit)
+  bool integer_stamps = true;
+  std::vector<Vec3<double>> v;  ///< [rad/s], [m/s^2], [uT or the input's unit for any]
+  std::vector<double> t;        ///< [s] from the common origin (alignSeries)
+  double period = 0;            ///< median sample period [s] (alignSeries)
+  std::string columns;          ///< the columns used, as said to the user
+};
+
+/// Reads `path` for sensor `kind`: the time column (t_s, t, time, timestamp, time_ns, ...: the
+/// first found) and the values (kind_x.. (gyr_x), x, y, z, or headers that begin with "x (",
+/// case-insensitive), converted to SI by `units`; `columns` ("T,X,Y,Z" header names, from
+/// --columns gyr:T,X,Y,Z) overrides
+/// the search. Throws io::InputError for a missing column or a bad number.
+SensorSeries readSensorFile(const std::string& path, const std::string& kind,
+                            const io::InputUnits& units, const std::string& columns = "");
+
+/// Sets every series' t [s] from the earliest first stamp of them all (integer stamps subtracted
+/// as integers) and its period. Returns the origin as text ("1735689600000000000 ns").
+std::string alignSeries(std::vector<SensorSeries*> series, io::TimeUnit unit);
+
+struct MergeSummary {
+  long rows = 0;  ///< gyro samples, one row each
+  long acc_used = 0, mag_used = 0;
+  long acc_before = 0, mag_before = 0;  ///< samples before the first gyro sample (not used)
+  long acc_stale = 0, mag_stale = 0;    ///< rows with no sample within 3 periods: NaN
+};
+
+/// The rows `fuse` runs on: one per gyro sample (t, gyr), with the latest accelerometer and
+/// magnetometer samples carried to its time by the gyro (NaN before a sensor's first sample and
+/// when its last one is more than 3 of its periods old). `acc` and `mag` may be null.
+std::vector<io::ImuSample> mergeSensors(const SensorSeries& gyr, const SensorSeries* acc,
+                                        const SensorSeries* mag, MergeSummary* summary = nullptr);
+
+}  // namespace azimuth::run

@@ -1,0 +1,120 @@
+// One file per sensor (issue 27.1), as a user has them: a simulated motion written as three
+// files, each with its own rate and start, epoch-nanosecond stamps and its own column names
+// (the gyro's in z, y, x order), fuses as the same motion in one table does.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "azimuth/core/math/quaternion.hpp"
+#include "cli/cli_support.hpp"
+
+using namespace clitest;
+
+namespace {
+std::vector<std::vector<std::string>> rows(const fs::path& p) {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& l : lines(readText(p))) {
+    std::vector<std::string> f(1);
+    for (char c : l) {
+      if (c == ',')
+        f.emplace_back();
+      else
+        f.back().push_back(c);
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+int col(const std::vector<std::string>& header, const std::string& name) {
+  return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+}
+}  // namespace
+
+TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
+  const fs::path truth = tmp("truth.csv"), one = tmp("one.csv"), multi = tmp("multi.csv");
+  ASSERT_EQ(runCli("simulate random-motion --duration 20 --seed 3 -o " + tmp("raw.csv").string() +
+                   " --truth " + truth.string())
+                .code,
+            0);
+  const auto rec = rows(truth);
+  const auto& h = rec[0];
+  const std::int64_t t0 = 1735689600123456789;  // epoch ns: beyond a double's integers
+  const auto ns = [&](const std::string& t) {
+    return t0 + static_cast<std::int64_t>(std::llround(std::strtod(t.c_str(), nullptr) * 1e9));
+  };
+  const auto c = [&](const char* n) { return static_cast<std::size_t>(col(h, n)); };
+  std::ofstream g(tmp("Gyroscope.csv")), a(tmp("Accelerometer.csv")), m(tmp("Magnetometer.csv"));
+  g << "time,seconds_elapsed,z,y,x\n";
+  a << "time,x,y,z\n";
+  m << "timestamp,X (uT),Y (uT),Z (uT)\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    g << ns(r[c("t_s")]) << "," << r[c("t_s")] << "," << r[c("gyr_z")] << "," << r[c("gyr_y")]
+      << "," << r[c("gyr_x")] << "\n";
+    // The accelerometer at half the rate from 0.2 s, the magnetometer at a quarter from 0.4 s.
+    if (k % 2 == 0 && k > 20)
+      a << ns(r[c("t_s")]) << "," << r[c("acc_x")] << "," << r[c("acc_y")] << "," << r[c("acc_z")]
+        << "\n";
+    if (k % 4 == 0 && k > 40)
+      m << ns(r[c("t_s")]) << "," << r[c("mag_x")] << "," << r[c("mag_y")] << "," << r[c("mag_z")]
+        << "\n";
+  }
+  g.close();
+  a.close();
+  m.close();
+  ASSERT_EQ(runCli("fuse " + truth.string() + " -o " + one.string()).code, 0);
+  const Result r =
+      runCli("fuse --gyr " + tmp("Gyroscope.csv").string() + " --acc " +
+             tmp("Accelerometer.csv").string() + " --mag " + tmp("Magnetometer.csv").string() +
+             " --time-unit ns -o " + multi.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("merged by time from 1735689600123456789 ns; one row per gyro sample"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("Gyroscope.csv: 2001 samples at 100 Hz (time, x, y, z)"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("Accelerometer.csv: 990 samples at 50 Hz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Magnetometer.csv: 490 samples at 25 Hz (timestamp, X (uT), Y (uT), Z "
+                       "(uT))"),
+            std::string::npos)
+      << r.out;
+  const auto x = rows(one), y = rows(multi);
+  ASSERT_EQ(x.size(), y.size());
+  ASSERT_EQ(x[0], y[0]);
+  double worst = 0;
+  for (std::size_t k = 1; k < x.size(); ++k) {
+    // The stamps: the integer nanoseconds less the first, exactly the one table's seconds.
+    EXPECT_NEAR(std::strtod(y[k][0].c_str(), nullptr), std::strtod(x[k][0].c_str(), nullptr), 1e-9);
+    if (std::strtod(x[k][0].c_str(), nullptr) < 3) continue;
+    const auto q = [](const std::vector<std::string>& f) {
+      return azimuth::Quaternion<double>(
+          std::strtod(f[1].c_str(), nullptr), std::strtod(f[2].c_str(), nullptr),
+          std::strtod(f[3].c_str(), nullptr), std::strtod(f[4].c_str(), nullptr));
+    };
+    const auto qa = q(x[k]), qb = q(y[k]);
+    const double dot = std::abs(qa.w * qb.w + qa.x * qb.x + qa.y * qb.y + qa.z * qb.z);
+    worst = std::max(worst, 2 * std::acos(std::min(1.0, dot)) * 180 / M_PI);
+  }
+  EXPECT_LT(worst, 0.1) << "deg";
+}
+
+TEST(SensorFiles, WhatIsMissingOrMixedUpIsSaid) {
+  std::ofstream(tmp("g.csv")) << "t,x,y,z\n0,0,0,0\n0.01,0,0,0\n";
+  std::ofstream(tmp("a.csv")) << "when,x,y,z\n0,0,0,9.8\n";
+  Result r = runCli("fuse --gyr " + tmp("g.csv").string() + " -o " + tmp("o.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("one file per sensor needs --gyr FILE and --acc FILE"), std::string::npos)
+      << r.out;
+  r = runCli("fuse " + tmp("g.csv").string() + " --gyr " + tmp("g.csv").string() + " --acc " +
+             tmp("a.csv").string() + " -o " + tmp("o.csv").string());
+  EXPECT_NE(r.out.find("give INPUT (one table) or --gyr/--acc/--mag"), std::string::npos) << r.out;
+  r = runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() + " -o " +
+             tmp("o.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("no time column"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--columns acc:TIME,X,Y,Z"), std::string::npos) << r.out;
+  r = runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() +
+             " --columns acc:when,x,y,z --no-unit-check -o " + tmp("o.csv").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+}

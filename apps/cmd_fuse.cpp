@@ -1,6 +1,8 @@
 // azimuth fuse: a recording through a filter (and the options stream shares).
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -163,9 +165,50 @@ int noOrientationError(const char* what, long lines, long rows, long not_initial
   return 1;
 }
 
+/// A folder of one file per sensor: Gyroscope.csv, Accelerometer.csv, Magnetometer.csv (or gyro,
+/// gyr; acc, accel; mag, magnetic_field; .csv or .csv.gz, any case) become --gyr, --acc, --mag.
+FuseArgs sensorFolder(const FuseArgs& a) {
+  namespace fs = std::filesystem;
+  FuseArgs out = a;
+  out.input.clear();
+  const std::pair<std::string*, std::vector<std::string>> kinds[] = {
+      {&out.gyr_file, {"gyroscope", "gyro", "gyr"}},
+      {&out.acc_file, {"accelerometer", "accel", "acc"}},
+      {&out.mag_file, {"magnetometer", "magnetic_field", "mag"}}};
+  std::string seen;
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(a.input)) {
+    std::string name = e.path().filename().string(), stem = name;
+    for (char& c : stem) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (++files <= 12) seen += (seen.empty() ? "" : ", ") + name;
+    for (const char* ext : {".csv.gz", ".csv"})
+      if (stem.size() > std::strlen(ext) &&
+          stem.compare(stem.size() - std::strlen(ext), std::string::npos, ext) == 0) {
+        stem.resize(stem.size() - std::strlen(ext));
+        for (const auto& [file, names] : kinds)
+          if (std::find(names.begin(), names.end(), stem) != names.end()) {
+            if (!file->empty())
+              throw std::invalid_argument("fuse: " + a.input + " has two files for one sensor: " +
+                                          *file + " and " + e.path().string());
+            *file = e.path().string();
+          }
+        break;
+      }
+  }
+  if (out.gyr_file.empty() || out.acc_file.empty())
+    throw std::invalid_argument("fuse: " + a.input +
+                                " is a folder without Gyroscope.csv and Accelerometer.csv (or "
+                                "gyro.csv, acc.csv; Magnetometer.csv optional); it holds: " +
+                                (seen.empty() ? std::string("nothing") : seen) +
+                                (files > 12 ? " and " + std::to_string(files - 12) + " more" : ""));
+  return out;
+}
+
 /// fuse --gyr G.csv --acc A.csv [--mag M.csv]: the files merged by time (run/sensor_files.hpp).
-azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& a, PreparedFuse& pf) {
+azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& pf) {
   namespace run = azimuth::run;
+  const bool folder = !given.input.empty() && std::filesystem::is_directory(given.input);
+  const FuseArgs a = folder ? sensorFolder(given) : given;
   if (!a.input.empty())
     throw std::invalid_argument(
         "fuse: give INPUT (one table) or --gyr/--acc/--mag (one file per "
@@ -215,7 +258,8 @@ int runFuse(const FuseArgs& a) {
   const auto& opt = pf.opt;
   const std::string& name = pf.name;
   const std::string& north = pf.north;
-  const bool per_sensor = !a.gyr_file.empty() || !a.acc_file.empty() || !a.mag_file.empty();
+  const bool per_sensor = !a.gyr_file.empty() || !a.acc_file.empty() || !a.mag_file.empty() ||
+                          (!a.input.empty() && std::filesystem::is_directory(a.input));
   if (!per_sensor && a.input.empty())
     throw std::invalid_argument("fuse: give INPUT (a CSV, '-' for stdin) or --gyr/--acc/--mag");
   const auto sum = per_sensor ? fuseSensorFiles(a, pf)
@@ -350,7 +394,8 @@ Command addFuse(CLI::App& app) {
   auto* fuse = app.add_subcommand("fuse", "fuse an IMU recording (CSV) into orientation");
   fuse->add_option("INPUT", fa.input,
                    "IMU CSV (gzip accepted, '-' = stdin; separator , ; or tab): t_s, gyr_x..z, "
-                   "acc_x..z, mag_x..z (optional); or --gyr/--acc/--mag");
+                   "acc_x..z, mag_x..z (optional); a folder of Gyroscope.csv, Accelerometer.csv, "
+                   "Magnetometer.csv; or --gyr/--acc/--mag");
   fuse->add_option("--gyr", fa.gyr_file,
                    "one file per sensor: the gyroscope's (time and x, y, z), which drives: one "
                    "row per gyro sample");

@@ -97,6 +97,13 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
     worst = std::max(worst, 2 * std::acos(std::min(1.0, dot)) * 180 / M_PI);
   }
   EXPECT_LT(worst, 0.1) << "deg";
+  // The same three files as a folder (the names phone loggers give them).
+  const fs::path folder = tmp("recording"), out = tmp("folder.csv");
+  fs::create_directories(folder);
+  for (const char* f : {"Gyroscope.csv", "Accelerometer.csv", "Magnetometer.csv"})
+    fs::copy_file(tmp(f), folder / f, fs::copy_options::overwrite_existing);
+  ASSERT_EQ(runCli("fuse " + folder.string() + " --time-unit ns -o " + out.string()).code, 0);
+  EXPECT_EQ(readText(out), readText(multi));
 }
 
 TEST(SensorFiles, WhatIsMissingOrMixedUpIsSaid) {
@@ -117,4 +124,13 @@ TEST(SensorFiles, WhatIsMissingOrMixedUpIsSaid) {
   r = runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() +
              " --columns acc:when,x,y,z --no-unit-check -o " + tmp("o.csv").string());
   EXPECT_EQ(r.code, 0) << r.out;
+  const fs::path empty = tmp("empty");
+  fs::create_directories(empty);
+  std::ofstream(empty / "notes.txt") << "x";
+  r = runCli("fuse " + empty.string() + " -o " + tmp("o.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("is a folder without Gyroscope.csv and Accelerometer.csv"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("it holds: notes.txt"), std::string::npos) << r.out;
 }

@@ -11,9 +11,10 @@ nT, gauss, normalised) for the default filter ``qkf``. Quaternions are Hamilton,
     out = f.update_batch(gyr, acc, mag)          # (N, 3) arrays
     out.quaternion                               # (N, 4)
 """
-from ._api import (BatchResult, Calibration, Filter, Fit, Simulation, Status, axes, calib,
-                   eval, filters, scenarios, simulate, wmm)
+from ._api import (BatchResult, Calibration, Filter, Fit, Merged, Simulation, Status, axes,
+                   calib, eval, filters, merge_sensors, scenarios, simulate, wmm)
 from ._core import __version__
 
 __all__ = ["Filter", "BatchResult", "Status", "filters", "simulate", "Simulation", "scenarios",
-           "Calibration", "Fit", "calib", "eval", "wmm", "axes", "__version__"]
+           "Calibration", "Fit", "calib", "eval", "wmm", "axes", "merge_sensors", "Merged",
+           "__version__"]

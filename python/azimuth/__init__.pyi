@@ -97,6 +97,16 @@ class Filter:
     def parameters(self) -> dict[str, float]: ...
     def __repr__(self) -> str: ...
 
+@dataclass
+class Merged:
+    t: np.ndarray
+    gyr: np.ndarray
+    acc: np.ndarray
+    mag: Optional[np.ndarray]
+    origin: str
+
+def merge_sensors(gyr_t: npt.ArrayLike, gyr: npt.ArrayLike, acc_t: npt.ArrayLike, acc: npt.ArrayLike, mag_t: Optional[npt.ArrayLike]=..., mag: Optional[npt.ArrayLike]=..., time_unit: str=...) -> Merged: ...
+
 def axes(spec: str) -> np.ndarray: ...
 
 def wmm(lat_deg: float, lon_deg: float, height_m: float=..., decimal_year: float=...) -> dict[str, Any]: ...

@@ -212,6 +212,33 @@ class Filter:
         return f"azimuth.Filter({self.name!r}, frame={self.frame!r})"
 
 
+@dataclass
+class Merged:
+    """Sensors recorded one per file, merged by time as `fuse --gyr --acc --mag` merges them: one
+    row per gyro sample; t (N,) [s] from `origin` (the earliest first stamp, e.g.
+    "1735689600123456789 ns"); gyr, acc (N, 3); mag (N, 3) or None. Each accelerometer and
+    magnetometer sample is taken at its own time and carried to the gyro times after it by the
+    gyro's rotation; NaN before a sensor's first sample or more than 3 periods after its last.
+    Filter.update_batch(m.gyr, m.acc, m.mag, t=m.t) fuses it."""
+
+    t: np.ndarray
+    gyr: np.ndarray
+    acc: np.ndarray
+    mag: Optional[np.ndarray]
+    origin: str
+
+
+def merge_sensors(gyr_t: npt.ArrayLike, gyr: npt.ArrayLike, acc_t: npt.ArrayLike,
+                  acc: npt.ArrayLike, mag_t: Optional[npt.ArrayLike] = None,
+                  mag: Optional[npt.ArrayLike] = None, time_unit: str = "s") -> Merged:
+    """Merges per-sensor arrays by time (integer stamps, e.g. epoch ns as int64, are kept exact:
+    the first stamp is subtracted as an integer). Values in SI; time_unit "s", "ms", "us" or
+    "ns"."""
+    if (mag_t is None) != (mag is None):
+        raise ValueError("mag_t and mag: give both or neither")
+    return Merged(**_core.merge_sensors(gyr_t, gyr, acc_t, acc, mag_t, mag, time_unit))
+
+
 def axes(spec: str) -> np.ndarray:
     """The mounting of --axes as a rotation matrix R_bs (v_b = R_bs @ v_s): "y,x,-z" (body x =
     sensor y, body y = sensor x, body z = -sensor z; the 24 right-handed orders), "q:w,x,y,z"

@@ -22,6 +22,7 @@
 #include "azimuth/paper/values.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/run/sensor_files.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 namespace py = pybind11;
@@ -681,6 +682,79 @@ void bindCalibrationFile(py::module_& m) {
   });
 }
 
+/// One sensor's stamps (integers kept exact) and (N, 3) values as a SensorSeries.
+run::SensorSeries seriesFrom(const py::object& t_o, const py::object& v_o, const char* kind) {
+  run::SensorSeries s;
+  s.kind = kind;
+  s.path = std::string("<") + kind + ">";
+  const py::array t_any = py::array::ensure(t_o);
+  if (!t_any || t_any.ndim() != 1)
+    throw py::value_error(std::string(kind) + "_t: expected a 1-D array of time stamps");
+  const char k = t_any.dtype().kind();
+  if (k == 'i' || k == 'u') {
+    const auto ti = py::array_t<std::int64_t, py::array::forcecast>::ensure(t_any);
+    for (py::ssize_t i = 0; i < ti.shape(0); ++i) {
+      s.stamp_int.push_back(ti.at(i));
+      s.stamp.push_back(static_cast<double>(ti.at(i)));
+    }
+  } else {
+    const auto td = py::array_t<double, py::array::forcecast>::ensure(t_any);
+    s.integer_stamps = false;
+    for (py::ssize_t i = 0; i < td.shape(0); ++i) {
+      s.stamp.push_back(td.at(i));
+      s.stamp_int.push_back(0);
+    }
+  }
+  s.v = rows3(v_o, kind);
+  if (s.v.size() != s.stamp.size())
+    throw py::value_error(std::string(kind) + ": expected one row per time stamp");
+  if (s.v.empty()) throw py::value_error(std::string(kind) + ": no samples");
+  for (std::size_t i = 1; i < s.stamp.size(); ++i)
+    if (s.stamp[i] < s.stamp[i - 1])
+      throw py::value_error(std::string(kind) + "_t: time goes backwards at index " +
+                            std::to_string(i));
+  return s;
+}
+
+void bindSensorFiles(py::module_& m) {
+  m.def("merge_sensors", [](const py::object& gyr_t, const py::object& gyr, const py::object& acc_t,
+                            const py::object& acc, const py::object& mag_t, const py::object& mag,
+                            const std::string& time_unit) {
+    run::SensorSeries g = seriesFrom(gyr_t, gyr, "gyr"), a = seriesFrom(acc_t, acc, "acc"), mm;
+    const bool has_mag = !mag_t.is_none();
+    if (has_mag) mm = seriesFrom(mag_t, mag, "mag");
+    std::vector<run::SensorSeries*> all = {&g, &a};
+    if (has_mag) all.push_back(&mm);
+    io::TimeUnit unit;
+    try {
+      unit = io::parseTimeUnit(time_unit);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    const std::string origin = run::alignSeries(all, unit);
+    const auto rows = run::mergeSensors(g, &a, has_mag ? &mm : nullptr);
+    const auto n = static_cast<py::ssize_t>(rows.size());
+    py::array_t<double> t(n), go({n, py::ssize_t(3)}), ao({n, py::ssize_t(3)}),
+        mo({n, py::ssize_t(3)});
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const auto& r = rows[static_cast<std::size_t>(k)];
+      t.mutable_at(k) = r.t;
+      for (int i = 0; i < 3; ++i) {
+        go.mutable_at(k, i) = r.gyr_b(i);
+        ao.mutable_at(k, i) = r.acc_b(i);
+        mo.mutable_at(k, i) = r.mag_b(i);
+      }
+    }
+    py::dict d;
+    d["t"] = t;
+    d["gyr"] = go;
+    d["acc"] = ao;
+    d["mag"] = has_mag ? py::object(mo) : py::object(py::none());
+    d["origin"] = origin;
+    return d;
+  });
+}
+
 void bindSimulation(py::module_& m) {
   m.def("simulate", &simulation);
   m.def("scenarios", [] { return sim::scenarioList(); });
@@ -749,6 +823,7 @@ PYBIND11_MODULE(_core, m) {
   bindBenchmarkLoop(m);
   bindCalibration(m);
   bindCalibrationFile(m);
+  bindSensorFiles(m);
   bindSimulation(m);
   bindWmm(m);
   bindEvaluation(m);

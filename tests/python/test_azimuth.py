@@ -387,3 +387,39 @@ def test_outputs_under_the_names_fuse_writes(tmp_path):
     assert np.allclose(g.lin_acc_n, res.lin_acc_n[-1])
     assert g.tilt_sigma == pytest.approx(res.tilt_sigma[-1])
     assert g.mag_disturbed is False
+
+
+def test_merge_sensors_as_fuse_merges_the_files(tmp_path):
+    raw = tmp_path / "raw.csv"
+    truth = tmp_path / "truth.csv"
+    subprocess.run([CLI, "simulate", "random-motion", "--duration", "10", "-o", str(raw),
+                    "--truth", str(truth)], check=True, capture_output=True)
+    rec = np.genfromtxt(truth, delimiter=",", names=True)
+    t_ns = 1735689600123456789 + np.round(rec["t_s"] * 1e9).astype(np.int64)
+    gyr = np.column_stack([rec["gyr_x"], rec["gyr_y"], rec["gyr_z"]])
+    acc = np.column_stack([rec["acc_x"], rec["acc_y"], rec["acc_z"]])
+    mag = np.column_stack([rec["mag_x"], rec["mag_y"], rec["mag_z"]])
+    ia, im = np.arange(21, len(rec), 2), np.arange(41, len(rec), 4)
+    files = {"Gyroscope.csv": (t_ns, gyr), "Accelerometer.csv": (t_ns[ia], acc[ia]),
+             "Magnetometer.csv": (t_ns[im], mag[im])}
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    for name, (t, v) in files.items():
+        with open(folder / name, "w") as fh:
+            fh.write("time,x,y,z\n")
+            for k in range(len(t)):
+                fh.write(f"{t[k]},{v[k, 0]!r},{v[k, 1]!r},{v[k, 2]!r}\n")
+    out = tmp_path / "out.csv"
+    subprocess.run([CLI, "fuse", str(folder), "--time-unit", "ns", "--digits", "17", "-o",
+                    str(out)], check=True, capture_output=True)
+    cli = np.genfromtxt(out, delimiter=",", names=True)
+    m = azimuth.merge_sensors(t_ns, gyr, t_ns[ia], acc[ia], t_ns[im], mag[im], time_unit="ns")
+    assert m.origin == "1735689600123456789 ns"
+    assert np.allclose(m.t, cli["t_s"], atol=1e-9)
+    assert np.all(np.isnan(m.acc[:20])) and np.all(np.isfinite(m.acc[21:]))
+    res = azimuth.Filter("qkf").update_batch(m.gyr, m.acc, m.mag, t=m.t)
+    q_cli = np.column_stack([cli["qw"], cli["qx"], cli["qy"], cli["qz"]])
+    ok = np.isfinite(q_cli[:, 0])
+    assert np.allclose(res.quaternion[ok], q_cli[ok], atol=1e-9)
+    with pytest.raises(ValueError, match="time goes backwards"):
+        azimuth.merge_sensors(t_ns[::-1], gyr, t_ns, acc)

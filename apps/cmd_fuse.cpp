@@ -270,6 +270,11 @@ int runFuse(const FuseArgs& a) {
                sum.rows, name.c_str(), a.frame.c_str(), sum.tilt_updates, sum.heading_updates,
                sum.not_initialised, sum.gyr_missing, sum.acc_missing, sum.mag_missing, sum.gaps,
                sum.gap_s, sum.has_mag ? "" : " (no magnetometer: 6D, heading free)");
+  if (sum.merged)
+    std::fprintf(stderr,
+                 "fuse: one sensor per line, merged by time: one row per gyro sample; %ld lines "
+                 "of other sensors skipped\n",
+                 sum.skipped_lines);
   if (sum.mag_scale != 1.0 && sum.has_mag)
     std::fprintf(stderr,
                  "fuse: magnetometer in an arbitrary unit, scaled by %.6g to a %g uT field\n",

@@ -62,6 +62,26 @@ void ImuCsvReader::resolve() {
   if (t_ < 0 && !(options_.rate_hz > 0))
     throw missing("t_s", "'t_s', 't', 'time_s', 'time'; without time stamps give --rate HZ");
   const char* axes = "xyz";
+  // One sensor per line: a sensor column and x, y, z.
+  sensor_ = find({"sensor", "type", "sensor_type"});
+  if (sensor_ >= 0 && find({"gyr_x", "gyro_x"}) < 0) {
+    for (int i = 0; i < 3; ++i) {
+      xyz_[static_cast<size_t>(i)] = find({std::string(1, axes[i])});
+      if (xyz_[static_cast<size_t>(i)] < 0)
+        throw missing(std::string(1, axes[i]), std::string("'") + axes[i] +
+                                                   "' (a sensor column: one sensor per line, "
+                                                   "its values in x, y, z)");
+    }
+    mixed_ = true;
+    mag_ = gyr_ = acc_ = {-1, -1, -1};
+    ref_ = {-1, -1, -1, -1};
+    movement_ = ref_valid_ = -1;
+    t_scale_ = toSi(options_.units.time);
+    gyr_scale_ = toSi(options_.units.gyr);
+    acc_scale_ = toSi(options_.units.acc);
+    mag_scale_ = toSi(options_.units.mag);
+    return;
+  }
   int found_mag = 0;
   for (int i = 0; i < 3; ++i) {
     const std::string x(1, axes[i]);
@@ -95,7 +115,15 @@ void ImuCsvReader::resolve() {
 }
 
 bool ImuCsvReader::next(ImuSample& s) {
-  if (!csv_.next()) return false;
+  // A mixed input's lines of other sensors are skipped (a loop: thousands in a row are fine).
+  for (;;) {
+    const int got = nextLine(s);
+    if (got != 2) return got == 1;
+  }
+}
+
+int ImuCsvReader::nextLine(ImuSample& s) {
+  if (!csv_.next()) return 0;
   s.line = csv_.lineNumber();
   if (t_ < 0) {  // no time column: the stated rate
     s.t = static_cast<double>(rows_++) / options_.rate_hz;
@@ -113,6 +141,7 @@ bool ImuCsvReader::next(ImuSample& s) {
                          std::to_string(last_t_) + " s)");
   first_ = false;
   last_t_ = s.t;
+  if (mixed_) return readMixed(s) ? 1 : 2;
   for (int i = 0; i < 3; ++i) {
     s.gyr_b(i) = csv_.number(gyr_[static_cast<size_t>(i)]) * gyr_scale_;
     s.acc_b(i) = csv_.number(acc_[static_cast<size_t>(i)]) * acc_scale_;
@@ -135,6 +164,30 @@ bool ImuCsvReader::next(ImuSample& s) {
   } else {
     s.movement = 1;
   }
+  return 1;
+}
+
+bool ImuCsvReader::readMixed(ImuSample& s) {
+  std::string kind(csv_.field(sensor_));
+  for (char& c : kind) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const char k = kind == "gyr" || kind == "gyro" || kind == "gyroscope"                ? 'g'
+                 : kind == "acc" || kind == "accel" || kind == "accelerometer"         ? 'a'
+                 : kind == "mag" || kind == "magnetometer" || kind == "magnetic_field" ? 'm'
+                                                                                       : 0;
+  if (k == 0) {
+    ++skipped_;  // another sensor's line (light, pressure, ...): counted, not fused
+    return false;
+  }
+  const double scale = k == 'g' ? gyr_scale_ : k == 'a' ? acc_scale_ : mag_scale_;
+  const Vec3<double> v(csv_.number(xyz_[0]) * scale, csv_.number(xyz_[1]) * scale,
+                       csv_.number(xyz_[2]) * scale);
+  const Vec3<double> nan = Vec3<double>::Constant(std::nan(""));
+  s.gyr_b = k == 'g' ? v : nan;
+  s.acc_b = k == 'a' ? v : nan;
+  s.mag_b = k == 'm' ? v : nan;
+  s.sensor = k;
+  s.has_ref = false;
+  s.movement = 1;
   return true;
 }
 

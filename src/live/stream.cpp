@@ -14,6 +14,7 @@
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/output.hpp"
 #include "azimuth/live/server.hpp"
+#include "azimuth/run/sensor_files.hpp"
 #include "azimuth/run/unit_check.hpp"
 
 namespace azimuth::live {
@@ -287,7 +288,23 @@ class Session {
         if (!o_.source.reconnectable() || !reconnect()) break;
         continue;
       }
-      if (!sample(s, in_.csv().arrivalNs())) break;
+      if (!in_.mixed()) {
+        if (!sample(s, in_.csv().arrivalNs())) break;
+        continue;
+      }
+      // One sensor per line: merged by time as fuse merges them (run/sensor_files.hpp); a gyro
+      // row is fused when the next line shows it complete.
+      merged_.clear();
+      const Vec3<double>& v = s.sensor == 'g' ? s.gyr_b : s.sensor == 'a' ? s.acc_b : s.mag_b;
+      merger_.push(s.sensor, s.t, v, s.line, merged_);
+      bool go = true;
+      for (auto& row : merged_) go = go && sample(row, in_.csv().arrivalNs());
+      if (!go) break;
+    }
+    if (in_.mixed() && !g_stop.load()) {
+      merged_.clear();
+      merger_.finish(merged_);
+      for (auto& row : merged_) sample(row, in_.csv().arrivalNs());
     }
     if (held_ && !g_stop.load()) fuse(held_s_, held_arrival_);  // the last line: a real gap
     out_.close();
@@ -425,6 +442,8 @@ class Session {
   bool held_ = false;             ///< held_s_: a line whose stamp jumped ahead (sample())
   io::ImuSample held_s_;
   std::int64_t held_arrival_ = 0;
+  run::SensorMerger merger_;  ///< a mixed input's lines, merged
+  std::vector<io::ImuSample> merged_;
 };
 
 }  // namespace

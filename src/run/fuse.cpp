@@ -11,6 +11,7 @@
 
 #include "azimuth/core/status.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/run/sensor_files.hpp"
 #include "azimuth/run/unit_check.hpp"
 
 namespace azimuth::run {
@@ -261,6 +262,21 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   io::ImuCsvOptions input = options.input;
   input.read_reference = false;  // the output does not use the reference or movement columns
   io::ImuCsvReader in(in_path, input);
+  if (in.mixed()) {
+    // One sensor per line: merged by time, the gyro driving (run/sensor_files.hpp).
+    SensorMerger merger;
+    std::vector<io::ImuSample> rows;
+    io::ImuSample x;
+    while (in.next(x)) {
+      const Vec3<double>& v = x.sensor == 'g' ? x.gyr_b : x.sensor == 'a' ? x.acc_b : x.mag_b;
+      merger.push(x.sensor, x.t, v, x.line, rows);
+    }
+    merger.finish(rows);
+    FuseSummary sum = fuseSamplesToCsv(rows, true, in.path(), out_path, filter, options);
+    sum.skipped_lines = in.skippedLines();
+    sum.merged = true;
+    return sum;
+  }
   FuseOptions opt = options;
   // The first seconds: checked against the units, and the scale of a magnetometer in any unit.
   const bool live_in = in.live();

@@ -133,61 +133,96 @@ std::string alignSeries(std::vector<SensorSeries*> series, io::TimeUnit unit) {
   return (integer ? std::to_string(origin_i) : io::shortestDecimal(origin)) + " " + io::name(unit);
 }
 
-namespace {
-/// The latest sample of one slow sensor, carried along the gyro's rotation.
-struct Held {
-  const SensorSeries* s = nullptr;
-  std::size_t next = 0;  ///< the next sample not yet taken
-  V v_b = V::Constant(std::nan(""));
-  double t_at = 0;      ///< the time v_b is expressed at [s]
-  double t_sample = 0;  ///< the time of the sample held [s]
-  bool any = false;
+double SensorMerger::Slot::period() const {
+  if (n_intervals == 0) return 0;
+  const int n = std::min(n_intervals, 16);
+  double sum = 0;
+  for (int i = 0; i < n; ++i) sum += intervals[i];
+  return sum / n;
+}
 
-  /// The value at gyro time t, the gyro rate w holding over the interval that ends at t.
-  V at(double t, const V& w, long& used, long& stale) {
-    if (!s) return V::Constant(std::nan(""));
-    while (next < s->t.size() && s->t[next] <= t) {  // the newest sample up to t
-      v_b = s->v[next];
-      t_at = t_sample = s->t[next];
-      any = true;
-      ++used;
-      ++next;
+Vec3<double> SensorMerger::carry(Slot& s, double t, const V& w, long& used, long& stale,
+                                 long& before) {
+  for (const auto& [ts, v] : s.queue) {
+    if (!started_ && ts < t) {  // before the first gyro sample: no rotation to carry it by
+      ++before;
+      continue;
     }
-    if (!any) return V::Constant(std::nan(""));
-    // v_b(t) = dq^* v_b(t_at) dq, dq = exp(w (t - t_at)): fixed in n, seen from the turned body.
-    if (t > t_at && w.allFinite()) v_b = so3::exp(V(w * (t - t_at))).conjugate().rotate(v_b);
-    t_at = t;
-    if (t - t_sample > 3 * std::max(s->period, 1e-9)) {
-      ++stale;
-      return V::Constant(std::nan(""));
-    }
-    return v_b;
+    if (std::isfinite(s.last) && ts > s.last) s.intervals[s.n_intervals++ % 16] = ts - s.last;
+    s.last = ts;
+    s.v_b = v;
+    s.t_at = s.t_sample = ts;
+    s.any = true;
+    ++used;
   }
-};
-}  // namespace
+  s.queue.clear();
+  if (!s.any) return V::Constant(std::nan(""));
+  // v_b(t) = dq^* v_b(t_at) dq, dq = exp(w (t - t_at)): fixed in n, seen from the turned body.
+  if (t > s.t_at && w.allFinite()) s.v_b = so3::exp(V(w * (t - s.t_at))).conjugate().rotate(s.v_b);
+  s.t_at = t;
+  const double p = s.period();
+  if (p > 0 && t - s.t_sample > 3 * p) {
+    ++stale;
+    return V::Constant(std::nan(""));
+  }
+  return s.v_b;
+}
+
+void SensorMerger::emit(std::vector<io::ImuSample>& out) {
+  io::ImuSample x = pending_;
+  x.acc_b = carry(acc_, x.t, x.gyr_b, sum_.acc_used, sum_.acc_stale, sum_.acc_before);
+  x.mag_b = carry(mag_, x.t, x.gyr_b, sum_.mag_used, sum_.mag_stale, sum_.mag_before);
+  started_ = true;
+  has_pending_ = false;
+  ++sum_.rows;
+  out.push_back(x);
+}
+
+void SensorMerger::push(char sensor, double t, const V& v, long line,
+                        std::vector<io::ImuSample>& out) {
+  if (has_pending_ && t > pending_.t) emit(out);
+  if (sensor == 'g') {
+    if (has_pending_) emit(out);  // a second gyro sample at the same stamp
+    pending_ = io::ImuSample();
+    pending_.t = t;
+    pending_.gyr_b = v;
+    pending_.line = line;
+    has_pending_ = true;
+  } else {
+    (sensor == 'a' ? acc_ : mag_).queue.emplace_back(t, v);
+  }
+}
+
+void SensorMerger::finish(std::vector<io::ImuSample>& out) {
+  if (has_pending_) emit(out);
+}
 
 std::vector<io::ImuSample> mergeSensors(const SensorSeries& gyr, const SensorSeries* acc,
                                         const SensorSeries* mag, MergeSummary* summary) {
-  MergeSummary sum;
-  Held ha{acc}, hm{mag};
-  // Samples before the first gyro sample have no rotation to be carried by: they are dropped.
-  for (Held* h : {&ha, &hm})
-    if (h->s)
-      while (h->next < h->s->t.size() && h->s->t[h->next] < gyr.t.front()) {
-        ++h->next;
-        ++(h == &ha ? sum.acc_before : sum.mag_before);
-      }
-  std::vector<io::ImuSample> out(gyr.t.size());
-  for (std::size_t k = 0; k < gyr.t.size(); ++k) {
-    io::ImuSample& x = out[k];
-    x.t = gyr.t[k];
-    x.gyr_b = gyr.v[k];
-    x.line = static_cast<long>(k) + 2;
-    x.acc_b = ha.at(x.t, x.gyr_b, sum.acc_used, sum.acc_stale);
-    x.mag_b = hm.at(x.t, x.gyr_b, sum.mag_used, sum.mag_stale);
+  // The three series in time order, the gyro first on a tie (the merger's result is the same
+  // either way).
+  SensorMerger m;
+  std::vector<io::ImuSample> out;
+  out.reserve(gyr.t.size());
+  std::size_t ig = 0, ia = 0, im = 0;
+  const auto at = [](const SensorSeries* s, std::size_t i) {
+    return s && i < s->t.size() ? s->t[i] : INFINITY;
+  };
+  while (ig < gyr.t.size() || at(acc, ia) < INFINITY || at(mag, im) < INFINITY) {
+    const double tg = at(&gyr, ig), ta = at(acc, ia), tm = at(mag, im);
+    if (tg <= ta && tg <= tm) {
+      m.push('g', tg, gyr.v[ig], static_cast<long>(ig) + 2, out);
+      ++ig;
+    } else if (ta <= tm) {
+      m.push('a', ta, acc->v[ia], static_cast<long>(ia) + 2, out);
+      ++ia;
+    } else {
+      m.push('m', tm, mag->v[im], static_cast<long>(im) + 2, out);
+      ++im;
+    }
   }
-  sum.rows = static_cast<long>(out.size());
-  if (summary) *summary = sum;
+  m.finish(out);
+  if (summary) *summary = m.summary();
   return out;
 }
 

@@ -428,16 +428,30 @@ void checkGyroscopeAtRest(const UnitCheckInput& in, const SensorCalibration<doub
   // rate no MEMS gyro has at rest (> 0.5 rad/s) is flagged, and only when the sensor is
   // known to be at rest: |acc| steady and neither the acc nor the mag direction turning by
   // more than 2 deg (without a magnetometer a turn about the vertical cannot be seen).
+  // The directions are compared with the first finite one of each sensor (a sensor that
+  // starts later, one file per sensor, has NaN rows first).
+  const auto firstFinite = [](const std::vector<V>& dirs) {
+    for (const auto& v : dirs)
+      if (v.allFinite()) return v;
+    return V(V::Constant(std::nan("")));
+  };
+  const V acc0 = firstFinite(acc_dir), mag0 = mag_dir.empty() ? V::Zero() : firstFinite(mag_dir);
   double acc_lo = 1e300, acc_hi = -1e300, turned = 0;
+  int acc_seen = 0, mag_seen = 0;
   for (std::size_t k = 0; k < acc_n.size(); ++k) {
     if (!std::isfinite(acc_n[k])) continue;
+    ++acc_seen;
     acc_lo = std::min(acc_lo, acc_n[k]);
     acc_hi = std::max(acc_hi, acc_n[k]);
-    turned = std::max(turned, angleBetween(acc_dir.front(), acc_dir[k]));
-    if (!mag_dir.empty() && mag_dir[k].allFinite() && mag_dir.front().allFinite())
-      turned = std::max(turned, angleBetween(mag_dir.front(), mag_dir[k]));
+    turned = std::max(turned, angleBetween(acc0, acc_dir[k]));
+    if (!mag_dir.empty() && mag_dir[k].allFinite() && mag0.allFinite()) {
+      ++mag_seen;
+      turned = std::max(turned, angleBetween(mag0, mag_dir[k]));
+    }
   }
-  const bool at_rest = in.has_mag && acc_hi - acc_lo < 0.5 && turned < 2 * kPi<double> / 180;
+  // At rest only on the evidence of enough of both sensors' samples.
+  const bool at_rest = in.has_mag && acc_seen >= 10 && mag_seen >= 3 && acc_hi - acc_lo < 0.5 &&
+                       turned < 2 * kPi<double> / 180;
   if (at_rest && r.gyr_norm > 0.5) {
     std::string msg =
         fmt("gyroscope: at rest (the accelerometer steady) it reads %.3g rad/s "

@@ -106,6 +106,70 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
   EXPECT_EQ(readText(out), readText(multi));
 }
 
+// One file, one sensor per line (t, sensor, x, y, z; lines of other sensors among them): fuse
+// merges it as it merges the files, and stream, reading it as a live device's lines, writes the
+// same rows.
+TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
+  const fs::path truth = tmp("truth.csv"), mixed = tmp("mixed.csv");
+  ASSERT_EQ(runCli("simulate random-motion --duration 10 --seed 5 -o " + tmp("raw.csv").string() +
+                   " --truth " + truth.string())
+                .code,
+            0);
+  const auto rec = rows(truth);
+  const auto& h = rec[0];
+  const auto c = [&](const char* n) { return static_cast<std::size_t>(col(h, n)); };
+  std::ofstream mx(mixed), g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv"));
+  mx << "t,sensor,x,y,z\n";
+  g << "t,x,y,z\n";
+  a << "t,x,y,z\n";
+  m << "t,x,y,z\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    const std::string t = r[c("t_s")];
+    const auto line = [&](std::ostream& o, const char* p) {
+      o << r[c((std::string(p) + "_x").c_str())] << "," << r[c((std::string(p) + "_y").c_str())]
+        << "," << r[c((std::string(p) + "_z").c_str())] << "\n";
+    };
+    mx << t << ",gyroscope,";
+    line(mx, "gyr");
+    g << t << ",";
+    line(g, "gyr");
+    if (k % 2 == 0) {
+      mx << t << ",accelerometer,";
+      line(mx, "acc");
+      a << t << ",";
+      line(a, "acc");
+    }
+    if (k % 4 == 0) {
+      mx << t << ",magnetic_field,";
+      line(mx, "mag");
+      m << t << ",";
+      line(m, "mag");
+    }
+    if (k % 10 == 0) mx << t << ",light,120,0,0\n";
+  }
+  mx.close();
+  g.close();
+  a.close();
+  m.close();
+  const fs::path from_files = tmp("files.csv"), from_mixed = tmp("mixed_out.csv"),
+                 streamed = tmp("streamed.csv");
+  ASSERT_EQ(runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() +
+                   " --mag " + tmp("m.csv").string() + " -o " + from_files.string())
+                .code,
+            0);
+  Result r = runCli("fuse " + mixed.string() + " -o " + from_mixed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("one sensor per line, merged by time: one row per gyro sample; 100 lines "
+                       "of other sensors skipped"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(readText(from_mixed), readText(from_files));
+  r = runCli("stream - -o " + streamed.string() + " < " + mixed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(readText(streamed), readText(from_mixed));
+}
+
 TEST(SensorFiles, WhatIsMissingOrMixedUpIsSaid) {
   std::ofstream(tmp("g.csv")) << "t,x,y,z\n0,0,0,0\n0.01,0,0,0\n";
   std::ofstream(tmp("a.csv")) << "when,x,y,z\n0,0,0,9.8\n";

@@ -28,6 +28,9 @@ struct ImuSample {
   bool has_ref = false;  ///< the file has reference columns and this row's are finite
   int movement = 1;      ///< the movement column (1 when absent)
   long line = 0;         ///< line of the input file
+  /// A line of one sensor (an input with a sensor column): 'g', 'a' or 'm', the others NaN;
+  /// 0 for a row of every sensor.
+  char sensor = 0;
 };
 
 struct ImuCsvOptions {
@@ -69,7 +72,12 @@ class ImuCsvReader {
   /// The next stamp may go back as far as t [s] (once): the last one was a corrupt jump ahead.
   void allowRewindTo(double t) { rewind_to_ = t; }
   bool next(ImuSample& s);
-  bool hasMag() const { return mag_[0] >= 0; }
+  bool hasMag() const { return mag_[0] >= 0 || mixed_; }
+  /// Lines of one sensor each: a sensor column (sensor, type, sensor_type) with gyr / gyro /
+  /// gyroscope, acc / accel / accelerometer, mag / magnetometer / magnetic_field, and x, y, z.
+  /// Lines of other sensors are skipped and counted (skippedLines()).
+  bool mixed() const { return mixed_; }
+  long skippedLines() const { return skipped_; }
   bool hasReference() const { return ref_[0] >= 0; }
   const std::string& path() const { return csv_.path(); }
   bool live() const { return csv_.live(); }
@@ -77,6 +85,10 @@ class ImuCsvReader {
  private:
   int find(const std::vector<std::string>& names) const;
   void resolve();
+  /// The current line of a mixed input into s; false for another sensor's line (skipped).
+  bool readMixed(ImuSample& s);
+  /// One line: 1 a sample, 2 a line skipped, 0 the end.
+  int nextLine(ImuSample& s);
   ImuCsvOptions options_;
   CsvReader csv_;
   double t_scale_ = 1, gyr_scale_ = 1, acc_scale_ = 1, mag_scale_ = 1;
@@ -84,6 +96,10 @@ class ImuCsvReader {
   std::array<int, 3> gyr_{}, acc_{}, mag_{};
   std::array<int, 4> ref_{};
   int movement_ = -1, ref_valid_ = -1;
+  bool mixed_ = false;
+  int sensor_ = -1;
+  std::array<int, 3> xyz_{};
+  long skipped_ = 0;
   double last_t_ = -1e300;
   double rewind_to_ = 1e300;  ///< allowRewindTo(): the earliest stamp the next line may have
   bool first_ = true;

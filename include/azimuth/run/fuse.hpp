@@ -109,8 +109,10 @@ struct FuseSummary {
   long lost_rows = 0;   ///< rows missing in those gaps (each gap's dt / period, less one)
   double period_s = 0;  ///< the running nominal sample period at the end [s]
   bool has_mag = false;
-  double mag_scale = 1;  ///< FuseOptions::mag_scale as used
-  bool live = false;     ///< rows were flushed as they were computed (input and output live)
+  double mag_scale = 1;    ///< FuseOptions::mag_scale as used
+  bool live = false;       ///< rows were flushed as they were computed (input and output live)
+  bool merged = false;     ///< one sensor per line, merged by time: one row per gyro sample
+  long skipped_lines = 0;  ///< lines of other sensors (a mixed input), not fused
 };
 
 /// One recording's samples through a filter, one at a time, as `azimuth fuse` does: calibration

@@ -47,9 +47,42 @@ struct MergeSummary {
   long acc_stale = 0, mag_stale = 0;    ///< rows with no sample within 3 periods: NaN
 };
 
+/// The merge, one sample at a time (a live stream of mixed sensor lines, or the files' samples in
+/// time order): a gyro row is complete once a sample later than it arrives (or at finish()), so
+/// that a sample with the gyro's own stamp is in its row whichever came first. A sensor is stale
+/// (NaN) on a row when its last sample is more than 3 of its periods old, the period the mean of
+/// its last 16 intervals.
+class SensorMerger {
+ public:
+  /// A sample of `sensor` ('g', 'a' or 'm') at t [s]; complete rows are appended to `out`.
+  void push(char sensor, double t, const Vec3<double>& v, long line,
+            std::vector<io::ImuSample>& out);
+  /// The last gyro row.
+  void finish(std::vector<io::ImuSample>& out);
+  const MergeSummary& summary() const { return sum_; }
+
+ private:
+  struct Slot {
+    std::vector<std::pair<double, Vec3<double>>> queue;  ///< samples not yet in a row
+    Vec3<double> v_b = Vec3<double>::Constant(std::nan(""));
+    double t_at = 0, t_sample = 0, last = std::nan("");
+    double intervals[16] = {};
+    int n_intervals = 0;
+    bool any = false;
+    double period() const;
+  };
+  Vec3<double> carry(Slot& s, double t, const Vec3<double>& w, long& used, long& stale,
+                     long& before);
+  void emit(std::vector<io::ImuSample>& out);
+  Slot acc_, mag_;
+  io::ImuSample pending_;
+  bool has_pending_ = false, started_ = false;
+  MergeSummary sum_;
+};
+
 /// The rows `fuse` runs on: one per gyro sample (t, gyr), with the latest accelerometer and
-/// magnetometer samples carried to its time by the gyro (NaN before a sensor's first sample and
-/// when its last one is more than 3 of its periods old). `acc` and `mag` may be null.
+/// magnetometer samples carried to its time by the gyro (SensorMerger: NaN before a sensor's
+/// first sample and when it is stale). `acc` and `mag` may be null.
 std::vector<io::ImuSample> mergeSensors(const SensorSeries& gyr, const SensorSeries* acc,
                                         const SensorSeries* mag, MergeSummary* summary = nullptr);
 

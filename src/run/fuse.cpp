@@ -37,6 +37,7 @@ bool judgeLaterMotion(std::vector<io::ImuSample>& first, Next& next, const FuseO
   std::size_t due = moving_at_start ? 2 * n : first.size() + n / 2;
   bool found_motion = moving_at_start, more = true;
   UnitCheckResult last;
+  double last_end = 0;  // the end of that window [s]
   bool have_last = false;
   io::ImuSample s;
   while ((more = next(s))) {
@@ -53,7 +54,7 @@ bool judgeLaterMotion(std::vector<io::ImuSample>& first, Next& next, const FuseO
     }
     found_motion = true;
     last = moving;
-    last.dt = w.back().t;  // the window's end, for the note
+    last_end = w.back().t;
     have_last = true;
     if (!moving.axes_undecided) break;
     due = from + 2 * (first.size() - from);
@@ -61,7 +62,7 @@ bool judgeLaterMotion(std::vector<io::ImuSample>& first, Next& next, const FuseO
   if (have_last)
     for (const auto& p : last.problems)
       check.problems.push_back(
-          p + windowNote(first[from].t - first.front().t, last.dt - first.front().t));
+          p + windowNote(first[from].t - first.front().t, last_end - first.front().t));
   return more;
 }
 }  // namespace

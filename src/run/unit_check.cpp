@@ -104,9 +104,8 @@ struct AxesFit {
 
 /// A permutation is named only when it explains the motion clearly: under half the error as
 /// read, a mean error below 8 deg, the axes as read off by more than 1.5 deg and 15 % of the
-/// segments' mean turn, and no
-/// other order within 1.5 times its error (a turn about one axis leaves the others open: then
-/// the fit is undecided, and a longer window is looked at).
+/// segments' mean turn, and no other order within 1.5 times its error (a turn about one axis
+/// leaves the others open: then the fit is undecided, and a longer window is looked at).
 AxesFit fitAxes(const std::vector<Quaternion<double>>& back, const std::vector<V>& dir,
                 const std::vector<Segment>& segs) {
   const auto& perms = io::rightHandedPermutations();

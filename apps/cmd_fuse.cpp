@@ -1,6 +1,7 @@
 // azimuth fuse: a recording through a filter (and the options stream shares).
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -59,6 +60,20 @@ void addNoiseParameters(const std::string& file, const std::string& filter, bool
                kept.empty() ? "" : "; --param given for", kept.c_str());
 }
 
+/// --offset-s acc=S, mag=S (repeatable): a sensor's clock offset [s], true time = stamp + S.
+void parseClockOffsets(const std::vector<std::string>& items, double& acc, double& mag) {
+  for (const auto& it : items) {
+    const auto eq = it.find('=');
+    const std::string k = it.substr(0, eq);
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? NAN : std::strtod(it.c_str() + eq + 1, &end);
+    if ((k != "acc" && k != "mag") || !std::isfinite(v) || *end != '\0' || std::abs(v) > 10)
+      throw std::invalid_argument("--offset-s: '" + it +
+                                  "' is not acc=SECONDS or mag=SECONDS (within +-10 s)");
+    (k == "acc" ? acc : mag) = v;
+  }
+}
+
 /// Filter, units, columns, calibration and true north from the options fuse and stream share.
 /// A --columns list without '=' names the columns of an input without a header line in order.
 PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_order) {
@@ -108,6 +123,7 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.ignore_mag = a.six_d;
   opt.digits = a.digits;
   opt.outputs = azimuth::run::parseOutputs(a.outputs);
+  parseClockOffsets(a.offsets, opt.acc_offset_s, opt.mag_offset_s);
   opt.unit_check = !a.no_unit_check;
   if (std::isfinite(a.declination_deg) && a.place.given())
     throw std::invalid_argument("--declination and --lat/--lon both give true north: use one");
@@ -231,9 +247,19 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
   if (has_mag) mag = run::readSensorFile(a.mag_file, "mag", units, columnsOf("mag"));
   std::vector<run::SensorSeries*> all = {&g, &acc};
   if (has_mag) all.push_back(&mag);
+  // Integer stamps take a clock offset as a whole number of their units, exactly.
+  azimuth::run::FuseOptions opt = pf.opt;
+  const double unit_s = azimuth::io::toSi(units.time);
+  for (auto [s, off] : {std::pair<run::SensorSeries*, double*>{&acc, &opt.acc_offset_s},
+                        {&mag, &opt.mag_offset_s}}) {
+    if (*off == 0 || s->stamp.empty() || !s->integer_stamps) continue;
+    const auto step = static_cast<std::int64_t>(std::llround(*off / unit_s));
+    for (auto& v : s->stamp_int) v += step;
+    for (auto& v : s->stamp) v += static_cast<double>(step);
+    *off = 0;
+  }
   const std::string origin = run::alignSeries(all, units.time);
-  run::MergeSummary ms;
-  const auto rows = run::mergeSensors(g, &acc, has_mag ? &mag : nullptr, &ms);
+  const auto rows = run::mergeChecked(g, acc, has_mag ? &mag : nullptr, opt, a.gyr_file);
   const auto rate = [](const run::SensorSeries& s) { return s.period > 0 ? 1 / s.period : 0.0; };
   std::fprintf(stderr,
                "fuse: one file per sensor, merged by time from %s; one row per gyro sample\n",
@@ -241,10 +267,6 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
   for (const auto* s : all)
     std::fprintf(stderr, "  %s %s: %zu samples at %.4g Hz (%s)\n", s->kind.c_str(), s->path.c_str(),
                  s->t.size(), rate(*s), s->columns.c_str());
-  if (ms.acc_before + ms.mag_before > 0)
-    std::fprintf(stderr,
-                 "  before the first gyro sample (not used): %ld accelerometer, %ld magnetometer\n",
-                 ms.acc_before, ms.mag_before);
   std::vector<std::string> paths = {a.gyr_file, a.acc_file};
   if (has_mag) paths.push_back(a.mag_file);
   azimuth::io::refuseSameFile(paths, a.output);
@@ -303,8 +325,10 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_option("--frame", a.frame, "navigation frame of the output")
       ->check(CLI::IsMember({"ned", "enu"}))
       ->capture_default_str();
-  c->add_option("--rate", a.rate, "sample rate [Hz]: dt = 1/rate instead of time-stamp differences")
-      ->check(finiteIn(0.1, 1e5));
+  c->add_option("--rate", a.rate,
+                "sample rate [Hz, 0.1 .. 1e5]: dt = 1/rate instead of time-stamp differences")
+      ->check(finiteIn(0.1, 1e5).description(""))
+      ->type_name("HZ");
   c->add_flag("--6d", a.six_d, "ignore the magnetometer (6D fusion, heading from the gyro only)");
   c->add_option("--calibration", a.calibration,
                 "calibration JSON (azimuth calibrate): the columns hold raw readings [LSB]");
@@ -325,6 +349,10 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
       ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
       ->capture_default_str();
   addAxesOptions(c, a.mount);
+  c->add_option("--offset-s", a.offsets,
+                "acc=S or mag=S: that sensor's clock offset [s] (true time = stamp + S), for one "
+                "file per sensor or one sensor per line (repeatable)")
+      ->allow_extra_args(false);
   c->add_flag("--no-unit-check", a.no_unit_check,
               "fuse even when the first seconds do not look like the stated units");
   c->add_option("--columns", a.columns,
@@ -334,8 +362,9 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
                 "mag:) the columns of a --gyr (--acc, --mag) file")
       ->allow_extra_args(false);
   c->add_option("--declination", a.declination_deg,
-                "magnetic declination [deg, east positive]: adds heading_true_deg")
-      ->check(finiteIn(-180, 180));
+                "magnetic declination [deg, east positive, -180 .. 180]: adds heading_true_deg")
+      ->check(finiteIn(-180, 180).description(""))
+      ->type_name("DEG");
   addPlaceOptions(c, a.place, "true north from the World Magnetic Model (adds heading_true_deg)");
   c->add_option("--outputs", a.outputs,
                 "columns after t_s: default (quaternion,euler,heading,bias,status), all, or a "

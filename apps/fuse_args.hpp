@@ -29,6 +29,7 @@ struct FuseArgs {
   std::string outputs = "default";  ///< --outputs (run::parseOutputs)
   /// fuse --gyr G.csv --acc A.csv [--mag M.csv]: one file per sensor (columns: --columns gyr:..).
   std::string gyr_file, acc_file, mag_file;
+  std::vector<std::string> offsets;  ///< --offset-s acc=S / mag=S
   Place place;
 };
 

@@ -274,6 +274,10 @@ class Session {
       rec_.line(h);
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
+    if (!in_.mixed() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0))
+      throw std::invalid_argument(
+          "--offset-s: " + name_ +
+          " sends every sensor on each line (one clock); the offsets are for one sensor per line");
     out_.writeHeader(run::fusedHeader(true_north_, o_.fuse.outputs));
     out_.flush();
   }
@@ -296,7 +300,10 @@ class Session {
       // row is fused when the next line shows it complete.
       merged_.clear();
       const Vec3<double>& v = s.sensor == 'g' ? s.gyr_b : s.sensor == 'a' ? s.acc_b : s.mag_b;
-      merger_.push(s.sensor, s.t, v, s.line, merged_);
+      const double off = s.sensor == 'a'   ? o_.fuse.acc_offset_s
+                         : s.sensor == 'm' ? o_.fuse.mag_offset_s
+                                           : 0.0;
+      merger_.push(s.sensor, s.t + off, v, s.line, merged_);
       bool go = true;
       for (auto& row : merged_) go = go && sample(row, in_.csv().arrivalNs());
       if (!go) break;

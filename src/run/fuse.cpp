@@ -257,27 +257,44 @@ void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, 
   out.endRow();
 }
 
+namespace {
+/// One sensor per line: split by sensor, then merged by time as files are, the gyro driving
+/// (run/sensor_files.hpp).
+FuseSummary fuseMixed(io::ImuCsvReader& in, const std::string& out_path, AnyFilter& filter,
+                      const FuseOptions& options) {
+  SensorSeries g, a, m;
+  g.kind = "gyr";
+  a.kind = "acc";
+  m.kind = "mag";
+  io::ImuSample x;
+  while (in.next(x)) {
+    SensorSeries& s = x.sensor == 'g' ? g : x.sensor == 'a' ? a : m;
+    s.t.push_back(x.t);
+    s.v.push_back(x.sensor == 'g' ? x.gyr_b : x.sensor == 'a' ? x.acc_b : x.mag_b);
+  }
+  if (g.t.empty() || a.t.empty())
+    throw io::InputError(in.path(), 0, "sensor",
+                         "one sensor per line, but no gyroscope or no accelerometer lines");
+  const auto rows = mergeChecked(g, a, m.t.empty() ? nullptr : &m, options, in.path());
+  FuseSummary sum = fuseSamplesToCsv(rows, !m.t.empty(), in.path(), out_path, filter, options);
+  sum.skipped_lines = in.skippedLines();
+  sum.merged = true;
+  return sum;
+}
+}  // namespace
+
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options) {
   io::refuseSameFile({in_path}, out_path);  // before anything is opened
   io::ImuCsvOptions input = options.input;
   input.read_reference = false;  // the output does not use the reference or movement columns
   io::ImuCsvReader in(in_path, input);
-  if (in.mixed()) {
-    // One sensor per line: merged by time, the gyro driving (run/sensor_files.hpp).
-    SensorMerger merger;
-    std::vector<io::ImuSample> rows;
-    io::ImuSample x;
-    while (in.next(x)) {
-      const Vec3<double>& v = x.sensor == 'g' ? x.gyr_b : x.sensor == 'a' ? x.acc_b : x.mag_b;
-      merger.push(x.sensor, x.t, v, x.line, rows);
-    }
-    merger.finish(rows);
-    FuseSummary sum = fuseSamplesToCsv(rows, true, in.path(), out_path, filter, options);
-    sum.skipped_lines = in.skippedLines();
-    sum.merged = true;
-    return sum;
-  }
+  if (in.mixed()) return fuseMixed(in, out_path, filter, options);
+  if (options.acc_offset_s != 0 || options.mag_offset_s != 0)
+    throw std::invalid_argument(
+        "--offset-s: " + in.path() +
+        " has every sensor on each row (one clock); the offsets are for one file per sensor or "
+        "one sensor per line");
   FuseOptions opt = options;
   // The first seconds: checked against the units, and the scale of a magnetometer in any unit.
   const bool live_in = in.live();
@@ -334,6 +351,36 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   sum.mag_scale = opt.mag_scale;
   sum.live = live;
   return sum;
+}
+
+std::vector<io::ImuSample> mergeChecked(SensorSeries& gyr, SensorSeries& acc, SensorSeries* mag,
+                                        const FuseOptions& options, const std::string& source) {
+  for (SensorSeries* s : {&gyr, &acc, mag}) {
+    if (!s) continue;
+    const double off = s == &acc ? options.acc_offset_s : s == mag ? options.mag_offset_s : 0.0;
+    for (double& t : s->t) t += off;
+    std::vector<double> d;
+    for (std::size_t j = 1; j < s->t.size(); ++j) d.push_back(s->t[j] - s->t[j - 1]);
+    if (!d.empty()) {
+      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+      s->period = d[d.size() / 2];
+    }
+  }
+  if (options.unit_check) {
+    std::vector<std::string> problems;
+    for (const SensorSeries* s :
+         {static_cast<const SensorSeries*>(&acc), static_cast<const SensorSeries*>(mag)}) {
+      if (!s) continue;
+      const std::string p = clockOffsetProblem(gyr, *s);
+      if (!p.empty()) problems.push_back(p);
+    }
+    if (!problems.empty()) {
+      std::string msg = source + ": the sensors' clocks do not agree:";
+      for (const auto& p : problems) msg += "\n  " + p;
+      throw UnitMismatch(msg + "\n(--no-unit-check fuses anyway)");
+    }
+  }
+  return mergeSensors(gyr, &acc, mag);
 }
 
 FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has_mag_in,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "azimuth/core/math/so3.hpp"
@@ -224,6 +225,78 @@ std::vector<io::ImuSample> mergeSensors(const SensorSeries& gyr, const SensorSer
   m.finish(out);
   if (summary) *summary = m.summary();
   return out;
+}
+
+bool ClockOffset::significant(double period) const {
+  return segments >= 5 && std::abs(offset_s) >= std::max(0.25 * period, 0.01) &&
+         error_best < 0.7 * error_zero;
+}
+
+namespace {
+/// The gyro's rotation over (a, b] [s], the rate of each gyro interval held over it:
+/// dq = prod exp(w dt); returned as its conjugate (a vector fixed in n: v_b(b) = back(v_b(a))).
+Quaternion<double> gyroBack(const SensorSeries& g, double a, double b) {
+  Quaternion<double> dq = Quaternion<double>::identity();
+  auto it = std::upper_bound(g.t.begin(), g.t.end(), a);
+  double t = a;
+  for (; it != g.t.end() && t < b; ++it) {
+    const double end = std::min(*it, b);
+    const V& w = g.v[static_cast<std::size_t>(it - g.t.begin())];
+    if (end > t && w.allFinite()) dq = dq * so3::exp(V(w * (end - t)));
+    t = end;
+  }
+  return dq.conjugate();
+}
+double angle(const V& a, const V& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+}  // namespace
+
+ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s) {
+  ClockOffset r;
+  // Segments of ~0.2 s of the sensor's own samples in which its direction turned by 3 deg.
+  std::vector<std::pair<std::size_t, std::size_t>> segs;
+  std::size_t b = 0;
+  for (std::size_t k = 1; k < s.t.size() && segs.size() < 400; ++k) {
+    if (s.t[k] - s.t[b] < 0.2) continue;
+    if (!segs.empty() && s.t[k] - s.t[segs.front().first] > 60) break;
+    if (s.v[b].allFinite() && s.v[k].allFinite() && angle(s.v[b], s.v[k]) > 3 * kPi<double> / 180 &&
+        s.t[b] - 0.5 > gyr.t.front() && s.t[k] + 0.5 < gyr.t.back())
+      segs.emplace_back(b, k);
+    b = k;
+  }
+  r.segments = static_cast<int>(segs.size());
+  if (segs.size() < 5) return r;
+  const auto error = [&](double d) {
+    double sum = 0;
+    for (const auto& [i, j] : segs) {
+      const V u = s.v[i].normalized(), v = s.v[j].normalized();
+      sum += angle(gyroBack(gyr, s.t[i] + d, s.t[j] + d).rotate(u), v);
+    }
+    return sum / static_cast<double>(segs.size());
+  };
+  r.error_zero = error(0);
+  r.error_best = r.error_zero;
+  for (int k = -100; k <= 100; ++k) {
+    const double d = 0.005 * k, e = error(d);
+    if (e < r.error_best) r.error_best = e, r.offset_s = d;
+  }
+  return r;
+}
+
+std::string clockOffsetProblem(const SensorSeries& gyr, const SensorSeries& s) {
+  const ClockOffset c = estimateClockOffset(gyr, s);
+  if (!c.significant(s.period)) return "";
+  const char* name = s.kind == "acc" ? "accelerometer" : "magnetometer";
+  char b[320];
+  std::snprintf(b, sizeof(b),
+                "%s: its stamps are %.0f ms %s against the gyroscope's (its turning fits best "
+                "shifted by %+.3f s: %.2g deg off on average there, %.2g deg as stamped): add "
+                "--offset-s %s=%.3f",
+                name, std::abs(c.offset_s) * 1e3, c.offset_s > 0 ? "early" : "late", c.offset_s,
+                c.error_best * 180 / kPi<double>, c.error_zero * 180 / kPi<double>, s.kind.c_str(),
+                c.offset_s);
+  return b;
 }
 
 }  // namespace azimuth::run

@@ -170,6 +170,65 @@ TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
   EXPECT_EQ(readText(streamed), readText(from_mixed));
 }
 
+// A magnetometer whose clock runs 50 ms late against the gyro's: the unit check finds the offset
+// from the turning and names the option; with it, the result is the aligned files' one.
+TEST(SensorFiles, AClockOffsetIsFoundNamedAndUndone) {
+  const fs::path truth = tmp("truth.csv");
+  ASSERT_EQ(runCli("simulate random-motion --duration 20 --seed 3 -o " + tmp("raw.csv").string() +
+                   " --truth " + truth.string())
+                .code,
+            0);
+  const auto rec = rows(truth);
+  const auto& h = rec[0];
+  const auto c = [&](const char* n) { return static_cast<std::size_t>(col(h, n)); };
+  std::ofstream g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv")), late(tmp("late.csv"));
+  for (auto* f : {&g, &a, &m, &late}) *f << "time,x,y,z\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    const long long ns = std::llround(std::strtod(r[c("t_s")].c_str(), nullptr) * 1e9);
+    g << ns << "," << r[c("gyr_x")] << "," << r[c("gyr_y")] << "," << r[c("gyr_z")] << "\n";
+    if (k % 2 == 0)
+      a << ns << "," << r[c("acc_x")] << "," << r[c("acc_y")] << "," << r[c("acc_z")] << "\n";
+    if (k % 4 == 0) {
+      m << ns << "," << r[c("mag_x")] << "," << r[c("mag_y")] << "," << r[c("mag_z")] << "\n";
+      late << ns + 50000000 << "," << r[c("mag_x")] << "," << r[c("mag_y")] << "," << r[c("mag_z")]
+           << "\n";
+    }
+  }
+  for (auto* f : {&g, &a, &m, &late}) f->close();
+  const std::string files = "fuse --gyr " + tmp("g.csv").string() + " --acc " +
+                            tmp("a.csv").string() + " --time-unit ns ";
+  ASSERT_EQ(
+      runCli(files + "--mag " + tmp("m.csv").string() + " -o " + tmp("aligned.csv").string()).code,
+      0);
+  Result r = runCli(files + "--mag " + tmp("late.csv").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("the sensors' clocks do not agree:\n  magnetometer: its stamps are 50 ms "
+                       "late against the gyroscope's"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("add --offset-s mag=-0.050"), std::string::npos) << r.out;
+  r = runCli(files + "--mag " + tmp("late.csv").string() + " --offset-s mag=-0.050 -o " +
+             tmp("fixed.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto x = rows(tmp("aligned.csv")), y = rows(tmp("fixed.csv"));
+  ASSERT_EQ(x.size(), y.size());
+  double worst = 0;
+  for (std::size_t k = 1; k < x.size(); ++k)
+    for (int i = 1; i <= 4; ++i) {
+      const double u = std::strtod(x[k][static_cast<std::size_t>(i)].c_str(), nullptr),
+                   v = std::strtod(y[k][static_cast<std::size_t>(i)].c_str(), nullptr);
+      if (std::isfinite(u) && std::isfinite(v)) worst = std::max(worst, std::abs(u - v));
+    }
+  EXPECT_LT(worst, 1e-6);  // the offset added to the stamps as seconds: rounding only
+  // On a table (one clock) the option is refused; a bad one is a usage error.
+  r = runCli("fuse " + truth.string() + " --offset-s mag=0.1 -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("has every sensor on each row (one clock)"), std::string::npos) << r.out;
+  r = runCli("fuse " + truth.string() + " --offset-s gyr=0.1 -o " + tmp("x.csv").string());
+  EXPECT_NE(r.out.find("'gyr=0.1' is not acc=SECONDS or mag=SECONDS"), std::string::npos) << r.out;
+}
+
 TEST(SensorFiles, WhatIsMissingOrMixedUpIsSaid) {
   std::ofstream(tmp("g.csv")) << "t,x,y,z\n0,0,0,0\n0.01,0,0,0\n";
   std::ofstream(tmp("a.csv")) << "when,x,y,z\n0,0,0,9.8\n";

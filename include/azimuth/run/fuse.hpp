@@ -49,6 +49,9 @@ struct FuseOptions {
   int digits = 9;
   /// The column groups written (OutputGroup bits).
   unsigned outputs = kOutDefault;
+  /// Clock offsets of the accelerometer and magnetometer against the gyro [s] (true time =
+  /// stamp + offset), for inputs merged by time (one file per sensor, one sensor per line).
+  double acc_offset_s = 0, mag_offset_s = 0;
   /// Magnetometer readings are multiplied by this after calibration. fuseToCsv sets it for a
   /// magnetometer in an arbitrary unit (MagUnit::kAny, or a calibration file in unit "any") so that
   /// the first seconds' median |mag| is kNominalFieldUt: filters whose parameters are in uT then
@@ -157,6 +160,12 @@ void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, 
 /// a pipe or a terminal and so is the output, each row is written as soon as it is computed.
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options);
+struct SensorSeries;
+/// The series (t in s from one origin) with FuseOptions' clock offsets added, checked (unless
+/// unit_check is off) for a clock offset against the gyro (run::clockOffsetProblem: UnitMismatch
+/// naming the --offset-s to add), and merged (run::mergeSensors). `mag` may be null.
+std::vector<io::ImuSample> mergeChecked(SensorSeries& gyr, SensorSeries& acc, SensorSeries* mag,
+                                        const FuseOptions& options, const std::string& source);
 /// The same for samples already read (the rows of run::mergeSensors): the first seconds checked
 /// against the units (`source` names them in a mismatch), then every row written to `out_path`.
 FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has_mag,

@@ -80,6 +80,24 @@ class SensorMerger {
   MergeSummary sum_;
 };
 
+/// A sensor's clock against the gyro's: the constant offset d [s] (true time = stamp + d) that
+/// best explains how its direction turned with the gyro's rotation, tried from -0.5 to 0.5 s in
+/// 5 ms steps over segments of 0.2 s in which it turned by 3 deg or more (the first 60 s that turn,
+/// at most 400 segments).
+struct ClockOffset {
+  double offset_s = 0;    ///< the best offset [s]
+  double error_best = 0;  ///< mean direction error there [rad]
+  double error_zero = 0;  ///< and at 0 [rad]
+  int segments = 0;       ///< 0: too still to tell
+  /// Clearly not 0: at least 1.5 of the sensor's periods (and 10 ms) away, and under 70 % of the
+  /// error at 0.
+  bool significant(double period) const;
+};
+ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s);
+/// The message for a significant offset of `s` ("magnetometer: its stamps are ...: add
+/// --offset-s mag=..."), empty otherwise.
+std::string clockOffsetProblem(const SensorSeries& gyr, const SensorSeries& s);
+
 /// The rows `fuse` runs on: one per gyro sample (t, gyr), with the latest accelerometer and
 /// magnetometer samples carried to its time by the gyro (SensorMerger: NaN before a sensor's
 /// first sample and when it is stale). `acc` and `mag` may be null.

@@ -124,6 +124,7 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.digits = a.digits;
   opt.outputs = azimuth::run::parseOutputs(a.outputs);
   parseClockOffsets(a.offsets, opt.acc_offset_s, opt.mag_offset_s);
+  opt.merge_rows = a.merge;
   opt.unit_check = !a.no_unit_check;
   if (std::isfinite(a.declination_deg) && a.place.given())
     throw std::invalid_argument("--declination and --lat/--lon both give true north: use one");
@@ -292,7 +293,11 @@ int runFuse(const FuseArgs& a) {
                sum.rows, name.c_str(), a.frame.c_str(), sum.tilt_updates, sum.heading_updates,
                sum.not_initialised, sum.gyr_missing, sum.acc_missing, sum.mag_missing, sum.gaps,
                sum.gap_s, sum.has_mag ? "" : " (no magnetometer: 6D, heading free)");
-  if (sum.merged)
+  if (sum.merged && a.merge)
+    std::fprintf(stderr,
+                 "fuse: --merge: the rows' readings merged by time, one row per gyro "
+                 "sample\n");
+  else if (sum.merged)
     std::fprintf(stderr,
                  "fuse: one sensor per line, merged by time: one row per gyro sample; %ld lines "
                  "of other sensors skipped\n",
@@ -349,6 +354,9 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
       ->check(CLI::IsMember({"s", "ms", "us", "ns"}))
       ->capture_default_str();
   addAxesOptions(c, a.mount);
+  c->add_flag("--merge", a.merge,
+              "a table with one row per sensor reading (empty cells): merged by time, one row per "
+              "gyro sample");
   c->add_option("--offset-s", a.offsets,
                 "acc=S or mag=S: that sensor's clock offset [s] (true time = stamp + S), for one "
                 "file per sensor or one sensor per line (repeatable)")

@@ -23,7 +23,7 @@ struct FuseArgs {
   AxesArgs mount;
   std::string gyr_unit = "rad/s", acc_unit = "m/s2", mag_unit = "uT", time_unit = "s";
   double rate = 0, declination_deg = std::nan("");
-  bool six_d = false, no_unit_check = false;
+  bool six_d = false, no_unit_check = false, merge = false;
   bool use_noise = false;  ///< --use-noise: the calibration's measured noise as qkf's parameters
   int digits = 9;
   std::string outputs = "default";  ///< --outputs (run::parseOutputs)

@@ -274,10 +274,11 @@ class Session {
       rec_.line(h);
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
-    if (!in_.mixed() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0))
+    if (!merging() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0))
       throw std::invalid_argument(
           "--offset-s: " + name_ +
-          " sends every sensor on each line (one clock); the offsets are for one sensor per line");
+          " sends every sensor on each line (one clock); the offsets are for one sensor per line "
+          "or --merge");
     out_.writeHeader(run::fusedHeader(true_north_, o_.fuse.outputs));
     out_.flush();
   }
@@ -292,23 +293,23 @@ class Session {
         if (!o_.source.reconnectable() || !reconnect()) break;
         continue;
       }
-      if (!in_.mixed()) {
+      if (!merging()) {
         if (!sample(s, in_.csv().arrivalNs())) break;
         continue;
       }
-      // One sensor per line: merged by time as fuse merges them (run/sensor_files.hpp); a gyro
-      // row is fused when the next line shows it complete.
+      // One sensor per line (or --merge rows): merged by time as fuse merges them
+      // (run/sensor_files.hpp); a gyro row is fused when the next line shows it complete.
       merged_.clear();
-      const Vec3<double>& v = s.sensor == 'g' ? s.gyr_b : s.sensor == 'a' ? s.acc_b : s.mag_b;
-      const double off = s.sensor == 'a'   ? o_.fuse.acc_offset_s
-                         : s.sensor == 'm' ? o_.fuse.mag_offset_s
-                                           : 0.0;
-      merger_.push(s.sensor, s.t + off, v, s.line, merged_);
+      if (s.gyr_b.allFinite()) merger_.push('g', s.t, s.gyr_b, s.line, merged_);
+      if (s.acc_b.allFinite())
+        merger_.push('a', s.t + o_.fuse.acc_offset_s, s.acc_b, s.line, merged_);
+      if (s.mag_b.allFinite())
+        merger_.push('m', s.t + o_.fuse.mag_offset_s, s.mag_b, s.line, merged_);
       bool go = true;
       for (auto& row : merged_) go = go && sample(row, in_.csv().arrivalNs());
       if (!go) break;
     }
-    if (in_.mixed() && !g_stop.load()) {
+    if (merging() && !g_stop.load()) {
       merged_.clear();
       merger_.finish(merged_);
       for (auto& row : merged_) sample(row, in_.csv().arrivalNs());
@@ -327,6 +328,7 @@ class Session {
 
  private:
   enum class Read { kSample, kMalformed, kEnd };
+  bool merging() const { return in_.mixed() || o_.fuse.merge_rows; }
 
   Read read(io::ImuSample& s) {
     try {

@@ -258,6 +258,23 @@ void writeFusedRow(io::CsvWriter& out, double t, const FusedRow& r, int digits, 
 }
 
 namespace {
+/// One row per sensor reading (empty cells for the others) in the first rows: the gyro's empty
+/// cells would be fused as a missing gyro. Said, with the option that merges such rows by time,
+/// when at least 20 rows and a fifth of those filled have another reading and no gyro reading
+/// (a gyro that drops out now and then is not that).
+std::string layoutProblem(const std::vector<io::ImuSample>& first, bool has_mag) {
+  long no_gyr = 0, filled = 0;
+  for (const auto& x : first) {
+    const bool other = x.acc_b.allFinite() || (has_mag && x.mag_b.allFinite());
+    if (other && !x.gyr_b.allFinite()) ++no_gyr;
+    if (other || x.gyr_b.allFinite()) ++filled;
+  }
+  if (no_gyr < 20 || no_gyr * 5 < filled) return "";
+  return "layout: " + std::to_string(no_gyr) + " of the first " + std::to_string(filled) +
+         " rows have an accelerometer or magnetometer reading and no gyro reading: one row per "
+         "sensor reading? add --merge (merged by time, one row per gyro sample)";
+}
+
 /// One sensor per line: split by sensor, then merged by time as files are, the gyro driving
 /// (run/sensor_files.hpp).
 FuseSummary fuseMixed(io::ImuCsvReader& in, const std::string& out_path, AnyFilter& filter,
@@ -268,13 +285,21 @@ FuseSummary fuseMixed(io::ImuCsvReader& in, const std::string& out_path, AnyFilt
   m.kind = "mag";
   io::ImuSample x;
   while (in.next(x)) {
-    SensorSeries& s = x.sensor == 'g' ? g : x.sensor == 'a' ? a : m;
-    s.t.push_back(x.t);
-    s.v.push_back(x.sensor == 'g' ? x.gyr_b : x.sensor == 'a' ? x.acc_b : x.mag_b);
+    // A mixed line holds one sensor; a --merge row each sensor whose cells are filled.
+    for (auto [series, v] : {std::pair<SensorSeries*, const Vec3<double>*>{&g, &x.gyr_b},
+                             {&a, &x.acc_b},
+                             {&m, &x.mag_b}})
+      if (v->allFinite()) {
+        series->t.push_back(x.t);
+        series->v.push_back(*v);
+      }
   }
   if (g.t.empty() || a.t.empty())
-    throw io::InputError(in.path(), 0, "sensor",
-                         "one sensor per line, but no gyroscope or no accelerometer lines");
+    throw io::InputError(in.path(), 0, in.mixed() ? "sensor" : "gyr_x",
+                         in.mixed() ? "one sensor per line, but no gyroscope or no accelerometer "
+                                      "lines"
+                                    : "--merge, but no row with a gyroscope or an accelerometer "
+                                      "reading");
   const auto rows = mergeChecked(g, a, m.t.empty() ? nullptr : &m, options, in.path());
   FuseSummary sum = fuseSamplesToCsv(rows, !m.t.empty(), in.path(), out_path, filter, options);
   sum.skipped_lines = in.skippedLines();
@@ -289,12 +314,12 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   io::ImuCsvOptions input = options.input;
   input.read_reference = false;  // the output does not use the reference or movement columns
   io::ImuCsvReader in(in_path, input);
-  if (in.mixed()) return fuseMixed(in, out_path, filter, options);
+  if (in.mixed() || options.merge_rows) return fuseMixed(in, out_path, filter, options);
   if (options.acc_offset_s != 0 || options.mag_offset_s != 0)
     throw std::invalid_argument(
         "--offset-s: " + in.path() +
-        " has every sensor on each row (one clock); the offsets are for one file per sensor or "
-        "one sensor per line");
+        " has every sensor on each row (one clock); the offsets are for one file per sensor, "
+        "one sensor per line or --merge");
   FuseOptions opt = options;
   // The first seconds: checked against the units, and the scale of a magnetometer in any unit.
   const bool live_in = in.live();
@@ -322,6 +347,8 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   }
   const bool has_mag = in.hasMag() && !opt.ignore_mag;
   UnitCheckResult check = checkUnits(first, opt, has_mag);
+  const std::string layout = layoutProblem(first, has_mag);
+  if (!layout.empty()) check.problems.push_back(layout);
   if (opt.unit_check && !live_in && more && check.problems.empty() &&
       (check.rotation_segments < kMinRotationSegments || check.axes_undecided))
     more = judgeLaterMotion(first, next, opt, has_mag, check);

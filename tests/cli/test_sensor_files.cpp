@@ -29,6 +29,20 @@ std::vector<std::vector<std::string>> rows(const fs::path& p) {
 int col(const std::vector<std::string>& header, const std::string& name) {
   return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
 }
+/// The truth table (SI readings) of `simulate random-motion` with these options, as fields.
+std::vector<std::vector<std::string>> simulated(const std::string& options) {
+  const fs::path truth = tmp("truth.csv");
+  const Result r = runCli("simulate random-motion " + options + " -o " + tmp("raw.csv").string() +
+                          " --truth " + truth.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  return rows(truth);
+}
+/// "x,y,z" of sensor `p` (gyr, acc, mag) in row `r` of a table with header `h`.
+std::string xyz(const std::vector<std::string>& h, const std::vector<std::string>& r,
+                const std::string& p) {
+  const auto at = [&](const char* a) { return r[static_cast<std::size_t>(col(h, p + a))]; };
+  return at("_x") + "," + at("_y") + "," + at("_z");
+}
 }  // namespace
 
 TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
@@ -110,41 +124,24 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
 // merges it as it merges the files, and stream, reading it as a live device's lines, writes the
 // same rows.
 TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
-  const fs::path truth = tmp("truth.csv"), mixed = tmp("mixed.csv");
-  ASSERT_EQ(runCli("simulate random-motion --duration 10 --seed 5 -o " + tmp("raw.csv").string() +
-                   " --truth " + truth.string())
-                .code,
-            0);
-  const auto rec = rows(truth);
+  const fs::path mixed = tmp("mixed.csv");
+  const auto rec = simulated("--duration 10 --seed 5");
   const auto& h = rec[0];
-  const auto c = [&](const char* n) { return static_cast<std::size_t>(col(h, n)); };
   std::ofstream mx(mixed), g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv"));
   mx << "t,sensor,x,y,z\n";
-  g << "t,x,y,z\n";
-  a << "t,x,y,z\n";
-  m << "t,x,y,z\n";
+  for (auto* f : {&g, &a, &m}) *f << "t,x,y,z\n";
   for (std::size_t k = 1; k < rec.size(); ++k) {
     const auto& r = rec[k];
-    const std::string t = r[c("t_s")];
-    const auto line = [&](std::ostream& o, const char* p) {
-      o << r[c((std::string(p) + "_x").c_str())] << "," << r[c((std::string(p) + "_y").c_str())]
-        << "," << r[c((std::string(p) + "_z").c_str())] << "\n";
-    };
-    mx << t << ",gyroscope,";
-    line(mx, "gyr");
-    g << t << ",";
-    line(g, "gyr");
+    const std::string t = r[static_cast<std::size_t>(col(h, "t_s"))];
+    mx << t << ",gyroscope," << xyz(h, r, "gyr") << "\n";
+    g << t << "," << xyz(h, r, "gyr") << "\n";
     if (k % 2 == 0) {
-      mx << t << ",accelerometer,";
-      line(mx, "acc");
-      a << t << ",";
-      line(a, "acc");
+      mx << t << ",accelerometer," << xyz(h, r, "acc") << "\n";
+      a << t << "," << xyz(h, r, "acc") << "\n";
     }
     if (k % 4 == 0) {
-      mx << t << ",magnetic_field,";
-      line(mx, "mag");
-      m << t << ",";
-      line(m, "mag");
+      mx << t << ",magnetic_field," << xyz(h, r, "mag") << "\n";
+      m << t << "," << xyz(h, r, "mag") << "\n";
     }
     if (k % 10 == 0) mx << t << ",light,120,0,0\n";
   }
@@ -168,6 +165,48 @@ TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
   r = runCli("stream - -o " + streamed.string() + " < " + mixed.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(readText(streamed), readText(from_mixed));
+}
+
+// A table with one row per sensor reading, empty cells for the others: the unit check says what
+// it looks like and names --merge; with it, fuse and stream give the rows the files give.
+TEST(SensorFiles, ATableWithOneRowPerReadingIsMergedWithMerge) {
+  const fs::path sparse = tmp("sparse.csv");
+  const auto rec = simulated("--duration 10 --seed 8");
+  const auto& h = rec[0];
+  std::ofstream t(sparse), g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv"));
+  t << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n";
+  for (auto* f : {&g, &a, &m}) *f << "t,x,y,z\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    const std::string ts = r[static_cast<std::size_t>(col(h, "t_s"))];
+    t << ts << "," << xyz(h, r, "gyr") << ",,,,,,\n";
+    g << ts << "," << xyz(h, r, "gyr") << "\n";
+    if (k % 2 == 0) {
+      t << ts << ",,,," << xyz(h, r, "acc") << ",,,\n";
+      a << ts << "," << xyz(h, r, "acc") << "\n";
+    }
+    if (k % 4 == 0) {
+      t << ts << ",,,,,,," << xyz(h, r, "mag") << "\n";
+      m << ts << "," << xyz(h, r, "mag") << "\n";
+    }
+  }
+  for (auto* f : {&t, &g, &a, &m}) f->close();
+  Result r = runCli("fuse " + sparse.string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("rows have an accelerometer or magnetometer reading and no gyro reading: "
+                       "one row per sensor reading? add --merge"),
+            std::string::npos)
+      << r.out;
+  ASSERT_EQ(runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() +
+                   " --mag " + tmp("m.csv").string() + " -o " + tmp("files.csv").string())
+                .code,
+            0);
+  r = runCli("fuse " + sparse.string() + " --merge -o " + tmp("merged.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(readText(tmp("merged.csv")), readText(tmp("files.csv")));
+  r = runCli("stream - --merge -o " + tmp("streamed.csv").string() + " < " + sparse.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(readText(tmp("streamed.csv")), readText(tmp("files.csv")));
 }
 
 // A magnetometer whose clock runs 50 ms late against the gyro's: the unit check finds the offset

@@ -52,6 +52,9 @@ struct FuseOptions {
   /// Clock offsets of the accelerometer and magnetometer against the gyro [s] (true time =
   /// stamp + offset), for inputs merged by time (one file per sensor, one sensor per line).
   double acc_offset_s = 0, mag_offset_s = 0;
+  /// --merge: a table with one row per sensor reading (empty cells for the sensors that did not
+  /// sample then) is split by sensor and merged by time: one output row per gyro sample.
+  bool merge_rows = false;
   /// Magnetometer readings are multiplied by this after calibration. fuseToCsv sets it for a
   /// magnetometer in an arbitrary unit (MagUnit::kAny, or a calibration file in unit "any") so that
   /// the first seconds' median |mag| is kNominalFieldUt: filters whose parameters are in uT then

@@ -31,6 +31,22 @@ std::string statusHelp(bool markdown) {
   return s;
 }
 
+CLI::Validator parsedBy(const std::string& option,
+                        const std::function<void(const std::string&)>& parse,
+                        const std::string& type_name) {
+  return CLI::Validator(
+      [option, parse](const std::string& v) {
+        try {
+          parse(v);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          const std::string m = e.what();
+          return m.rfind(option + ": ", 0) == 0 ? m.substr(option.size() + 2) : m;
+        }
+      },
+      type_name);
+}
+
 /// A finite number in [lo, hi] (CLI11's own range checks let NaN through).
 CLI::Validator finiteIn(double lo, double hi) {
   return CLI::Validator(

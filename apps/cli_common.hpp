@@ -37,6 +37,11 @@ int noOrientationError(const char* what, long lines, long rows, long not_initial
 std::string statusHelp(bool markdown);
 /// A finite number in [lo, hi] (CLI11's own range checks let NaN through).
 CLI::Validator finiteIn(double lo, double hi);
+/// A value that `parse` accepts (it throws std::invalid_argument otherwise): a bad one is a usage
+/// error (exit 2) with parse's message, less its leading "OPTION: " (CLI11 names the option).
+CLI::Validator parsedBy(const std::string& option,
+                        const std::function<void(const std::string&)>& parse,
+                        const std::string& type_name);
 /// Every filter with its parameters, or one (`azimuth filters NAME`).
 std::string filterHelp(const std::string& only = "");
 /// The short list for --help footers.

@@ -197,10 +197,9 @@ int runCalibrate(const CalibArgs& a) {
 int runCalibrateExport(const CalibArgs& a, bool out_given) {
   namespace cb = azimuth::calib;
   if (!a.live.empty()) throw std::invalid_argument("calibrate export reads a file, not --live");
-  const auto cal = cb::loadCalibration(a.session);
-  const auto noise = cb::noiseParameters(cb::readTextOrEmpty(a.session), a.session);
-  const std::string text =
-      cb::exportCalibration(cal, cb::exportFormatFromName(a.format), a.session, noise);
+  const auto file = cb::loadCalibrationFile(a.session);
+  const std::string text = cb::exportCalibration(file.sensors, cb::exportFormatFromName(a.format),
+                                                 a.session, file.noise);
   if (!out_given) {
     std::fwrite(text.data(), 1, text.size(), stdout);
     return 0;

@@ -21,9 +21,9 @@ namespace azimuth_cli {
 /// The noise parameters of a calibration file (calibrate noise): with --use-noise, set for the
 /// filters that have them, each unless --param gives it; without it, only said to be there (on the
 /// zoo they did not help: docs/calibration.md).
-void addNoiseParameters(const std::string& file, const std::string& filter, bool use,
+void addNoiseParameters(const std::map<std::string, double>& noise, const std::string& file,
+                        const std::string& filter, bool use,
                         std::map<std::string, double>& overrides) {
-  const auto noise = azimuth::calib::noiseParameters(azimuth::calib::readTextOrEmpty(file), file);
   if (noise.empty()) {
     if (use)
       throw std::invalid_argument("--use-noise: " + file +
@@ -60,6 +60,14 @@ void addNoiseParameters(const std::string& file, const std::string& filter, bool
                kept.empty() ? "" : "; --param given for", kept.c_str());
 }
 
+/// The sensor a --columns gyr:T,X,Y,Z (acc:, mag:) names the file columns of; null for a
+/// table's --columns.
+const char* sensorColumns(const std::string& spec) {
+  for (const char* k : {"gyr", "acc", "mag"})
+    if (spec.rfind(std::string(k) + ":", 0) == 0) return k;
+  return nullptr;
+}
+
 /// --offset-s acc=S, mag=S (repeatable): a sensor's clock offset [s], true time = stamp + S.
 void parseClockOffsets(const std::vector<std::string>& items, double& acc, double& mag) {
   for (const auto& it : items) {
@@ -86,7 +94,11 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
     throw std::invalid_argument(
         "--use-noise: give --calibration FILE with a noise section "
         "(azimuth calibrate noise REST.csv -o FILE)");
-  if (!a.calibration.empty()) addNoiseParameters(a.calibration, pf.name, a.use_noise, overrides);
+  azimuth::calib::CalibrationFile cal_file;  // read once: its models and its noise section
+  if (!a.calibration.empty()) {
+    cal_file = azimuth::calib::loadCalibrationFile(a.calibration);
+    addNoiseParameters(cal_file.noise, a.calibration, pf.name, a.use_noise, overrides);
+  }
   pf.filter = azimuth::run::makeFilter(pf.name, overrides);
   azimuth::run::FuseOptions& opt = pf.opt;
   opt.input.units.gyr = io::parseGyrUnit(a.gyr_unit);
@@ -95,14 +107,13 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.input.units.time = io::parseTimeUnit(a.time_unit);
   std::vector<std::string> table_columns;
   for (const auto& c : a.columns)
-    if (c.rfind("gyr:", 0) != 0 && c.rfind("acc:", 0) != 0 && c.rfind("mag:", 0) != 0)
-      table_columns.push_back(c);
+    if (!sensorColumns(c)) table_columns.push_back(c);
   io::ColumnsOption columns = io::parseColumnsOptions(table_columns, true);
   opt.input.columns = std::move(columns.map);
   opt.input.header = columns.order;
   if (header_order) *header_order = std::move(columns.order);
   if (!a.calibration.empty()) {
-    opt.calibration = azimuth::calib::loadCalibration(a.calibration);
+    opt.calibration = cal_file.sensors;
     // The calibration maps raw counts to SI: a unit for a sensor it covers cannot apply.
     const auto& c = opt.calibration;
     if (c.has_gyr && a.gyr_unit != "rad/s")
@@ -150,17 +161,10 @@ void applyAxesOptions(const AxesArgs& a, azimuth::SensorCalibration<double>& cal
     throw std::invalid_argument(
         "--axes: " + file +
         " gives the mounting already (its \"mounting\" section); use the file or the options");
-  const azimuth::Mat3<double> whole =
-      a.axes.empty() ? azimuth::Mat3<double>::Identity() : io::parseAxes(a.axes, "--axes");
   // --axes turns the whole part (its gyroscope's and accelerometer's axes) into the body frame;
   // a sensor's own option says how its axes lie in the part's: v_b = R_axes R_sensor v_s.
-  const auto one = [&](const std::string& spec, const char* option) {
-    return spec.empty() ? whole : azimuth::Mat3<double>(whole * io::parseAxes(spec, option));
-  };
-  cal.gyr_mount = one(a.gyr, "--gyr-axes");
-  cal.acc_mount = one(a.acc, "--acc-axes");
-  cal.mag_mount = one(a.mag, "--mag-axes");
-  cal.has_mount = true;
+  io::setMounting(cal, a.axes, a.gyr, a.acc, a.mag,
+                  {"--axes", "--gyr-axes", "--acc-axes", "--mag-axes"});
 }
 
 int noOrientationError(const char* what, long lines, long rows, long not_initialised,
@@ -234,11 +238,10 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
     throw std::invalid_argument(
         "fuse: one file per sensor needs --gyr FILE and --acc FILE (--mag FILE for the heading)");
   const auto& units = pf.opt.input.units;
-  // --columns gyr:T,X,Y,Z (acc:, mag:): a sensor file's columns.
-  const auto columnsOf = [&](const char* kind) {
+  const auto columnsOf = [&](const std::string& kind) {
     std::string spec;
     for (const auto& c : a.columns)
-      if (c.rfind(std::string(kind) + ":", 0) == 0) spec = c.substr(4);
+      if (const char* k = sensorColumns(c); k && kind == k) spec = c.substr(4);
     return spec;
   };
   run::SensorSeries g = run::readSensorFile(a.gyr_file, "gyr", units, columnsOf("gyr"));
@@ -260,7 +263,8 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
     *off = 0;
   }
   const std::string origin = run::alignSeries(all, units.time);
-  const auto rows = run::mergeChecked(g, acc, has_mag ? &mag : nullptr, opt, a.gyr_file);
+  long before = 0;
+  const auto rows = run::mergeChecked(g, acc, has_mag ? &mag : nullptr, opt, a.gyr_file, &before);
   const auto rate = [](const run::SensorSeries& s) { return s.period > 0 ? 1 / s.period : 0.0; };
   std::fprintf(stderr,
                "fuse: one file per sensor, merged by time from %s; one row per gyro sample\n",
@@ -271,8 +275,10 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
   std::vector<std::string> paths = {a.gyr_file, a.acc_file};
   if (has_mag) paths.push_back(a.mag_file);
   azimuth::io::refuseSameFile(paths, a.output);
-  return run::fuseSamplesToCsv(rows, has_mag, a.gyr_file + " (with its sensors)", a.output,
-                               *pf.filter, pf.opt);
+  auto sum = run::fuseSamplesToCsv(rows, has_mag, a.gyr_file + " (with its sensors)", a.output,
+                                   *pf.filter, pf.opt);
+  sum.unused_before_gyro = before;
+  return sum;
 }
 
 int runFuse(const FuseArgs& a) {
@@ -283,8 +289,6 @@ int runFuse(const FuseArgs& a) {
   const std::string& north = pf.north;
   const bool per_sensor = !a.gyr_file.empty() || !a.acc_file.empty() || !a.mag_file.empty() ||
                           (!a.input.empty() && std::filesystem::is_directory(a.input));
-  if (!per_sensor && a.input.empty())
-    throw std::invalid_argument("fuse: give INPUT (a CSV, '-' for stdin) or --gyr/--acc/--mag");
   const auto sum = per_sensor ? fuseSensorFiles(a, pf)
                               : azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
   std::fprintf(stderr,
@@ -302,6 +306,11 @@ int runFuse(const FuseArgs& a) {
                  "fuse: one sensor per line, merged by time: one row per gyro sample; %ld lines "
                  "of other sensors skipped\n",
                  sum.skipped_lines);
+  if (sum.unused_before_gyro > 0)
+    std::fprintf(stderr,
+                 "fuse: %ld accelerometer and magnetometer samples before the first gyro sample "
+                 "were not used (no rotation to carry them by)\n",
+                 sum.unused_before_gyro);
   if (sum.mag_scale != 1.0 && sum.has_mag)
     std::fprintf(stderr,
                  "fuse: magnetometer in an arbitrary unit, scaled by %.6g to a %g uT field\n",
@@ -378,17 +387,8 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
                 "columns after t_s: default (quaternion,euler,heading,bias,status), all, or a "
                 "list of quaternion, euler, heading, bias, status, gravity, lin_acc, lin_acc_n, "
                 "sigma, disturbance, hard_iron (docs/recordings.md)")
-      ->check(CLI::Validator(
-          [](const std::string& v) {
-            try {
-              azimuth::run::parseOutputs(v);
-              return std::string();
-            } catch (const std::invalid_argument& e) {
-              const std::string m = e.what();
-              return m.rfind("--outputs: ", 0) == 0 ? m.substr(11) : m;
-            }
-          },
-          "LIST"))
+      ->check(parsedBy(
+          "--outputs", [](const std::string& v) { azimuth::run::parseOutputs(v); }, "LIST"))
       ->capture_default_str();
   c->add_option("--digits", a.digits, "significant digits of the quaternion (17: all of a double)")
       ->check(CLI::Range(3, 17))
@@ -397,17 +397,8 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
 
 /// A mounting spec checked as the options are parsed (a bad one is a usage error, exit 2).
 CLI::Validator axesSpec(const std::string& option) {
-  return CLI::Validator(
-      [option](const std::string& spec) {
-        try {
-          azimuth::io::parseAxes(spec, option);
-          return std::string();
-        } catch (const std::invalid_argument& e) {
-          const std::string m = e.what();  // CLI11 names the option itself
-          return m.rfind(option + ": ", 0) == 0 ? m.substr(option.size() + 2) : m;
-        }
-      },
-      "AXES");
+  return parsedBy(
+      option, [option](const std::string& v) { azimuth::io::parseAxes(v, option); }, "AXES");
 }
 
 void addAxesOptions(CLI::App* c, AxesArgs& a) {

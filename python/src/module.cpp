@@ -217,6 +217,7 @@ class PyFilter {
       throw py::value_error(e.what());
     }
     options_.frame = parseFrame(frame);
+    options_.computed = run::kOutAll;  // every output is a property and a batch array
     resetFuser();
   }
   void resetFuser() {
@@ -668,15 +669,7 @@ void bindCalibrationFile(py::module_& m) {
                             const std::string& acc, const std::string& mag) {
     return calibErrors([&] {
       SensorCalibration<double> c;
-      const Mat3<double> whole =
-          axes.empty() ? Mat3<double>::Identity() : azimuth::io::parseAxes(axes, "axes");
-      const auto one = [&](const std::string& spec, const char* name) {
-        return spec.empty() ? whole : Mat3<double>(whole * azimuth::io::parseAxes(spec, name));
-      };
-      c.gyr_mount = one(gyr, "gyr");
-      c.acc_mount = one(acc, "acc");
-      c.mag_mount = one(mag, "mag");
-      c.has_mount = true;
+      azimuth::io::setMounting(c, axes, gyr, acc, mag, {"axes", "gyr", "acc", "mag"});
       return calib::withMounting(doc, c);
     });
   });
@@ -687,8 +680,8 @@ run::SensorSeries seriesFrom(const py::object& t_o, const py::object& v_o, const
   run::SensorSeries s;
   s.kind = kind;
   s.path = std::string("<") + kind + ">";
-  const py::array t_any = py::array::ensure(t_o);
-  if (!t_any || t_any.ndim() != 1)
+  const py::array t_any = converted<py::array>(t_o, kind, "expected an array of time stamps");
+  if (t_any.ndim() != 1)
     throw py::value_error(std::string(kind) + "_t: expected a 1-D array of time stamps");
   const char k = t_any.dtype().kind();
   if (k == 'i' || k == 'u') {

@@ -149,6 +149,18 @@ void readMounting(const json& sec, SensorCalibration<double>& c) {
     c.has_mount = true;
   }
 }
+/// The "noise" section's filter parameters (calibrate noise): "parameters", numbers by name.
+void readNoise(const json& sec, std::map<std::string, double>& out) {
+  if (!sec.is_object() || !sec.contains("parameters") || !sec["parameters"].is_object())
+    throw CalibrationError(
+        "calibration file: field 'noise.parameters' must be an object of numbers");
+  for (const auto& [k, v] : sec["parameters"].items()) {
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw CalibrationError("calibration file: field 'noise.parameters." + k +
+                             "' must be a number");
+    out[k] = v.get<double>();
+  }
+}
 }  // namespace
 
 std::string withMounting(const std::string& doc, const SensorCalibration<double>& c) {
@@ -195,22 +207,6 @@ std::string withNoise(const std::string& doc, const NoiseCalibration& c) {
   n["axes"] = axes;
   j["noise"] = n;
   return j.dump(2) + "\n";
-}
-
-std::map<std::string, double> noiseParameters(const std::string& text, const std::string& name) {
-  parseCalibration(text, name);  // the file as a whole is valid
-  const json j = json::parse(text);
-  std::map<std::string, double> out;
-  if (!j.contains("noise")) return out;
-  const json& n = j["noise"];
-  if (!n.is_object() || !n.contains("parameters") || !n["parameters"].is_object())
-    throw CalibrationError(name + ": field 'noise.parameters' must be an object of numbers");
-  for (const auto& [k, v] : n["parameters"].items()) {
-    if (!v.is_number() || !std::isfinite(v.get<double>()))
-      throw CalibrationError(name + ": field 'noise.parameters." + k + "' must be a number");
-    out[k] = v.get<double>();
-  }
-  return out;
 }
 
 std::string readTextOrEmpty(const std::string& path) {
@@ -267,7 +263,7 @@ std::string withGyroscope(const std::string& doc, const GyroCalibration& c) {
   return j.dump(2) + "\n";
 }
 
-SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name) {
+CalibrationFile parseCalibrationFile(const std::string& text, const std::string& name) {
   json j;
   // A key given twice in one object is refused (JSON parsers keep one of the two silently): the
   // keys seen so far, one set per open object.
@@ -299,7 +295,8 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
     if (!v.is_number_integer() || v.get<std::int64_t>() != kVersion ||
         (v.is_number_unsigned() && v.get<std::uint64_t>() != static_cast<std::uint64_t>(kVersion)))
       throw CalibrationError("calibration file: field 'version' must be 1");
-    SensorCalibration<double> c;
+    CalibrationFile file;
+    SensorCalibration<double>& c = file.sensors;
     if (j.contains("gyroscope")) {
       c.gyr = readLinear(j["gyroscope"], "gyroscope");
       c.has_gyr = true;
@@ -319,11 +316,12 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
       c.mag_unit_any = u != "uT";
     }
     if (j.contains("mounting")) readMounting(j["mounting"], c);
+    if (j.contains("noise")) readNoise(j["noise"], file.noise);
     if (!c.has_gyr && !c.has_acc && !c.has_mag && !c.has_mount && !j.contains("noise"))
       throw CalibrationError(
           "calibration file: no 'gyroscope', 'accelerometer', 'magnetometer', 'mounting' or "
           "'noise' section");
-    return c;
+    return file;
   } catch (const CalibrationError& e) {
     std::string msg = e.what();
     const std::string prefix = "calibration file";
@@ -334,10 +332,18 @@ SensorCalibration<double> parseCalibration(const std::string& text, const std::s
   }
 }
 
-SensorCalibration<double> loadCalibration(const std::string& path) {
+CalibrationFile loadCalibrationFile(const std::string& path) {
   const std::string text = readTextOrEmpty(path);
   if (text.empty()) throw CalibrationError(path + ": cannot read the calibration file");
-  return parseCalibration(text, path);
+  return parseCalibrationFile(text, path);
+}
+
+SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name) {
+  return parseCalibrationFile(text, name).sensors;
+}
+
+SensorCalibration<double> loadCalibration(const std::string& path) {
+  return loadCalibrationFile(path).sensors;
 }
 
 }  // namespace azimuth::calib

@@ -128,6 +128,19 @@ std::string describeAxes(const Mat3<double>& r) {
   return b;
 }
 
+void setMounting(SensorCalibration<double>& cal, const std::string& axes, const std::string& gyr,
+                 const std::string& acc, const std::string& mag,
+                 const std::array<const char*, 4>& names) {
+  const Mat3<double> whole = axes.empty() ? Mat3<double>::Identity() : parseAxes(axes, names[0]);
+  const auto one = [&](const std::string& spec, const char* name) {
+    return spec.empty() ? whole : Mat3<double>(whole * parseAxes(spec, name));
+  };
+  cal.gyr_mount = one(gyr, names[1]);
+  cal.acc_mount = one(acc, names[2]);
+  cal.mag_mount = one(mag, names[3]);
+  cal.has_mount = true;
+}
+
 const std::vector<Mat3<double>>& rightHandedPermutations() {
   static const std::vector<Mat3<double>> all = [] {
     std::vector<Mat3<double>> v;

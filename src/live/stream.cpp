@@ -252,6 +252,13 @@ class UnitGate {
   std::vector<io::ImuSample> window_;
 };
 
+/// The fusion options of a stream: those it writes, and every output for the live page's /state.
+run::FuseOptions withPageOutputs(const StreamOptions& o) {
+  run::FuseOptions f = o.fuse;
+  if (!o.serve.empty()) f.computed = run::kOutAll;
+  return f;
+}
+
 /// One streaming session: the source, its reader and recorder, the output, the fuser, the page.
 class Session {
  public:
@@ -264,7 +271,7 @@ class Session {
         rec_(o.record),
         in_(fd, name_, o.fuse.input, o.header, [] { return g_stop.load(); }),
         out_(o.output, io::CsvWriter::Mode::kDirect),
-        fuser_(filter, o.fuse),
+        fuser_(filter, withPageOutputs(o)),
         gate_(o),
         mag_scaled_(!run::magUnitIsAny(o.fuse.input.units, o.fuse.calibration)) {
     if (rec_) {

@@ -17,6 +17,20 @@
 namespace azimuth::run {
 
 namespace {
+/// The unit check's first window is complete: 50 rows and window_s (the stamps read in `unit`),
+/// or 20 000 rows.
+bool windowFull(const std::vector<io::ImuSample>& first, io::TimeUnit unit, double window_s) {
+  return (first.size() >= 50 && windowSpan(first, unit) >= window_s) || first.size() >= 20000;
+}
+
+/// A magnetometer in an arbitrary unit is scaled so that the first window's median |mag| is
+/// kNominalFieldUt.
+void scaleAnyUnitMag(FuseOptions& opt, const UnitCheckResult& check, bool has_mag) {
+  if (has_mag && magUnitIsAny(opt.input.units, opt.calibration) && std::isfinite(check.mag_norm) &&
+      check.mag_norm > 0)
+    opt.mag_scale *= kNominalFieldUt / check.mag_norm;
+}
+
 std::string windowNote(double from_s, double to_s) {
   char b[128];
   std::snprintf(b, sizeof(b), " [seen in %.1f .. %.1f s, where the recording turns]", from_s, to_s);
@@ -67,7 +81,8 @@ bool judgeLaterMotion(std::vector<io::ImuSample>& first, Next& next, const FuseO
 }
 }  // namespace
 
-Fuser::Fuser(AnyFilter& filter, const FuseOptions& options) : filter_(filter), options_(options) {
+Fuser::Fuser(AnyFilter& filter, const FuseOptions& options)
+    : filter_(filter), options_(options), wanted_(options.outputs | options.computed) {
   filter_.reset();
 }
 
@@ -95,21 +110,23 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
     row.heading_true = std::isfinite(options_.declination_rad)
                            ? wrapTwoPi(yaw_ned + options_.declination_rad)
                            : nan;
+    // Gravity as the accelerometer reads it at rest, from the NED attitude; the output frame's
+    // linear acceleration through the output quaternion. Only when an output uses them (NaN,
+    // FusedRow's default, otherwise and before initialisation).
+    if (wanted_ & (kOutGravity | kOutLinAcc | kOutLinAccN)) {
+      row.gravity_b = q_ned.conjugate().rotate(Vec3<double>(0, 0, -kStandardGravity<double>));
+      row.lin_acc_b = acc_b - row.gravity_b;
+      row.lin_acc_n = row.q_nb.rotate(row.lin_acc_b);
+    }
   }
   row.gyr_bias_b = filter_.gyroBias();
-  const auto u = filter_.uncertainty();
-  row.tilt_sigma = u.tilt;
-  row.heading_sigma = u.heading;
-  row.bias_sigma_b = u.bias;
-  row.hard_iron_b = filter_.hardIron() / options_.mag_scale;
-  // Gravity as the accelerometer reads it at rest, from the NED attitude; the output frame's
-  // linear acceleration through the output quaternion.
-  const Quaternion<double> q_ned = filter_.quaternion();
-  row.gravity_b = (row.status & kStatusNotInitialised)
-                      ? Vec3<double>::Constant(nan)
-                      : q_ned.conjugate().rotate(Vec3<double>(0, 0, -kStandardGravity<double>));
-  row.lin_acc_b = acc_b - row.gravity_b;
-  row.lin_acc_n = row.q_nb.rotate(row.lin_acc_b);
+  if (wanted_ & kOutSigma) {
+    const auto u = filter_.uncertainty();
+    row.tilt_sigma = u.tilt;
+    row.heading_sigma = u.heading;
+    row.bias_sigma_b = u.bias;
+  }
+  if (wanted_ & kOutHardIron) row.hard_iron_b = filter_.hardIron() / options_.mag_scale;
   if (row.status & kStatusGyrMissing) ++sum_.gyr_missing;
   if (row.status & kStatusAccMissing) ++sum_.acc_missing;
   if (row.status & kStatusMagMissing) ++sum_.mag_missing;
@@ -164,10 +181,6 @@ const char* const kGroupNames[] = {"quaternion", "euler",       "heading",  "bia
                                    "status",     "gravity",     "lin_acc",  "lin_acc_n",
                                    "sigma",      "disturbance", "hard_iron"};
 }  // namespace
-
-std::vector<std::string> outputGroupNames() {
-  return std::vector<std::string>(std::begin(kGroupNames), std::end(kGroupNames));
-}
 
 unsigned parseOutputs(const std::string& list) {
   if (list == "default") return kOutDefault;
@@ -300,9 +313,11 @@ FuseSummary fuseMixed(io::ImuCsvReader& in, const std::string& out_path, AnyFilt
                                       "lines"
                                     : "--merge, but no row with a gyroscope or an accelerometer "
                                       "reading");
-  const auto rows = mergeChecked(g, a, m.t.empty() ? nullptr : &m, options, in.path());
+  long before = 0;
+  const auto rows = mergeChecked(g, a, m.t.empty() ? nullptr : &m, options, in.path(), &before);
   FuseSummary sum = fuseSamplesToCsv(rows, !m.t.empty(), in.path(), out_path, filter, options);
   sum.skipped_lines = in.skippedLines();
+  sum.unused_before_gyro = before;
   sum.merged = true;
   return sum;
 }
@@ -341,9 +356,7 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   };
   while ((more = next(s))) {
     first.push_back(s);
-    if ((first.size() >= 50 && windowSpan(first, opt.input.units.time) >= window_s) ||
-        first.size() >= 20000)
-      break;
+    if (windowFull(first, opt.input.units.time, window_s)) break;
   }
   const bool has_mag = in.hasMag() && !opt.ignore_mag;
   UnitCheckResult check = checkUnits(first, opt, has_mag);
@@ -354,9 +367,7 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
     more = judgeLaterMotion(first, next, opt, has_mag, check);
   if (opt.unit_check && !check.problems.empty())
     throw UnitMismatch(mismatchMessage(in.path(), first.size(), check));
-  if (has_mag && magUnitIsAny(opt.input.units, opt.calibration) && std::isfinite(check.mag_norm) &&
-      check.mag_norm > 0)
-    opt.mag_scale *= kNominalFieldUt / check.mag_norm;
+  scaleAnyUnitMag(opt, check, has_mag);
 
   io::CsvWriter out(out_path);
   const bool live = live_in && out.live();
@@ -381,17 +392,13 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
 }
 
 std::vector<io::ImuSample> mergeChecked(SensorSeries& gyr, SensorSeries& acc, SensorSeries* mag,
-                                        const FuseOptions& options, const std::string& source) {
+                                        const FuseOptions& options, const std::string& source,
+                                        long* unused_before_gyro) {
   for (SensorSeries* s : {&gyr, &acc, mag}) {
     if (!s) continue;
     const double off = s == &acc ? options.acc_offset_s : s == mag ? options.mag_offset_s : 0.0;
     for (double& t : s->t) t += off;
-    std::vector<double> d;
-    for (std::size_t j = 1; j < s->t.size(); ++j) d.push_back(s->t[j] - s->t[j - 1]);
-    if (!d.empty()) {
-      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-      s->period = d[d.size() / 2];
-    }
+    if (!(s->period > 0)) s->period = medianPeriod(s->t);  // alignSeries sets it for files
   }
   if (options.unit_check) {
     std::vector<std::string> problems;
@@ -407,7 +414,10 @@ std::vector<io::ImuSample> mergeChecked(SensorSeries& gyr, SensorSeries& acc, Se
       throw UnitMismatch(msg + "\n(--no-unit-check fuses anyway)");
     }
   }
-  return mergeSensors(gyr, &acc, mag);
+  MergeSummary ms;
+  auto rows = mergeSensors(gyr, &acc, mag, &ms);
+  if (unused_before_gyro) *unused_before_gyro = ms.acc_before + ms.mag_before;
+  return rows;
 }
 
 FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has_mag_in,
@@ -417,17 +427,13 @@ FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has
   std::vector<io::ImuSample> first;
   for (const auto& x : samples) {
     first.push_back(x);
-    if ((first.size() >= 50 && windowSpan(first, io::TimeUnit::kS) >= opt.unit_check_s) ||
-        first.size() >= 20000)
-      break;
+    if (windowFull(first, io::TimeUnit::kS, opt.unit_check_s)) break;
   }
   const bool has_mag = has_mag_in && !opt.ignore_mag;
   const UnitCheckResult check = checkUnits(first, opt, has_mag);
   if (opt.unit_check && !check.problems.empty())
     throw UnitMismatch(mismatchMessage(source, first.size(), check));
-  if (has_mag && magUnitIsAny(opt.input.units, opt.calibration) && std::isfinite(check.mag_norm) &&
-      check.mag_norm > 0)
-    opt.mag_scale *= kNominalFieldUt / check.mag_norm;
+  scaleAnyUnitMag(opt, check, has_mag);
   io::CsvWriter out(out_path);
   const bool true_north = std::isfinite(opt.declination_rad);
   out.writeHeader(fusedHeader(true_north, opt.outputs));

@@ -111,6 +111,12 @@ SensorSeries readSensorFile(const std::string& path, const std::string& kind,
   return s;
 }
 
+double medianPeriod(const std::vector<double>& t) {
+  std::vector<double> d;
+  for (std::size_t j = 1; j < t.size(); ++j) d.push_back(t[j] - t[j - 1]);
+  return median(d);
+}
+
 std::string alignSeries(std::vector<SensorSeries*> series, io::TimeUnit unit) {
   bool integer = true;
   for (const auto* s : series) integer = integer && s->integer_stamps;
@@ -127,9 +133,7 @@ std::string alignSeries(std::vector<SensorSeries*> series, io::TimeUnit unit) {
     for (std::size_t j = 0; j < s->stamp.size(); ++j)
       s->t[j] = integer ? static_cast<double>(s->stamp_int[j] - origin_i) * k
                         : (s->stamp[j] - origin) * k;
-    std::vector<double> d;
-    for (std::size_t j = 1; j < s->t.size(); ++j) d.push_back(s->t[j] - s->t[j - 1]);
-    s->period = median(d);
+    s->period = medianPeriod(s->t);
   }
   return (integer ? std::to_string(origin_i) : io::shortestDecimal(origin)) + " " + io::name(unit);
 }

@@ -392,23 +392,21 @@ bool checkAxes(const UnitCheckInput& in, const Readings& d, std::vector<V>& acc_
     // Both turn the same wrong way: the gyroscope is the odd one. With the accelerometer's axes
     // as the body's, the gyroscope's are P^T of them.
     const Mat3<double>& p = perms[static_cast<std::size_t>(fa.best)];
-    r.gyr_axes = io::describeAxes(p.transpose() * cal.gyr_mount);
     r.problems.push_back(
         "gyroscope: the accelerometer and the magnetometer both turn as if their axes were " +
         io::axesName(p) + " of the gyroscope's" + off(fm) +
         axesAdvice("--gyr-axes", p.transpose() * cal.gyr_mount, cal.gyr_mount, cal.has_mount));
   } else {
     const auto report = [&](const AxesFit& f, const char* sensor, const char* flag,
-                            const Mat3<double>& given, std::string& axes) {
+                            const Mat3<double>& given) {
       if (!f.found()) return;
       const Mat3<double>& p = perms[static_cast<std::size_t>(f.best)];
-      axes = io::describeAxes(p * given);
       r.problems.push_back(std::string(sensor) + ": it turns as if its axes were " +
                            io::axesName(p) + " of the gyroscope's" + off(f) +
                            axesAdvice(flag, p * given, given, cal.has_mount));
     };
-    report(fa, "accelerometer", "--acc-axes", cal.acc_mount, r.acc_axes);
-    report(fm, "magnetometer", "--mag-axes", cal.mag_mount, r.mag_axes);
+    report(fa, "accelerometer", "--acc-axes", cal.acc_mount);
+    report(fm, "magnetometer", "--mag-axes", cal.mag_mount);
   }
   for (auto* dirs : {&acc_dir, &mag_dir}) {
     const AxesFit& f = dirs == &acc_dir ? fa : fm;

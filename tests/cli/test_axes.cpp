@@ -229,9 +229,9 @@ TEST(CalibrateApply, RawReadingsBecomeTheSiReadingsFuseWouldSeeWithTheCalibratio
   const std::string raw = tmp("raw.csv").string(), truth = tmp("truth.csv").string();
   const std::string gyro = tmp("gyro.csv").string(), accel = tmp("accel.csv").string();
   const std::string cal = tmp("cal.json").string(), si = tmp("si.csv").string();
-  ASSERT_EQ(runCli("simulate random-motion --duration 10 --seed 7 -o " + raw + " --truth " + truth)
-                .code,
-            0);
+  ASSERT_EQ(
+      runCli("simulate random-motion --duration 10 --seed 7 -o " + raw + " --truth " + truth).code,
+      0);
   ASSERT_EQ(runCli("simulate gyro-rates -o " + gyro).code, 0);
   ASSERT_EQ(runCli("simulate accel-six-position -o " + accel).code, 0);
   ASSERT_EQ(runCli("calibrate gyro " + gyro + " -o " + cal).code, 0);

@@ -31,11 +31,18 @@ std::string withMounting(const std::string& doc, const SensorCalibration<double>
 /// Adds (replaces) the "noise" section: the Allan fit of every axis and the default filter's noise
 /// parameters for this sensor (calibrate noise).
 std::string withNoise(const std::string& doc, const NoiseCalibration& c);
-/// The filter parameters of the "noise" section (name -> value in the table's unit; empty when
-/// the file has none), for `filter` ("qkf"; other filters get none). Throws CalibrationError.
-std::map<std::string, double> noiseParameters(const std::string& text, const std::string& name);
+/// A calibration file as read: the models and mounting `fuse` applies, and the filter parameters
+/// of its "noise" section (name -> value in the table's unit, for qkf; empty without one).
+struct CalibrationFile {
+  SensorCalibration<double> sensors;
+  std::map<std::string, double> noise;
+};
 
-/// Parses and validates a calibration file into the models that `fuse` applies.
+/// Parses and validates a calibration file (one read, one parse); throws CalibrationError
+/// naming the field.
+CalibrationFile loadCalibrationFile(const std::string& path);
+CalibrationFile parseCalibrationFile(const std::string& text, const std::string& name);
+/// The models that `fuse` applies (the `sensors` of the above).
 SensorCalibration<double> loadCalibration(const std::string& path);
 SensorCalibration<double> parseCalibration(const std::string& text, const std::string& name);
 
@@ -50,8 +57,8 @@ ExportFormat exportFormatFromName(const std::string& name);
 /// The calibration in `format`: every model as out = M raw + o (column vectors), and, where the
 /// format holds it, the same model as out = M (raw - h), h = -M^-1 o. `source` names the file.
 /// A mounting is folded into the models (R M and R o; M = R, o = 0 for a sensor without one).
-/// `noise`: the file's noise parameters (noiseParameters), written as a function that sets them
-/// in az_qkf_params (c-header), as variables (matlab), or as an object (json).
+/// `noise`: the file's noise parameters (CalibrationFile::noise), written as a function that sets
+/// them in az_qkf_params (c-header), as variables (matlab), or as an object (json).
 std::string exportCalibration(const SensorCalibration<double>& c, ExportFormat format,
                               const std::string& source,
                               const std::map<std::string, double>& noise = {});

@@ -10,10 +10,12 @@
 // body frame).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "azimuth/core/math/types.hpp"
+#include "azimuth/core/models/sensor_models.hpp"
 
 namespace azimuth::io {
 
@@ -24,6 +26,12 @@ Mat3<double> parseAxes(const std::string& spec, const std::string& option);
 std::string axesName(const Mat3<double>& r_bs);
 /// axesName, or "q:w,x,y,z" (6 decimals) for any other rotation.
 std::string describeAxes(const Mat3<double>& r_bs);
+/// Sets `cal`'s mounting from the specs of the part (`axes`: its gyroscope's and accelerometer's
+/// axes in the body frame) and of each sensor (its axes in the part's): v_b = R_axes R_sensor v_s;
+/// an empty spec is the identity. `names` name the four in errors (--axes, --gyr-axes, ...).
+void setMounting(SensorCalibration<double>& cal, const std::string& axes, const std::string& gyr,
+                 const std::string& acc, const std::string& mag,
+                 const std::array<const char*, 4>& names);
 /// The 24 right-handed signed permutations (rotations by multiples of 90 deg), identity first.
 const std::vector<Mat3<double>>& rightHandedPermutations();
 

@@ -36,8 +36,6 @@ constexpr unsigned kOutAll = (kOutHardIron << 1) - 1;
 /// "default", "all" or a comma list of quaternion, euler, heading, bias, status, gravity,
 /// lin_acc, lin_acc_n, sigma, disturbance, hard_iron; throws std::invalid_argument naming them.
 unsigned parseOutputs(const std::string& list);
-/// The names of the groups, in their order.
-std::vector<std::string> outputGroupNames();
 
 struct FuseOptions {
   NavFrame frame = NavFrame::kNed;  ///< frame of the output quaternion and Euler angles
@@ -49,6 +47,9 @@ struct FuseOptions {
   int digits = 9;
   /// The column groups written (OutputGroup bits).
   unsigned outputs = kOutDefault;
+  /// Groups computed for each FusedRow beyond those written (Python, the live page): the others
+  /// stay NaN, and cost nothing per sample.
+  unsigned computed = 0;
   /// Clock offsets of the accelerometer and magnetometer against the gyro [s] (true time =
   /// stamp + offset), for inputs merged by time (one file per sensor, one sensor per line).
   double acc_offset_s = 0, mag_offset_s = 0;
@@ -115,10 +116,11 @@ struct FuseSummary {
   long lost_rows = 0;   ///< rows missing in those gaps (each gap's dt / period, less one)
   double period_s = 0;  ///< the running nominal sample period at the end [s]
   bool has_mag = false;
-  double mag_scale = 1;    ///< FuseOptions::mag_scale as used
-  bool live = false;       ///< rows were flushed as they were computed (input and output live)
-  bool merged = false;     ///< one sensor per line, merged by time: one row per gyro sample
-  long skipped_lines = 0;  ///< lines of other sensors (a mixed input), not fused
+  double mag_scale = 1;         ///< FuseOptions::mag_scale as used
+  bool live = false;            ///< rows were flushed as they were computed (input and output live)
+  bool merged = false;          ///< one sensor per line, merged by time: one row per gyro sample
+  long skipped_lines = 0;       ///< lines of other sensors (a mixed input), not fused
+  long unused_before_gyro = 0;  ///< merged: acc and mag samples before the first gyro sample
 };
 
 /// One recording's samples through a filter, one at a time, as `azimuth fuse` does: calibration
@@ -140,6 +142,7 @@ class Fuser {
   AnyFilter& filter_;
   FuseOptions options_;
   FuseSummary sum_;
+  unsigned wanted_;  ///< outputs | computed
   parts::SampleClock<double>::State clock_;
   double t_prev_ = 0;
   bool first_ = true;
@@ -166,9 +169,12 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
 struct SensorSeries;
 /// The series (t in s from one origin) with FuseOptions' clock offsets added, checked (unless
 /// unit_check is off) for a clock offset against the gyro (run::clockOffsetProblem: UnitMismatch
-/// naming the --offset-s to add), and merged (run::mergeSensors). `mag` may be null.
+/// naming the --offset-s to add), and merged (run::mergeSensors). `mag` may be null;
+/// `unused_before_gyro` receives the accelerometer and magnetometer samples before the first gyro
+/// sample (not used).
 std::vector<io::ImuSample> mergeChecked(SensorSeries& gyr, SensorSeries& acc, SensorSeries* mag,
-                                        const FuseOptions& options, const std::string& source);
+                                        const FuseOptions& options, const std::string& source,
+                                        long* unused_before_gyro = nullptr);
 /// The same for samples already read (the rows of run::mergeSensors): the first seconds checked
 /// against the units (`source` names them in a mismatch), then every row written to `out_path`.
 FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has_mag,

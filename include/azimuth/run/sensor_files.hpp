@@ -36,6 +36,8 @@ struct SensorSeries {
 SensorSeries readSensorFile(const std::string& path, const std::string& kind,
                             const io::InputUnits& units, const std::string& columns = "");
 
+/// The median interval of time stamps `t` [s]; 0 for fewer than two.
+double medianPeriod(const std::vector<double>& t);
 /// Sets every series' t [s] from the earliest first stamp of them all (integer stamps subtracted
 /// as integers) and its period. Returns the origin as text ("1735689600000000000 ns").
 std::string alignSeries(std::vector<SensorSeries*> series, io::TimeUnit unit);

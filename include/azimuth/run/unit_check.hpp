@@ -38,9 +38,6 @@ struct UnitCheckResult {
   /// 0.2 s segments turned enough to judge (0: the window was too still).
   double gyr_scale_fit = 1;
   int rotation_segments = 0;
-  /// The mounting (io::describeAxes) that explains each sensor's motion when the one given does
-  /// not; empty when it does or the window did not turn enough to tell.
-  std::string gyr_axes, acc_axes, mag_axes;
   /// The window turned about too few axes to tell two axis orders of a sensor apart.
   bool axes_undecided = false;
 };

@@ -19,7 +19,8 @@ set(AZIMUTH_ARM_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-s
 # As the embedded tier builds the core (embedded/build-cortex-m4f.sh): size-optimised, no
 # exceptions or RTTI, nothing reads errno, one section per function for the linker to drop.
 set(CMAKE_C_FLAGS_INIT "${AZIMUTH_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-math-errno")
-set(CMAKE_CXX_FLAGS_INIT "${AZIMUTH_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-math-errno -fno-exceptions -fno-rtti -Wno-psabi")
+# AZIMUTH_NO_INTERVAL_TAP: the offline smoother's tap (a host-side feature) is left out.
+set(CMAKE_CXX_FLAGS_INIT "${AZIMUTH_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-math-errno -fno-exceptions -fno-rtti -Wno-psabi -DAZIMUTH_NO_INTERVAL_TAP")
 # Release is -Os, not CMake's -O3 (the _INIT variables would only be prepended to it).
 set(AZIMUTH_ARM_OPT "-Os" CACHE STRING "Optimisation of the firmware build: -Os (smallest) or -O2 (about 2.5x fewer instructions per update, about 1.5x the flash)")
 set(CMAKE_C_FLAGS_RELEASE "${AZIMUTH_ARM_OPT} -DNDEBUG" CACHE STRING "C flags of a Release build")

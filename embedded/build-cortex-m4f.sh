@@ -18,7 +18,8 @@ command -v arm-none-eabi-g++ >/dev/null || { echo "arm-none-eabi-g++ not found: 
 mkdir -p "$out"
 flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -flto -std=c++17
        -fno-exceptions -fno-rtti -fno-math-errno -ffunction-sections -fdata-sections -Wall -Wextra -Werror -Wno-psabi
-       -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -DAZIMUTH_INLINE=inline -DEIGEN_UNROLLING_LIMIT=0 -I"$root/include" -isystem /usr/include/eigen3)
+       -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -DAZIMUTH_INLINE=inline -DEIGEN_UNROLLING_LIMIT=0
+       -DAZIMUTH_NO_INTERVAL_TAP -I"$root/include" -isystem /usr/include/eigen3)
 link=(-specs=nano.specs -specs=nosys.specs -Wl,--gc-sections)
 echo 'int main() { return 0; }' >"$out/empty.cpp"
 arm-none-eabi-g++ "${flags[@]}" "${link[@]}" "$out/empty.cpp" -o "$out/empty.elf"

@@ -27,7 +27,8 @@ mkdir -p "$out"
   echo "};"
 } >"$out/replay_input.h"
 common=(-std=c++17 -fno-exceptions -fno-rtti -fno-math-errno -Wall -Wextra -Werror -Wno-psabi
-        -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -DAZIMUTH_INLINE=inline -I"$root/include" -I"$out"
+        -DEIGEN_NO_DEBUG -DEIGEN_DONT_VECTORIZE -DAZIMUTH_INLINE=inline -DAZIMUTH_NO_INTERVAL_TAP
+        -I"$root/include" -I"$out"
         -isystem /usr/include/eigen3)
 # Host.
 g++ "${common[@]}" -O2 "$here/replay.cpp" "$root/src/core/instantiate.cpp" \

@@ -168,6 +168,20 @@ struct QkfState {
   bool heading_known = false;
 };
 
+/// What the offline smoother (run/offline.hpp, docs/offline.md) needs of each measurement
+/// interval, beyond the state after it: the covariance prediction's terms, F = [[I, -G], [0, phi
+/// I]] and Q = diag(q_att I, q_bias I), and the corrections the interval's measurements made.
+/// Filled at the end of every interval while Qkf::setIntervalTap has one set.
+template <typename T>
+struct QkfIntervalTap {
+  std::uint32_t count = 0;      ///< intervals ended since the tap was set
+  Mat3<T> G = Mat3<T>::Zero();  ///< sum R dt over the interval [s]
+  T q_att = T(0), phi = T(1), q_bias = T(0);
+  Vec3<T> dx_att = Vec3<T>::Zero();   ///< [rad], navigation frame
+  Vec3<T> dx_bias = Vec3<T>::Zero();  ///< [rad/s], body frame
+  parts::KfMeasurementLog<T> log;     ///< the interval's measurements
+};
+
 template <typename T>
 struct QkfDiagnostics {
   std::uint32_t flags = 0;
@@ -228,6 +242,10 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   T headingSigma() const { return std::sqrt(state_.kf.A(2, 2)); }
   Vec3<T> biasSigma() const { return state_.kf.C.diagonal().cwiseSqrt(); }
   const Coefficients& coefficients() const { return coeffs_; }
+  /// Reports every measurement interval to `tap` (nullptr: none, the default): what the offline
+  /// smoother needs. The tap must outlive its use. A firmware build defines
+  /// AZIMUTH_NO_INTERVAL_TAP, which leaves the reporting out (172 bytes of Cortex-M4 flash).
+  void setIntervalTap(QkfIntervalTap<T>* tap) { tap_ = tap; }
 
   /// Computes the rate-dependent coefficients for the sample period dt [s]. update() calls it on
   /// its own when the period changes.
@@ -275,6 +293,7 @@ class Qkf : public AZIMUTH_FILTER_BASE(Qkf) {
   std::uint32_t headingStep(const Vec3<T>& h_n);
   std::uint32_t commit();
   Coefficients coeffs_;
+  QkfIntervalTap<T>* tap_ = nullptr;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -489,10 +508,27 @@ template <typename T>
 std::uint32_t Qkf<T>::measure() {
   diag_.rest = diag_.acc_rejected = diag_.mag_rejected = false;
   diag_.tilt_weight = T(1);
+#ifndef AZIMUTH_NO_INTERVAL_TAP
+  state_.kf.log = tap_ ? &tap_->log : nullptr;
+  if (tap_) tap_->log.n = 0;
+#endif
   std::uint32_t flags = predict();
   flags |= restStep();
   flags |= tiltStep();
   flags |= fieldStep();
+#ifndef AZIMUTH_NO_INTERVAL_TAP
+  if (tap_) {
+    const auto& kf = state_.kf;
+    QkfIntervalTap<T>& t = *tap_;
+    ++t.count;
+    t.G = state_.interval.G;
+    t.q_att = state_.interval.q_att;
+    t.phi = coeffs_.phi;
+    t.q_bias = coeffs_.q_bias;
+    t.dx_att = kf.dx_att;
+    t.dx_bias = kf.dx_bias;
+  }
+#endif
   return flags | commit();
 }
 

@@ -36,6 +36,16 @@
 
 namespace azimuth::parts {
 
+/// The scalar measurements of one interval as scalarUpdate received them (y relative to the state
+/// predicted for the interval, before its corrections): what the offline smoother re-solves.
+template <typename T>
+struct KfMeasurementLog {
+  static constexpr int kMax = 8;
+  int n = 0;
+  T h[kMax][6];
+  T y[kMax], r[kMax];
+};
+
 template <typename T>
 struct AttitudeKf {
   Quaternion<T> q_nb = Quaternion<T>::identity();
@@ -44,6 +54,7 @@ struct AttitudeKf {
   Vec3<T> dx_att = Vec3<T>::Zero(), dx_bias = Vec3<T>::Zero();  ///< corrections not yet applied
   T tilt_nis = T(0), heading_nis = T(0);  ///< y^T S^-1 y of the last tilt and heading updates
   T last_y = T(0), last_s = T(0);         ///< innovation and its variance of the last scalar update
+  KfMeasurementLog<T>* log = nullptr;     ///< set: every scalar update is logged there
 
   /// Starts at q with attitude variances (tilt, tilt, heading) [rad^2] and bias variance
   /// [rad^2/s^2].
@@ -148,6 +159,13 @@ struct AttitudeKf {
       s += h[i] * v;
     }
     if (!(s > T(0))) return T(-1);
+#ifndef AZIMUTH_NO_INTERVAL_TAP
+    if (log && log->n < KfMeasurementLog<T>::kMax) {
+      for (int i = 0; i < 6; ++i) log->h[log->n][i] = h[i];
+      log->y[log->n] = y;
+      log->r[log->n++] = r;
+    }
+#endif
     const T inv = T(1) / s;
     for (int i = 0; i < 6; ++i) y -= h[i] * dx(i);
     for (int i = 0; i < 6; ++i)

@@ -8,6 +8,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/io/axes.hpp"
 #include "azimuth/io/units.hpp"
@@ -281,7 +283,30 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
   return sum;
 }
 
-int runFuse(const FuseArgs& a) {
+/// --offline (or --filter qkf-offline): qkf smoothed, reading the whole input before a row is
+/// written; the default columns gain the smoothed sigmas. A terminal has no end to read to.
+void prepareOffline(const FuseArgs& given, FuseArgs& a) {
+  std::vector<std::string> params = a.params;
+  const std::string name = splitFilterSpec(a.filter, params);
+  if (given.offline && name != "qkf" && name != "qkf-offline")
+    throw std::invalid_argument(
+        "--offline smooths qkf (it keeps the covariance a smoother needs); "
+        "--filter " +
+        name + " cannot be smoothed");
+  if (!given.offline && name != "qkf-offline") return;
+  if (name == "qkf") a.filter.replace(0, 3, "qkf-offline");
+  if (a.outputs == "default") a.outputs = "default,sigma";
+  if (a.input == "-" && ::isatty(STDIN_FILENO))
+    throw std::invalid_argument(
+        "--offline reads the whole recording before writing a row, and a terminal has no end: "
+        "give a file, or a pipe that ends (stream --record FILE, then fuse --offline FILE)");
+  if (a.input == "-")
+    std::fprintf(stderr, "fuse: --offline: reading all of standard input before writing a row\n");
+}
+
+int runFuse(const FuseArgs& given) {
+  FuseArgs a = given;
+  prepareOffline(given, a);
   PreparedFuse pf = prepareFuse(a);
   auto& filter = pf.filter;
   const auto& opt = pf.opt;
@@ -352,9 +377,9 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
   c->add_option("--gyr-unit", a.gyr_unit, "unit of the gyro columns")
       ->check(CLI::IsMember({"rad/s", "deg/s"}))
       ->capture_default_str();
-  c->add_option("--acc-unit", a.acc_unit, "unit of the accelerometer columns")
-      ->check(CLI::IsMember({"m/s2", "g"}))
-      ->capture_default_str();
+  c->add_option("--acc-unit", a.acc_unit, "unit of the accelerometer columns: m/s2 (default) or g")
+      ->check(CLI::IsMember({"m/s2", "g"}).description(""))
+      ->type_name("UNIT");
   c->add_option("--mag-unit", a.mag_unit,
                 "unit of the magnetometer columns (any: only directions and ratios are used)")
       ->check(CLI::IsMember({"uT", "nT", "G", "mG", "any"}))
@@ -435,6 +460,9 @@ Command addFuse(CLI::App& app) {
   fuse->add_option("--acc", fa.acc_file, "one file per sensor: the accelerometer's");
   fuse->add_option("--mag", fa.mag_file, "one file per sensor: the magnetometer's (optional)");
   fuse->add_option("-o,--output", fa.output, "output CSV ('-' = stdout)")->capture_default_str();
+  fuse->add_flag("--offline", fa.offline,
+                 "smooth over the whole recording (qkf-offline; reads it all first): adds the "
+                 "smoothed sigmas");
   addFuseOptions(fuse, fa);
   // No input at all is a usage error (exit 2), as a missing required argument is.
   fuse->parse_complete_callback([&fa] {

@@ -33,6 +33,10 @@ int runStream(const StreamArgs& a, bool output_given) {
   namespace lv = azimuth::live;
   lv::StreamOptions o;
   PreparedFuse pf = prepareFuse(a.fuse, &o.header);
+  if (pf.filter->offline())
+    throw std::invalid_argument("stream: " + pf.name +
+                                " smooths a whole recording, and a live source has no end: "
+                                "stream --record FILE, then azimuth fuse --offline FILE");
   o.source = lv::Source::parse(a.source, a.baud);
   o.fuse = pf.opt;
   o.host_time = a.host_time;

@@ -25,6 +25,7 @@ struct FuseArgs {
   double rate = 0, declination_deg = std::nan("");
   bool six_d = false, no_unit_check = false, merge = false;
   bool use_noise = false;  ///< --use-noise: the calibration's measured noise as qkf's parameters
+  bool offline = false;    ///< fuse --offline: qkf smoothed over the whole recording
   int digits = 9;
   std::string outputs = "default";  ///< --outputs (run::parseOutputs)
   /// fuse --gyr G.csv --acc A.csv [--mag M.csv]: one file per sensor (columns: --columns gyr:..).

@@ -10,6 +10,7 @@
 #include "azimuth/io/csv.hpp"
 #include "azimuth/io/imu_csv.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/run/offline.hpp"
 
 namespace {
 
@@ -110,6 +111,39 @@ BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Ekf<float>)->Unit(benchmark::kMillis
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Complementary<float>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Madgwick<float>)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_UpdateBroad, azimuth::Mahony<float>)->Unit(benchmark::kMillisecond);
+
+// The offline smoother (qkf-offline) over the same trial: the readings added, the passes run and
+// every row made (not written), ns per row: the figure to set beside peer-bench's vqf-offline on
+// the same trial (bench/offline_bench.sh runs both).
+void BM_SmoothBroad(benchmark::State& state) {
+  const Recording& r = broadTrial();
+  if (!r.error.empty()) {
+    state.SkipWithError(r.error.c_str());
+    return;
+  }
+  auto filter = azimuth::run::makeFilter("qkf-offline");
+  azimuth::run::FuseOptions opt;
+  opt.rate_hz = 1.0 / r.dt;
+  double sink = 0;
+  for (auto _ : state) {
+    azimuth::run::Smoother sm(*filter, opt);
+    azimuth::io::ImuSample s;
+    for (size_t i = 0; i < r.g.size(); ++i) {
+      s.t = static_cast<double>(i) * r.dt;
+      s.gyr_b = r.g[i];
+      s.acc_b = r.a[i];
+      s.mag_b = r.m[i];
+      sm.add(s);
+    }
+    sm.run([&](std::size_t, const azimuth::run::FusedRow& row) { sink += row.q_nb.w; });
+  }
+  benchmark::DoNotOptimize(sink);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(r.g.size()));
+  state.counters["ns_per_row"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * r.g.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SmoothBroad)->Unit(benchmark::kMillisecond);
 
 void BM_FuseBroadTrial(benchmark::State& state) {
   const char* env = std::getenv("AZIMUTH_BROAD_DIR");

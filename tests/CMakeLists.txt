@@ -21,7 +21,7 @@ function(azimuth_test kind)
   gtest_discover_tests(test_${kind} PROPERTIES LABELS ${kind} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-azimuth_test(unit azimuth_eval azimuth_io azimuth_core ZLIB::ZLIB)
+azimuth_test(unit azimuth_eval azimuth_run azimuth_io azimuth_core ZLIB::ZLIB)
 azimuth_test(property azimuth_eval azimuth_core)
 azimuth_test(scenario azimuth_test_support azimuth_calib azimuth_sim azimuth_eval azimuth_run azimuth_core)
 azimuth_test(realdata azimuth_eval azimuth_run azimuth_io azimuth_core)

@@ -114,6 +114,9 @@ class Filter:
                dt: Optional[float] = None) -> Status:
         """One sample: gyr [rad/s], acc [m/s^2] (specific force), mag (None or NaN: 6D), dt [s]
         (None: 1 / rate)."""
+        if self.name == "qkf-offline":
+            raise ValueError("qkf-offline smooths a whole recording: use smooth() or "
+                             "update_batch() with all of it")
         return Status(self._f.update(np.asarray(gyr, float), np.asarray(acc, float),
                                      None if mag is None else np.asarray(mag, float), dt))
 
@@ -121,9 +124,22 @@ class Filter:
                      mag: Optional[npt.ArrayLike] = None, t: Optional[npt.ArrayLike] = None,
                      dt: Optional[npt.ArrayLike] = None) -> BatchResult:
         """(N, 3) arrays, and t (N,) [s] or dt (a number or (N,)) or neither (1 / rate); the loop
-        runs in C++ with the GIL released; C-contiguous float64 input is not copied."""
+        runs in C++ with the GIL released; C-contiguous float64 input is not copied. For
+        "qkf-offline" the arrays are the whole recording, smoothed (smooth())."""
+        if self.name == "qkf-offline":
+            return self.smooth(gyr, acc, mag, t, dt)
         out = self._f.update_batch(gyr, acc, mag, t, dt)
         return BatchResult(**out)
+
+    def smooth(self, gyr: npt.ArrayLike, acc: npt.ArrayLike, mag: Optional[npt.ArrayLike] = None,
+               t: Optional[npt.ArrayLike] = None,
+               dt: Optional[npt.ArrayLike] = None) -> BatchResult:
+        """The whole recording smoothed (as `azimuth fuse --offline`, docs/offline.md): qkf's
+        forward pass and a Rauch-Tung-Striebel pass over its error state, with the rejections of
+        the field and of accelerations decided with hindsight. Arrays as update_batch; the
+        filter ("qkf" or "qkf-offline", its parameters, frame and rate) is not changed. The
+        result's tilt_sigma and heading_sigma are the smoothed 1-sigma [rad]; hard_iron is NaN."""
+        return BatchResult(**self._f.smooth(gyr, acc, mag, t, dt))
 
     def reset(self) -> None:
         """Forgets everything: the next sample initialises the filter again."""

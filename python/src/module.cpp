@@ -22,6 +22,7 @@
 #include "azimuth/paper/values.hpp"
 #include "azimuth/run/any_filter.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/run/offline.hpp"
 #include "azimuth/run/sensor_files.hpp"
 #include "azimuth/sim/simulator.hpp"
 
@@ -125,6 +126,18 @@ struct BatchTimes {
       for (py::ssize_t k = 1; k < n; ++k)
         if (!(t.at(k) >= t.at(k - 1)))
           throw py::value_error("t: time goes backwards at row " + std::to_string(k));
+  }
+};
+
+/// The (N, 3) arrays of a batch call, checked: gyr, acc and (unless None) mag.
+struct BatchArrays {
+  Array gyr, acc, mag;
+  py::ssize_t n;
+  bool has_mag;
+  BatchArrays(const py::object& g, const py::object& a, const py::object& m)
+      : gyr(matrix(g, "gyr", 3)), n(gyr.shape(0)), has_mag(!m.is_none()) {
+    acc = matrix(a, "acc", 3, n);
+    if (has_mag) mag = matrix(m, "mag", 3, n);
   }
 };
 
@@ -247,12 +260,10 @@ class PyFilter {
   py::dict updateBatch(const py::object& gyr_o, const py::object& acc_o, const py::object& mag_o,
                        const py::object& t_o, const py::object& dt_o) {
     const FilterLock lock(busy_);
-    const Array gyr = matrix(gyr_o, "gyr", 3);
-    const py::ssize_t n = gyr.shape(0);
-    const Array acc = matrix(acc_o, "acc", 3, n);
-    Array mag;
-    const bool has_mag = !mag_o.is_none();
-    if (has_mag) mag = matrix(mag_o, "mag", 3, n);
+    const BatchArrays in(gyr_o, acc_o, mag_o);
+    const Array &gyr = in.gyr, &acc = in.acc, &mag = in.mag;
+    const py::ssize_t n = in.n;
+    const bool has_mag = in.has_mag;
     const BatchTimes times(t_o, dt_o, n, rate_);
     const Array& t = times.t;
     const Array& dts = times.dts;
@@ -288,6 +299,44 @@ class PyFilter {
       row_ = row;
       if (n > 0) first_ = false;
       if (tp && n > 0) t_last_ = tp[n - 1];
+    }
+    return out.dict();
+  }
+  /// The whole recording smoothed (run::Smoother): qkf's parameters, this filter's frame and
+  /// rate; the filter's own state is not touched.
+  py::dict smooth(const py::object& gyr_o, const py::object& acc_o, const py::object& mag_o,
+                  const py::object& t_o, const py::object& dt_o) {
+    const FilterLock lock(busy_);
+    const BatchArrays in(gyr_o, acc_o, mag_o);
+    const BatchTimes times(t_o, dt_o, in.n, rate_);
+    std::unique_ptr<run::Smoother> sm;
+    try {
+      sm = std::make_unique<run::Smoother>(*filter_, options_);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    const py::ssize_t n = in.n;
+    BatchOut out(n);
+    {
+      const double *g = in.gyr.data(), *a = in.acc.data(),
+                   *m = in.has_mag ? in.mag.data() : nullptr;
+      const double step = rate_ > 0 ? 1.0 / rate_ : 0.0;
+      py::gil_scoped_release release;
+      io::ImuSample s;
+      double t = 0;
+      for (py::ssize_t k = 0; k < n; ++k) {
+        if (times.mode == 1)
+          t = times.t.at(k);
+        else if (k > 0)
+          t += times.mode == 2 ? times.dts.at(k) : step;
+        s.t = t;
+        s.gyr_b = V(g[3 * k], g[3 * k + 1], g[3 * k + 2]);
+        s.acc_b = V(a[3 * k], a[3 * k + 1], a[3 * k + 2]);
+        s.mag_b = m ? V(m[3 * k], m[3 * k + 1], m[3 * k + 2]) : V::Constant(std::nan(""));
+        sm->add(s);
+      }
+      sm->run(
+          [&](std::size_t k, const run::FusedRow& r) { out.put(static_cast<py::ssize_t>(k), r); });
     }
     return out.dict();
   }
@@ -535,6 +584,8 @@ void bindFilters(py::module_& m) {
            py::arg("dt") = py::none())
       .def("update_batch", &PyFilter::updateBatch, py::arg("gyr"), py::arg("acc"),
            py::arg("mag") = py::none(), py::arg("t") = py::none(), py::arg("dt") = py::none())
+      .def("smooth", &PyFilter::smooth, py::arg("gyr"), py::arg("acc"), py::arg("mag") = py::none(),
+           py::arg("t") = py::none(), py::arg("dt") = py::none())
       .def("reset", &PyFilter::reset)
       .def_property_readonly("quaternion", &PyFilter::quaternion)
       .def_property_readonly("euler", &PyFilter::euler)

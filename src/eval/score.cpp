@@ -11,6 +11,7 @@
 
 #include "azimuth/io/csv.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/run/offline.hpp"
 
 namespace azimuth::eval {
 
@@ -146,7 +147,7 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
   std::vector<std::size_t> scored_rows;
   std::size_t n_row = 0;
   std::deque<Ref> refs;  // the last imu_lag + 1 rows' references
-  const auto sum = run::fuseStream(in, *filter, fo, [&](const run::FusedRow& row) {
+  const auto sink = [&](const run::FusedRow& row) {
     const std::size_t k = n_row++;
     refs.push_back({row.in->q_ref, row.in->movement && row.in->has_ref});
     if (refs.size() > o.imu_lag + 1) refs.pop_front();
@@ -156,7 +157,9 @@ TrialResult evaluateTrial(const std::string& file, const FilterSpec& spec, const
     t.push_back(row.in->t);
     scored_rows.push_back(k);
     errors.push_back(orientationError(row.q_nb, ref.q));
-  });
+  };
+  const auto sum = filter->offline() ? run::smoothStream(in, *filter, fo, sink)
+                                     : run::fuseStream(in, *filter, fo, sink);
   r.rows = static_cast<std::size_t>(sum.rows);
   const auto nis = filter->innovations();
   r.tilt_nis = nis.tilt_nis;

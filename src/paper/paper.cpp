@@ -19,6 +19,7 @@
 #include "azimuth/paper/sessions.hpp"
 #include "azimuth/paper/values.hpp"
 #include "azimuth/run/any_filter.hpp"
+#include "azimuth/run/offline.hpp"
 #include "azimuth/sim/simulator.hpp"
 
 namespace azimuth::paper_report {
@@ -511,12 +512,19 @@ void PaperReport::fusionSetup() {
        {{"gyr_noise", sensors_.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"cf", {}},
       {"qkf", {{"gyr_noise_deg", rad2deg(sensors_.gyr_noise) / std::sqrt(sensors_.rate_hz)}}},
+      {"qkf-offline",
+       {{"gyr_noise_deg", rad2deg(sensors_.gyr_noise) / std::sqrt(sensors_.rate_hz)}}},
   };
   pretty_ = {{"qkf-paper", "q-KF (paper)"},
              {"ekf", "EKF"},
              {"cf", "CF"},
-             {"qkf", "qkf (Azimuth default)"}};
-  colors_ = {{"qkf-paper", "#2ca02c"}, {"ekf", "#d62728"}, {"cf", "#ff7f0e"}, {"qkf", "#9467bd"}};
+             {"qkf", "qkf (Azimuth default)"},
+             {"qkf-offline", "qkf-offline (smoothed)"}};
+  colors_ = {{"qkf-paper", "#2ca02c"},
+             {"ekf", "#d62728"},
+             {"cf", "#ff7f0e"},
+             {"qkf", "#9467bd"},
+             {"qkf-offline", "#8c564b"}};
   r_.section("Fusion: the three modes (section 5)");
   r_.paragraph(
       "Each mode runs 60 s at 100 Hz through the calibrations fitted above; errors are against "
@@ -524,7 +532,8 @@ void PaperReport::fusionSetup() {
       f("%.4f", sensors_.gyr_noise) +
       " rad/s, acc_noise 0.2 m/s^2 (noise plus the hand's accelerations) and mag_noise 10x the "
       "simulated; qkf (Azimuth's default filter) with the gyro density of the simulated noise and "
-      "its other defaults; CF at its defaults. 'Measured' is the attitude from the accelerometer "
+      "its other defaults, and the same smoothed over the whole run (qkf-offline, "
+      "docs/offline.md); CF at its defaults. 'Measured' is the attitude from the accelerometer "
       "and magnetometer alone (eqs. 9, 10, 1, 2).");
 }
 
@@ -553,12 +562,30 @@ ModeTraces PaperReport::runMode(std::size_t mi) {
   for (const auto& [name, params] : filters_) {
     auto flt = run::makeFilter(name, params);
     ModeResult res;
+    // The smoothed filter takes the whole run first (the calibration applied by the Smoother).
+    std::vector<Quaternion<double>> smoothed;
+    if (flt->offline()) {
+      run::FuseOptions fo;
+      fo.calibration = cal_;
+      fo.rate_hz = sensors_.rate_hz;
+      run::Smoother sm(*flt, fo);
+      io::ImuSample s;
+      for (const auto& x : sc.samples) {
+        s.t = x.t;
+        s.gyr_b = x.gyr_raw;
+        s.acc_b = x.acc_raw;
+        s.mag_b = x.mag_raw;
+        sm.add(s);
+      }
+      sm.run([&](std::size_t, const run::FusedRow& r) { smoothed.push_back(r.q_nb); });
+    }
     for (size_t k = 0; k < sc.samples.size(); ++k) {
       const auto& x = sc.samples[k];
       V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
       cal_.apply(g, a, m);
-      flt->update(g, a, m, k == 0 ? 0.0 : 1.0 / sensors_.rate_hz);
-      const auto e = eulerFromQuat(flt->quaternion()), et = eulerFromQuat(x.q_nb);
+      if (!flt->offline()) flt->update(g, a, m, k == 0 ? 0.0 : 1.0 / sensors_.rate_hz);
+      const Quaternion<double> q = flt->offline() ? smoothed[k] : flt->quaternion();
+      const auto e = eulerFromQuat(q), et = eulerFromQuat(x.q_nb);
       res.yaw = std::max(res.yaw, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));
       res.pitch = std::max(res.pitch, std::fabs(rad2deg(e.pitch - et.pitch)));
       res.roll = std::max(res.roll, std::fabs(rad2deg(wrapPi(e.roll - et.roll))));
@@ -616,8 +643,16 @@ void PaperReport::table5() {
   {
     eval::HtmlTable t;
     t.caption = "Table 5: maximum heading (yaw) error [deg]";
-    t.header = {"mode", "measured", "q-KF (paper)",         "paper", "EKF", "paper",
-                "CF",   "paper",    "qkf (Azimuth default)"};
+    t.header = {"mode",
+                "measured",
+                "q-KF (paper)",
+                "paper",
+                "EKF",
+                "paper",
+                "CF",
+                "paper",
+                "qkf (Azimuth default)",
+                "qkf-offline (smoothed)"};
     int paper_order = 0;
     for (size_t mi = 0; mi < modes_.size(); ++mi) {
       std::vector<eval::HtmlCell> row{text(modes_[mi].title),
@@ -628,9 +663,10 @@ void PaperReport::table5() {
                                       num("%.1f", paper5[mi][1], true),
                                       num("%.2f", results_["cf"][mi].yaw),
                                       num("%.1f", paper5[mi][2], true),
-                                      num("%.2f", results_["qkf"][mi].yaw)};
+                                      num("%.2f", results_["qkf"][mi].yaw),
+                                      num("%.2f", results_["qkf-offline"][mi].yaw)};
       std::size_t best = 1;
-      for (std::size_t c : {2u, 4u, 6u, 8u})
+      for (std::size_t c : {2u, 4u, 6u, 8u, 9u})
         if (std::stod(row[c].text) < std::stod(row[best].text)) best = c;
       row[best].best = true;
       t.rows.push_back(row);
@@ -682,7 +718,14 @@ void PaperReport::attitudeTable() {
   {
     eval::HtmlTable t;
     t.caption = "Maximum pitch / roll errors [deg]";
-    t.header = {"mode", "measured", "q-KF (paper)", "EKF", "CF", "qkf (Azimuth default)", "paper"};
+    t.header = {"mode",
+                "measured",
+                "q-KF (paper)",
+                "EKF",
+                "CF",
+                "qkf (Azimuth default)",
+                "qkf-offline (smoothed)",
+                "paper"};
     const char* paper_att[3] = {"about 0.1 (q-KF)", "roll 1.8 with q-KF, 2.5 measured",
                                 "pitch 0.3 with q-KF, 2.5 measured"};
     for (size_t mi = 0; mi < modes_.size(); ++mi) {
@@ -691,7 +734,8 @@ void PaperReport::attitudeTable() {
         return eval::HtmlCell{f("%.2f", m.pitch) + " / " + f("%.2f", m.roll), false, true, false};
       };
       row.push_back(pr(measured_[mi]));
-      for (const char* n : {"qkf-paper", "ekf", "cf", "qkf"}) row.push_back(pr(results_[n][mi]));
+      for (const char* n : {"qkf-paper", "ekf", "cf", "qkf", "qkf-offline"})
+        row.push_back(pr(results_[n][mi]));
       row.push_back({paper_att[mi], false, false, true});
       t.rows.push_back(row);
     }

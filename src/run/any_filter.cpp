@@ -46,7 +46,8 @@ std::vector<ParamDescription> paramInfos() {
 template <typename F>
 class Adapter final : public AnyFilter {
  public:
-  Adapter(std::string name, const typename F::Params& p) : name_(std::move(name)), f_(p) {}
+  Adapter(std::string name, const typename F::Params& p, bool offline)
+      : name_(std::move(name)), f_(p), offline_(offline) {}
   std::uint32_t update(const Vec3<double>& g, const Vec3<double>& a, const Vec3<double>& m,
                        double dt) override {
     return f_.update(g, a, m, dt);
@@ -82,6 +83,7 @@ class Adapter final : public AnyFilter {
       return f_.state().hard_iron.in_use ? f_.state().hard_iron.offset_b : Vec3<double>::Zero();
     return AnyFilter::hardIron();
   }
+  bool offline() const override { return offline_; }
   const parts::SampleClock<double>::State* sampleClock() const override {
     if constexpr (std::is_same_v<F, Qkf<double>>) return &f_.state().clock;
     return nullptr;
@@ -97,19 +99,22 @@ class Adapter final : public AnyFilter {
  private:
   std::string name_;
   F f_;
+  bool offline_;
 };
 
 struct Entry {
   std::string name, description;
+  bool offline;
   std::function<std::vector<ParamDescription>()> infos;
   std::function<std::unique_ptr<AnyFilter>(const std::map<std::string, double>&)> make;
 };
 
 template <typename F>
-Entry entry(const std::string& name, const std::string& description) {
+Entry entry(const std::string& name, const std::string& description, bool offline = false) {
   using P = typename F::Params;
-  return {name, description, &paramInfos<F>,
-          [name](const std::map<std::string, double>& overrides) -> std::unique_ptr<AnyFilter> {
+  return {name, description, offline, &paramInfos<F>,
+          [name,
+           offline](const std::map<std::string, double>& overrides) -> std::unique_ptr<AnyFilter> {
             P p;
             for (const auto& [key, value] : overrides) {
               const ParamCheck c = setParam(p, key.c_str(), value);
@@ -125,7 +130,7 @@ Entry entry(const std::string& name, const std::string& description) {
                     "filter '" + name + "': " +
                     rangeMessage(describe(P::table()[static_cast<std::size_t>(c.index)]), value));
             }
-            return std::make_unique<Adapter<F>>(name, p);
+            return std::make_unique<Adapter<F>>(name, p, offline);
           }};
 }
 
@@ -135,6 +140,10 @@ const std::vector<Entry>& registry() {
           "qkf",
           "Azimuth's default: error-state quaternion Kalman filter of attitude and gyro bias, with "
           "rest, acceleration, magnetic-disturbance and hard-iron handling"),
+      entry<Qkf<double>>("qkf-offline",
+                         "qkf smoothed over the whole recording (Rauch-Tung-Striebel on its error "
+                         "state, decisions with hindsight): fuse --offline",
+                         true),
       entry<PaperQkf<double>>("qkf-paper",
                               "the paper's linear quaternion Kalman filter (eqs. 18-30)"),
       entry<Ekf<double>>("ekf",
@@ -165,13 +174,13 @@ std::string rangeMessage(const ParamDescription& p, double value) {
 
 std::vector<FilterInfo> availableFilters() {
   std::vector<FilterInfo> out;
-  for (const auto& e : registry()) out.push_back({e.name, e.description, e.infos()});
+  for (const auto& e : registry()) out.push_back({e.name, e.description, e.infos(), e.offline});
   return out;
 }
 
 FilterInfo filterInfo(const std::string& name) {
   for (const auto& e : registry())
-    if (e.name == name) return {e.name, e.description, e.infos()};
+    if (e.name == name) return {e.name, e.description, e.infos(), e.offline};
   std::string known;
   for (const auto& e : registry()) known += (known.empty() ? "" : ", ") + e.name;
   throw std::invalid_argument("unknown filter '" + name + "' (available: " + known + ")");

@@ -11,6 +11,7 @@
 
 #include "azimuth/core/status.hpp"
 #include "azimuth/io/csv.hpp"
+#include "azimuth/run/offline.hpp"
 #include "azimuth/run/sensor_files.hpp"
 #include "azimuth/run/unit_check.hpp"
 
@@ -86,39 +87,59 @@ Fuser::Fuser(AnyFilter& filter, const FuseOptions& options)
   filter_.reset();
 }
 
-FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_b, double dt) {
+void prepareReadings(const FuseOptions& o, Vec3<double>& gyr_b, Vec3<double>& acc_b,
+                     Vec3<double>& mag_b) {
+  o.calibration.apply(gyr_b, acc_b, mag_b);
+  if (o.mag_scale != 1.0) mag_b *= o.mag_scale;
+  if (o.ignore_mag) mag_b.setConstant(std::nan(""));
+}
+
+void fillAttitude(FusedRow& row, const Quaternion<double>& q_ned, const Vec3<double>& acc_b,
+                  const FuseOptions& o, unsigned wanted) {
   const double nan = std::nan("");
-  FusedRow row;
-  options_.calibration.apply(gyr_b, acc_b, mag_b);
-  if (options_.mag_scale != 1.0) mag_b *= options_.mag_scale;
-  if (options_.ignore_mag) mag_b.setConstant(nan);
-  row.status = filter_.update(gyr_b, acc_b, mag_b, dt);
-  ++sum_.rows;
-  if (row.status & kStatusNotInitialised) {
-    ++sum_.not_initialised;
+  if (!q_ned.allFinite()) {
     row.q_nb = Quaternion<double>(nan, nan, nan, nan);
     row.euler = {nan, nan, nan};
     row.heading = nan;
     row.heading_true = nan;
-  } else {
-    const Quaternion<double> q_ned = filter_.quaternion();
-    row.q_nb = nedToFrame(q_ned, options_.frame);
-    row.euler = eulerFromQuat(row.q_nb);
-    const double yaw_ned =
-        options_.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
-    row.heading = wrapTwoPi(yaw_ned);
-    row.heading_true = std::isfinite(options_.declination_rad)
-                           ? wrapTwoPi(yaw_ned + options_.declination_rad)
-                           : nan;
-    // Gravity as the accelerometer reads it at rest, from the NED attitude; the output frame's
-    // linear acceleration through the output quaternion. Only when an output uses them (NaN,
-    // FusedRow's default, otherwise and before initialisation).
-    if (wanted_ & (kOutGravity | kOutLinAcc | kOutLinAccN)) {
-      row.gravity_b = q_ned.conjugate().rotate(Vec3<double>(0, 0, -kStandardGravity<double>));
-      row.lin_acc_b = acc_b - row.gravity_b;
-      row.lin_acc_n = row.q_nb.rotate(row.lin_acc_b);
-    }
+    return;
   }
+  row.q_nb = nedToFrame(q_ned, o.frame);
+  row.euler = eulerFromQuat(row.q_nb);
+  const double yaw_ned = o.frame == NavFrame::kNed ? row.euler.yaw : eulerFromQuat(q_ned).yaw;
+  row.heading = wrapTwoPi(yaw_ned);
+  row.heading_true =
+      std::isfinite(o.declination_rad) ? wrapTwoPi(yaw_ned + o.declination_rad) : nan;
+  // Gravity as the accelerometer reads it at rest, from the NED attitude; the output frame's
+  // linear acceleration through the output quaternion. Only when an output uses them (NaN,
+  // FusedRow's default, otherwise and before initialisation).
+  if (wanted & (kOutGravity | kOutLinAcc | kOutLinAccN)) {
+    row.gravity_b = q_ned.conjugate().rotate(Vec3<double>(0, 0, -kStandardGravity<double>));
+    row.lin_acc_b = acc_b - row.gravity_b;
+    row.lin_acc_n = row.q_nb.rotate(row.lin_acc_b);
+  }
+}
+
+void countStatus(FuseSummary& sum, std::uint32_t status) {
+  ++sum.rows;
+  if (status & kStatusNotInitialised) ++sum.not_initialised;
+  if (status & kStatusGyrMissing) ++sum.gyr_missing;
+  if (status & kStatusAccMissing) ++sum.acc_missing;
+  if (status & kStatusMagMissing) ++sum.mag_missing;
+  if (status & kStatusTiltUpdate) ++sum.tilt_updates;
+  if (status & kStatusHeadingUpdate) ++sum.heading_updates;
+}
+
+FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_b, double dt) {
+  FusedRow row;
+  prepareReadings(options_, gyr_b, acc_b, mag_b);
+  row.status = filter_.update(gyr_b, acc_b, mag_b, dt);
+  countStatus(sum_, row.status);
+  const double nan = std::nan("");
+  fillAttitude(row,
+               row.status & kStatusNotInitialised ? Quaternion<double>(nan, nan, nan, nan)
+                                                  : filter_.quaternion(),
+               acc_b, options_, wanted_);
   row.gyr_bias_b = filter_.gyroBias();
   if (wanted_ & kOutSigma) {
     const auto u = filter_.uncertainty();
@@ -127,11 +148,6 @@ FusedRow Fuser::update(Vec3<double> gyr_b, Vec3<double> acc_b, Vec3<double> mag_
     row.bias_sigma_b = u.bias;
   }
   if (wanted_ & kOutHardIron) row.hard_iron_b = filter_.hardIron() / options_.mag_scale;
-  if (row.status & kStatusGyrMissing) ++sum_.gyr_missing;
-  if (row.status & kStatusAccMissing) ++sum_.acc_missing;
-  if (row.status & kStatusMagMissing) ++sum_.mag_missing;
-  if (row.status & kStatusTiltUpdate) ++sum_.tilt_updates;
-  if (row.status & kStatusHeadingUpdate) ++sum_.heading_updates;
   return row;
 }
 
@@ -189,6 +205,11 @@ unsigned parseOutputs(const std::string& list) {
   std::string item;
   const auto take = [&] {
     if (item.empty()) return;
+    if (item == "default" || item == "all") {
+      out |= item == "all" ? kOutAll : kOutDefault;
+      item.clear();
+      return;
+    }
     const auto* it = std::find(std::begin(kGroupNames), std::end(kGroupNames), item);
     if (it == std::end(kGroupNames)) {
       std::string names;
@@ -323,6 +344,21 @@ FuseSummary fuseMixed(io::ImuCsvReader& in, const std::string& out_path, AnyFilt
 }
 }  // namespace
 
+namespace {
+/// The smoothed rows of `sm` written to `out_path` (fuse --offline).
+FuseSummary smoothToCsv(Smoother& sm, const std::string& out_path, const FuseOptions& opt) {
+  io::CsvWriter out(out_path);
+  const bool true_north = std::isfinite(opt.declination_rad);
+  out.writeHeader(fusedHeader(true_north, opt.outputs));
+  FuseSummary sum = sm.run([&](std::size_t, const FusedRow& r) {
+    writeFusedRow(out, r.in->t, r, opt.digits, true_north, opt.outputs);
+  });
+  out.close();
+  sum.mag_scale = opt.mag_scale;
+  return sum;
+}
+}  // namespace
+
 FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, AnyFilter& filter,
                       const FuseOptions& options) {
   io::refuseSameFile({in_path}, out_path);  // before anything is opened
@@ -369,6 +405,17 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
     throw UnitMismatch(mismatchMessage(in.path(), first.size(), check));
   scaleAnyUnitMag(opt, check, has_mag);
 
+  if (filter.offline()) {
+    // The whole input first (it is smoothed over), then the rows.
+    Smoother sm(filter, opt);
+    for (const auto& x : first) sm.add(x);
+    if (more)
+      while (next(s)) sm.add(s);
+    FuseSummary sum = smoothToCsv(sm, out_path, opt);
+    sum.cut_last_line = cut;
+    sum.has_mag = has_mag;
+    return sum;
+  }
   io::CsvWriter out(out_path);
   const bool live = live_in && out.live();
   const bool true_north = std::isfinite(opt.declination_rad);
@@ -434,6 +481,13 @@ FuseSummary fuseSamplesToCsv(const std::vector<io::ImuSample>& samples, bool has
   if (opt.unit_check && !check.problems.empty())
     throw UnitMismatch(mismatchMessage(source, first.size(), check));
   scaleAnyUnitMag(opt, check, has_mag);
+  if (filter.offline()) {
+    Smoother sm(filter, opt);
+    for (const auto& x : samples) sm.add(x);
+    FuseSummary sum = smoothToCsv(sm, out_path, opt);
+    sum.has_mag = has_mag;
+    return sum;
+  }
   io::CsvWriter out(out_path);
   const bool true_north = std::isfinite(opt.declination_rad);
   out.writeHeader(fusedHeader(true_north, opt.outputs));

@@ -57,6 +57,18 @@ inline std::vector<std::string> lines(const std::string& s) {
   return out;
 }
 
+/// The fields of one CSV line (',' only; no quoting).
+inline std::vector<std::string> csvFields(const std::string& line) {
+  std::vector<std::string> f(1);
+  for (char c : line) {
+    if (c == ',')
+      f.emplace_back();
+    else
+      f.back().push_back(c);
+  }
+  return f;
+}
+
 inline std::string readText(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::stringstream s;

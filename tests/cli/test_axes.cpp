@@ -34,16 +34,6 @@ std::vector<std::string> rightHandedSpecs() {
   return out;
 }
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> f(1);
-  for (char c : line) {
-    if (c == ',')
-      f.emplace_back();
-    else
-      f.back().push_back(c);
-  }
-  return f;
-}
 std::string negate(const std::string& v) {
   return v[0] == '-' ? v.substr(1) : "-" + v;
 }
@@ -53,15 +43,15 @@ std::string negate(const std::string& v) {
 /// and signs flipped as text: exact).
 void writeMounted(const std::vector<std::string>& lines, const std::string& prefix,
                   const std::string& spec, const fs::path& out) {
-  const auto h = splitCsv(lines[0]);
+  const auto h = csvFields(lines[0]);
   int col[3];
   for (int i = 0; i < 3; ++i)
     col[i] = static_cast<int>(std::find(h.begin(), h.end(), prefix + "_" + "xyz"[i]) - h.begin());
-  const auto axes = splitCsv(spec);
+  const auto axes = csvFields(spec);
   std::ofstream f(out);
   f << lines[0] << "\n";
   for (std::size_t k = 1; k < lines.size(); ++k) {
-    auto v = splitCsv(lines[k]);
+    auto v = csvFields(lines[k]);
     const auto body = v;
     for (int i = 0; i < 3; ++i) {
       const std::string& a = axes[static_cast<std::size_t>(i)];
@@ -80,7 +70,7 @@ double maxDifference(const fs::path& a, const fs::path& b) {
   if (la.size() != lb.size() || la.empty()) return INFINITY;
   double worst = 0;
   for (std::size_t k = 1; k < la.size(); ++k) {
-    const auto fa = splitCsv(la[k]), fb = splitCsv(lb[k]);
+    const auto fa = csvFields(la[k]), fb = csvFields(lb[k]);
     if (fa.size() != fb.size()) return INFINITY;
     for (std::size_t c = 0; c < fa.size(); ++c) {
       const double x = std::strtod(fa[c].c_str(), nullptr), y = std::strtod(fb[c].c_str(), nullptr);
@@ -248,7 +238,7 @@ TEST(CalibrateApply, RawReadingsBecomeTheSiReadingsFuseWouldSeeWithTheCalibratio
   EXPECT_EQ(got[0], "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z");
   double gyr_worst = 0, acc_worst = 0;
   for (std::size_t k = 1; k < got.size(); ++k) {
-    const auto g = splitCsv(got[k]), w = splitCsv(want[k]);
+    const auto g = csvFields(got[k]), w = csvFields(want[k]);
     for (int c = 1; c <= 6; ++c) {
       const double d = std::abs(std::strtod(g[static_cast<std::size_t>(c)].c_str(), nullptr) -
                                 std::strtod(w[static_cast<std::size_t>(c)].c_str(), nullptr));

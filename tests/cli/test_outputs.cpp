@@ -20,13 +20,7 @@ std::map<std::string, std::vector<double>> table(const fs::path& p) {
   std::vector<std::string> names;
   std::map<std::string, std::vector<double>> t;
   for (std::size_t k = 0; k < ls.size(); ++k) {
-    std::vector<std::string> f(1);
-    for (char c : ls[k]) {
-      if (c == ',')
-        f.emplace_back();
-      else
-        f.back().push_back(c);
-    }
+    const std::vector<std::string> f = csvFields(ls[k]);
     if (k == 0) {
       names = f;
       continue;

@@ -14,16 +14,7 @@ using namespace clitest;
 namespace {
 std::vector<std::vector<std::string>> rows(const fs::path& p) {
   std::vector<std::vector<std::string>> out;
-  for (const auto& l : lines(readText(p))) {
-    std::vector<std::string> f(1);
-    for (char c : l) {
-      if (c == ',')
-        f.emplace_back();
-      else
-        f.back().push_back(c);
-    }
-    out.push_back(f);
-  }
+  for (const auto& l : lines(readText(p))) out.push_back(csvFields(l));
   return out;
 }
 int col(const std::vector<std::string>& header, const std::string& name) {

@@ -423,3 +423,26 @@ def test_merge_sensors_as_fuse_merges_the_files(tmp_path):
     assert np.allclose(res.quaternion[ok], q_cli[ok], atol=1e-9)
     with pytest.raises(ValueError, match="time goes backwards"):
         azimuth.merge_sensors(t_ns[::-1], gyr, t_ns, acc)
+
+
+def test_smooth_is_fuse_offline_and_needs_the_whole_recording(tmp_path):
+    d = load_csv(EXAMPLE)
+    g, a, m = (columns(d, p + "_x", p + "_y", p + "_z") for p in ("gyr", "acc", "mag"))
+    f = azimuth.Filter("qkf", frame="enu")
+    s = f.smooth(g, a, m, t=d["t_s"])
+    out = tmp_path / "off.csv"
+    subprocess.run([CLI, "fuse", str(EXAMPLE), "--offline", "--frame", "enu", "--digits", "17",
+                    "-o", str(out)], check=True, capture_output=True)
+    ref = load_csv(out)
+    q_ref = columns(ref, "qw", "qx", "qy", "qz")
+    assert np.max(np.abs(s.quaternion - q_ref)) <= 1e-12
+    assert np.array_equal(s.status, ref["status"].astype(np.uint32))
+    assert np.allclose(np.degrees(s.tilt_sigma), ref["tilt_sigma_deg"], rtol=1e-5)
+    # Never less certain than the online filter, and the filter itself untouched.
+    online = azimuth.Filter("qkf", frame="enu").update_batch(g, a, m, t=d["t_s"])
+    assert np.all(s.tilt_sigma[10:] <= online.tilt_sigma[10:] * (1 + 1e-3))
+    assert np.isnan(f.quaternion).all()
+    with pytest.raises(ValueError, match="whole recording"):
+        azimuth.Filter("qkf-offline").update(g[0], a[0], m[0], dt=0.01)
+    with pytest.raises(ValueError, match="cannot be smoothed"):
+        azimuth.Filter("ekf").smooth(g, a, m, t=d["t_s"])

@@ -224,3 +224,48 @@ TEST(Broad, CorruptFirstRowsNeverSwitchTheHardIronOn) {
     EXPECT_GE(checked, 8);
   }
 }
+
+// The offline smoother (qkf-offline, eval as a user runs it) on every recording: each trial
+// within 1 deg of VQF's published (online) figure, and the means ahead of VQF's published means
+// on all three errors, on all 20 and on half 2 (the half the smoother's choices were validated
+// on). VQF's own offline smoother is run beside it by bench/offline_bench.sh (docs/offline.md);
+// its figures are not in baselines.csv.
+TEST(Broad, OfflineSmootherBeatsThePublishedFiguresOnEveryMean) {
+  const auto files = trials();
+  if (files.empty()) GTEST_SKIP() << "BROAD data not found at " << broadDir() << ": skipped";
+  std::vector<std::string> paths;
+  for (const auto& f : files) paths.push_back(f.string());
+  eval::EvalOptions o;
+  o.rate_hz = 2000.0 / 7.0;
+  const auto results = eval::evaluate(paths, {eval::parseFilterSpec("qkf-offline")}, o);
+  const auto baselines = eval::loadBaselines((broadDir() / "baselines.csv").string());
+  const auto& vqf = baselines.at("vqf");
+  const auto split = eval::loadSplit((broadDir() / "splits.csv").string());
+  double ours[2][3] = {}, theirs[2][3] = {};
+  int n[2] = {};
+  for (const auto& r : results) {
+    ASSERT_EQ(vqf.count(r.trial), 1u) << r.trial;
+    const auto& v = vqf.at(r.trial);
+    EXPECT_LT(rad2deg(r.rmse.total), v.total + 1.0) << r.trial;
+    const auto it = split.find(r.trial);
+    const bool half2 = it != split.end() && it->second.front() == "half 2";
+    for (int h = 0; h < (half2 ? 2 : 1); ++h) {
+      ours[h][0] += rad2deg(r.rmse.total);
+      ours[h][1] += rad2deg(r.rmse.heading);
+      ours[h][2] += rad2deg(r.rmse.inclination);
+      theirs[h][0] += v.total;
+      theirs[h][1] += v.heading;
+      theirs[h][2] += v.inclination;
+      ++n[h];
+    }
+  }
+  if (trialLimit() > 0) return;
+  ASSERT_EQ(n[0], 20);
+  ASSERT_EQ(n[1], 10);
+  for (int h = 0; h < 2; ++h) {
+    std::printf("%s: qkf-offline %.2f / %.2f / %.2f deg, VQF published %.2f / %.2f / %.2f\n",
+                h ? "half 2" : "all 20", ours[h][0] / n[h], ours[h][1] / n[h], ours[h][2] / n[h],
+                theirs[h][0] / n[h], theirs[h][1] / n[h], theirs[h][2] / n[h]);
+    for (int m = 0; m < 3; ++m) EXPECT_LT(ours[h][m], theirs[h][m]) << h << " " << m;
+  }
+}

@@ -70,15 +70,7 @@ synth::EulerTrajectory restThen(double rest_s, const synth::EulerTrajectory& mot
 }
 
 synth::SyntheticConfig config(double duration, double rate = 100) {
-  synth::SyntheticConfig c;
-  c.duration_s = duration;
-  c.rate_hz = rate;
-  // A typical MEMS sensor at `rate`: densities 0.007 deg/s, 0.003 m/s^2, 0.05 uT per sqrt(Hz).
-  c.gyr_noise = deg2rad(0.007) * std::sqrt(rate);
-  c.acc_noise = 0.003 * std::sqrt(rate);
-  c.mag_noise = 0.05 * std::sqrt(rate);
-  c.gyr_bias = V(deg2rad(0.3), deg2rad(-0.2), deg2rad(0.25));
-  return c;
+  return synth::typicalMems(duration, rate);
 }
 }  // namespace
 

@@ -65,4 +65,15 @@ std::vector<SyntheticSample> simulate(const EulerTrajectory& traj, const Synthet
   return out;
 }
 
+SyntheticConfig typicalMems(double duration, double rate) {
+  SyntheticConfig c;
+  c.duration_s = duration;
+  c.rate_hz = rate;
+  c.gyr_noise = deg2rad(0.007) * std::sqrt(rate);
+  c.acc_noise = 0.003 * std::sqrt(rate);
+  c.mag_noise = 0.05 * std::sqrt(rate);
+  c.gyr_bias = Vec3<double>(deg2rad(0.3), deg2rad(-0.2), deg2rad(0.25));
+  return c;
+}
+
 }  // namespace azimuth::synth

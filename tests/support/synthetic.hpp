@@ -47,6 +47,9 @@ EulerTrajectory smoothRotation(double pitch_amp_deg = 40, double roll_amp_deg = 
 
 /// Earth field in NED [uT].
 Vec3<double> earthField(const SyntheticConfig& c);
+/// A typical MEMS sensor at `rate` [Hz] for `duration` [s]: white-noise densities 0.007 deg/s,
+/// 0.003 m/s^2 and 0.05 uT per sqrt(Hz), a gyro bias of (0.3, -0.2, 0.25) deg/s.
+SyntheticConfig typicalMems(double duration, double rate = 100);
 
 /// Samples of the trajectory (sim::simulate): the gyro sample k is the mean rate over
 /// [t_{k-1}, t_k], so exact integration reproduces the trajectory; acc = specific force (plus the

@@ -78,7 +78,8 @@ TEST(Jacobian, MadgwickGradientIsTheGradientOfTheObjective) {
 TEST(Filters, RegistryNamesEveryFilterAndRejectsUnknowns) {
   std::vector<std::string> names;
   for (const auto& f : run::availableFilters()) names.push_back(f.name);
-  const std::vector<std::string> expected = {"qkf", "qkf-paper", "ekf", "cf", "madgwick", "mahony"};
+  const std::vector<std::string> expected = {"qkf", "qkf-offline", "qkf-paper", "ekf",
+                                             "cf",  "madgwick",    "mahony"};
   EXPECT_EQ(names, expected);
   for (const auto& info : run::availableFilters()) {
     auto f = run::makeFilter(info.name);

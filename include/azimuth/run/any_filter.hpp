@@ -44,6 +44,9 @@ class AnyFilter {
   virtual Uncertainty uncertainty() const { return {}; }
   /// The hard-iron offset subtracted [input unit], zero while none is; NaN for filters without.
   virtual Vec3<double> hardIron() const { return Vec3<double>::Constant(std::nan("")); }
+  /// The filter is smoothed over a whole recording (qkf-offline): fuse and eval give it the
+  /// recording at once (run::Smoother) rather than a sample at a time.
+  virtual bool offline() const { return false; }
   virtual void reset() = 0;
   virtual std::string name() const = 0;
   /// The parameters in effect, as name -> value (SI units).
@@ -66,6 +69,7 @@ struct FilterInfo {
   std::string name;
   std::string description;
   std::vector<ParamDescription> params;
+  bool offline = false;  ///< needs the whole recording (AnyFilter::offline)
 };
 
 /// The filters available by name.

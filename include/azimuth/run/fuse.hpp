@@ -34,7 +34,8 @@ enum OutputGroup : unsigned {
 constexpr unsigned kOutDefault = kOutQuaternion | kOutEuler | kOutHeading | kOutBias | kOutStatus;
 constexpr unsigned kOutAll = (kOutHardIron << 1) - 1;
 /// "default", "all" or a comma list of quaternion, euler, heading, bias, status, gravity,
-/// lin_acc, lin_acc_n, sigma, disturbance, hard_iron; throws std::invalid_argument naming them.
+/// lin_acc, lin_acc_n, sigma, disturbance, hard_iron, in which default and all may stand too
+/// ("default,sigma"); throws std::invalid_argument naming them.
 unsigned parseOutputs(const std::string& list);
 
 struct FuseOptions {
@@ -122,6 +123,18 @@ struct FuseSummary {
   long skipped_lines = 0;       ///< lines of other sensors (a mixed input), not fused
   long unused_before_gyro = 0;  ///< merged: acc and mag samples before the first gyro sample
 };
+
+/// The readings as the filter sees them: the calibration applied, the magnetometer scaled by
+/// mag_scale, or NaN for 6D (ignore_mag).
+void prepareReadings(const FuseOptions& o, Vec3<double>& gyr_b, Vec3<double>& acc_b,
+                     Vec3<double>& mag_b);
+/// A row's attitude outputs from the filter's q_nb in NED: the quaternion and Euler angles in the
+/// output frame, the headings and, for the groups in `wanted`, gravity and the linear acceleration
+/// from the calibrated acc_b. NaN when q_ned is not finite (not initialised).
+void fillAttitude(FusedRow& row, const Quaternion<double>& q_ned, const Vec3<double>& acc_b,
+                  const FuseOptions& o, unsigned wanted);
+/// Counts one row and its status bits in `sum`.
+void countStatus(FuseSummary& sum, std::uint32_t status);
 
 /// One recording's samples through a filter, one at a time, as `azimuth fuse` does: calibration
 /// applied, the magnetometer dropped for 6D, the output in the chosen frame, NaN before the filter

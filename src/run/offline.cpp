@@ -407,10 +407,13 @@ void Smoother::Impl::output(std::size_t k, FusedRow& row) const {
           : Quaternion<double>(std::nan(""), std::nan(""), std::nan(""), std::nan(""));
   fillAttitude(row, qs, a, options, options.outputs | options.computed);
   row.gyr_bias_b = bias + d_bias;
+  // No interval ended (a recording shorter than one), or no attitude on this row: no covariance.
+  if (knots.empty() || !std::isfinite(r.q[0])) P.setConstant(std::nan(""));
   row.tilt_sigma = std::sqrt(std::max(P(0, 0), P(1, 1)));
   row.heading_sigma = std::sqrt(P(2, 2));
   const Knot& kb = j < knots.size() ? knots[j] : (knots.empty() ? Knot{} : knots.back());
-  row.bias_sigma_b = unpackSym(kb.C).diagonal().cwiseSqrt();
+  row.bias_sigma_b = knots.empty() ? Vec3<double>::Constant(std::nan(""))
+                                   : Vec3<double>(unpackSym(kb.C).diagonal().cwiseSqrt());
   row.hard_iron_b = Vec3<double>::Constant(std::nan(""));
 }
 

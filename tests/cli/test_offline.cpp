@@ -80,3 +80,49 @@ TEST(Offline, TheFilterIsListedAndWhatCannotBeSmoothedIsSaid) {
   EXPECT_NE(live.code, 0);
   EXPECT_NE(live.out.find("a live source has no end"), std::string::npos) << live.out;
 }
+
+// Edges a user meets: a recording too short for one measurement interval (one row) is written
+// with its attitude and NaN sigmas (nothing smoothed, no covariance known); rows before the first
+// usable accelerometer reading have no attitude and no sigma; an input without rows is an error.
+TEST(Offline, ShortRecordingsAndRowsWithoutAnAttitudeSayNothingTheyDoNotKnow) {
+  const std::string one = tmp("one.csv").string();
+  ASSERT_EQ(
+      runShell("printf 't_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\\n0,0,0,0,0,0,-9.81\\n' > " + one)
+          .code,
+      0);
+  const auto r1 =
+      runCli("fuse " + one + " --offline --no-unit-check -o " + tmp("one.out").string());
+  ASSERT_EQ(r1.code, 0) << r1.out;
+  const auto f1 = csvFields(lines(readText(tmp("one.out")))[1]);
+  EXPECT_EQ(f1[1], "1");                  // qw: level, from the accelerometer
+  EXPECT_EQ(f1[13], "nan") << f1.size();  // tilt_sigma_deg
+  EXPECT_EQ(f1[14], "nan");               // heading_sigma_deg
+  const std::string truth = tmp("m.csv").string();
+  ASSERT_EQ(runCli("simulate random-motion --duration 20 -o " + tmp("raw.csv").string() +
+                   " --truth " + truth)
+                .code,
+            0);
+  // The first 30 rows' accelerometer missing.
+  ASSERT_EQ(
+      runShell("awk -F, 'BEGIN { OFS = \",\" } NR > 1 && NR <= 31 { $5 = \"nan\" } { print }' " +
+               truth + " > " + tmp("late.csv").string())
+          .code,
+      0);
+  const auto r2 =
+      runCli("fuse " + tmp("late.csv").string() + " --offline -o " + tmp("late.out").string());
+  ASSERT_EQ(r2.code, 0) << r2.out;
+  EXPECT_NE(r2.out.find("not initialised 30"), std::string::npos) << r2.out;
+  const auto rows = lines(readText(tmp("late.out")));
+  const auto before = csvFields(rows[30]), after = csvFields(rows[31]);
+  EXPECT_EQ(before[1], "nan");
+  EXPECT_EQ(before[13], "nan");
+  EXPECT_NE(after[1], "nan");
+  EXPECT_NE(after[13], "nan");
+  ASSERT_EQ(
+      runShell("printf 't_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\\n' > " + tmp("none.csv").string())
+          .code,
+      0);
+  const auto r3 = runCli("fuse " + tmp("none.csv").string() + " --offline --no-unit-check");
+  EXPECT_NE(r3.code, 0);
+  EXPECT_NE(r3.out.find("no data rows"), std::string::npos) << r3.out;
+}

@@ -367,7 +367,7 @@ TEST(DefaultFilter, LongContinuousMotionStaysBoundedInFloatAndDouble) {
 // model describes (white noise of the stated densities, a constant bias, no linear acceleration,
 // a clean field) and the filter told so (no scale-error noise, no bias drift, the robust weights
 // that model non-white errors off), the normalised estimation error squared averaged over
-// Monte-Carlo runs lies within the two-sided 95 % chi-square band of its 6 degrees of freedom once
+// Monte-Carlo runs lies within the two-sided 99 % chi-square band of its 6 degrees of freedom once
 // the start-up has passed, and the heading's normalised innovation averages 1 (1 dof). (The tilt's
 // innovation is of a low-passed signal: its spread is below its white-equivalent variance by
 // design, docs/qkf.md.) With the default parameters the covariance is only more conservative.
@@ -415,8 +415,9 @@ TEST(DefaultFilter, CovarianceIsConsistentNeesAndNis) {
         {"bias_drift_deg", 0.0}},
        model, nis_model);
   nees({}, defaults, nis_defaults);
-  // Mean of `runs` chi-square(6) / runs: the 95 % band for runs = 24 is [4.34, 7.91]
-  // (chi2(144)/24).
+  // Mean of `runs` chi-square(6) / runs, chi2(144) / 24 for runs = 24: its 99 % band is
+  // [4.34, 7.98], its 95 % band [4.69, 7.46]; the bounds below, [4.34, 7.91], were once taken for
+  // the 95 % band (measured mean: 7.06).
   double mean = 0;
   for (size_t i = 0; i < times.size(); ++i) {
     std::printf("NEES at %.0f s: %.2f (model), %.2f (defaults)\n", times[i], model[i], defaults[i]);

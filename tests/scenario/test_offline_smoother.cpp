@@ -138,12 +138,12 @@ TEST(OfflineSmoother, CovarianceIsConsistentAndNeverAboveTheOnlineFilters) {
   for (size_t i = 0; i < times.size(); ++i) {
     std::printf("smoothed NEES at %.0f s: %.2f\n", times[i], per_time[i]);
     mean += per_time[i] / static_cast<double>(times.size());
-    EXPECT_LT(per_time[i], 7.91 * 1.3) << times[i];  // single instants: wider
-    EXPECT_GT(per_time[i], 4.34 / 1.3) << times[i];
+    EXPECT_LT(per_time[i], 7.46 * 1.3) << times[i];  // single instants: wider
+    EXPECT_GT(per_time[i], 4.69 / 1.3) << times[i];
   }
-  // Mean of 24 chi-square(6) / 24: the 95 % band is [4.34, 7.91].
-  EXPECT_GT(mean, 4.34);
-  EXPECT_LT(mean, 7.91);
+  // Mean of 24 chi-square(6) / 24, i.e. chi2(144) / 24: the 95 % band is [4.69, 7.46].
+  EXPECT_GT(mean, 4.69);
+  EXPECT_LT(mean, 7.46);
   std::printf("largest smoothed / online sigma: %.4f\n", worst_ratio);
   EXPECT_LE(worst_ratio, 1.0 + 1e-3);
 }

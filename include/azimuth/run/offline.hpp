@@ -1,14 +1,16 @@
 // The offline smoother (host side): `fuse --offline`, `eval --filter qkf-offline`, Python's
-// fuse(..., offline=True). docs/offline.md derives it.
+// Filter.smooth. docs/offline.md derives it.
 //
 // A Rauch-Tung-Striebel smoother over the default filter's own error state (attitude in n, gyro
-// bias in b): the forward pass is qkf itself, unchanged, keeping at the end of each measurement
-// interval its state, covariance and the interval's prediction terms (core Qkf's interval tap);
-// the backward pass carries what the later intervals learnt back through the same model. Rows
-// between interval ends take the correction interpolated along the strapdown path they lie on.
-// With hindsight, the decisions about the field and about accelerations are made twice: qkf also
-// runs over the recording reversed in time, and a row either pass rejected is withheld from the
-// forward pass that is smoothed, so a disturbance is rejected from its start to its end.
+// bias in b): qkf runs forward, unchanged, and at the end of each measurement interval its tap
+// (core Qkf's) gives the interval's prediction terms, corrections and measurements; a Kalman
+// filter of the smoother's own re-solves that linearised problem about qkf's trajectory with every
+// measurement's full gain, and the backward pass carries what the later intervals learnt back
+// through the same model. Rows between interval ends take the correction interpolated along the
+// strapdown path they lie on. With hindsight, the decisions about the field and about
+// accelerations are made twice: qkf also runs over the recording reversed in time, and where a
+// stretch it rejected meets one the forward pass rejected, the whole stretch is withheld from the
+// re-solve, so a disturbance is rejected from its start to its end.
 #pragma once
 
 #include <cstddef>
@@ -23,9 +25,9 @@
 namespace azimuth::run {
 
 struct SmootherOptions {
-  /// Decisions with hindsight: rows that qkf run forward or run over the reversed recording
-  /// rejected (a magnetic disturbance, a sustained acceleration) are withheld from the smoothed
-  /// forward pass.
+  /// Decisions with hindsight: a stretch of rows that qkf run over the reversed recording
+  /// rejected (a magnetic disturbance, a sustained acceleration), where it meets rows that qkf run
+  /// forward rejected, is withheld from the re-solve with those rows.
   bool hindsight = true;
 };
 

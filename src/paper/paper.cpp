@@ -581,9 +581,11 @@ ModeTraces PaperReport::runMode(std::size_t mi) {
     }
     for (size_t k = 0; k < sc.samples.size(); ++k) {
       const auto& x = sc.samples[k];
-      V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
-      cal_.apply(g, a, m);
-      if (!flt->offline()) flt->update(g, a, m, k == 0 ? 0.0 : 1.0 / sensors_.rate_hz);
+      if (!flt->offline()) {
+        V g = x.gyr_raw, a = x.acc_raw, m = x.mag_raw;
+        cal_.apply(g, a, m);
+        flt->update(g, a, m, k == 0 ? 0.0 : 1.0 / sensors_.rate_hz);
+      }
       const Quaternion<double> q = flt->offline() ? smoothed[k] : flt->quaternion();
       const auto e = eulerFromQuat(q), et = eulerFromQuat(x.q_nb);
       res.yaw = std::max(res.yaw, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));

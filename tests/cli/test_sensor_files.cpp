@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <tuple>
 
 #include "azimuth/core/math/quaternion.hpp"
 #include "cli/cli_support.hpp"
@@ -33,6 +35,27 @@ std::string xyz(const std::vector<std::string>& h, const std::vector<std::string
                 const std::string& p) {
   const auto at = [&](const char* a) { return r[static_cast<std::size_t>(col(h, p + a))]; };
   return at("_x") + "," + at("_y") + "," + at("_z");
+}
+
+/// The simulated recording as one file per sensor (g.csv every row, a.csv every 2nd, m.csv every
+/// 4th: t,x,y,z) in this test's directory, and each reading handed to `combined` too, as (row,
+/// time, sensor "gyr" / "acc" / "mag", "x,y,z"), for a file that holds them all.
+void writeSensorFiles(const std::vector<std::vector<std::string>>& rec,
+                      const std::function<void(std::size_t, const std::string&, const char*,
+                                               const std::string&)>& combined) {
+  const auto& h = rec[0];
+  std::ofstream g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv"));
+  for (auto* f : {&g, &a, &m}) *f << "t,x,y,z\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    const std::string t = r[static_cast<std::size_t>(col(h, "t_s"))];
+    for (const auto& [file, sensor, every] :
+         {std::tuple{&g, "gyr", 1u}, std::tuple{&a, "acc", 2u}, std::tuple{&m, "mag", 4u}}) {
+      if (k % every) continue;
+      *file << t << "," << xyz(h, r, sensor) << "\n";
+      combined(k, t, sensor, xyz(h, r, sensor));
+    }
+  }
 }
 }  // namespace
 
@@ -117,29 +140,19 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
 TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
   const fs::path mixed = tmp("mixed.csv");
   const auto rec = simulated("--duration 10 --seed 5");
-  const auto& h = rec[0];
-  std::ofstream mx(mixed), g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv"));
+  std::ofstream mx(mixed);
   mx << "t,sensor,x,y,z\n";
-  for (auto* f : {&g, &a, &m}) *f << "t,x,y,z\n";
-  for (std::size_t k = 1; k < rec.size(); ++k) {
-    const auto& r = rec[k];
-    const std::string t = r[static_cast<std::size_t>(col(h, "t_s"))];
-    mx << t << ",gyroscope," << xyz(h, r, "gyr") << "\n";
-    g << t << "," << xyz(h, r, "gyr") << "\n";
-    if (k % 2 == 0) {
-      mx << t << ",accelerometer," << xyz(h, r, "acc") << "\n";
-      a << t << "," << xyz(h, r, "acc") << "\n";
-    }
-    if (k % 4 == 0) {
-      mx << t << ",magnetic_field," << xyz(h, r, "mag") << "\n";
-      m << t << "," << xyz(h, r, "mag") << "\n";
-    }
-    if (k % 10 == 0) mx << t << ",light,120,0,0\n";
-  }
+  writeSensorFiles(
+      rec, [&](std::size_t k, const std::string& t, const char* sensor, const std::string& v) {
+        const std::string name = sensor == std::string("gyr")   ? "gyroscope"
+                                 : sensor == std::string("acc") ? "accelerometer"
+                                                                : "magnetic_field";
+        mx << t << "," << name << "," << v << "\n";
+        // Every 10th row ends with a light reading, after its last sensor's line.
+        const bool last = name == "magnetic_field" || (name == "accelerometer" && k % 4 != 0);
+        if (k % 10 == 0 && last) mx << t << ",light,120,0,0\n";
+      });
   mx.close();
-  g.close();
-  a.close();
-  m.close();
   const fs::path from_files = tmp("files.csv"), from_mixed = tmp("mixed_out.csv"),
                  streamed = tmp("streamed.csv");
   ASSERT_EQ(runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() +
@@ -163,25 +176,22 @@ TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
 TEST(SensorFiles, ATableWithOneRowPerReadingIsMergedWithMerge) {
   const fs::path sparse = tmp("sparse.csv");
   const auto rec = simulated("--duration 10 --seed 8");
-  const auto& h = rec[0];
-  std::ofstream t(sparse), g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv"));
+  std::ofstream t(sparse);
   t << "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n";
-  for (auto* f : {&g, &a, &m}) *f << "t,x,y,z\n";
-  for (std::size_t k = 1; k < rec.size(); ++k) {
-    const auto& r = rec[k];
-    const std::string ts = r[static_cast<std::size_t>(col(h, "t_s"))];
-    t << ts << "," << xyz(h, r, "gyr") << ",,,,,,\n";
-    g << ts << "," << xyz(h, r, "gyr") << "\n";
-    if (k % 2 == 0) {
-      t << ts << ",,,," << xyz(h, r, "acc") << ",,,\n";
-      a << ts << "," << xyz(h, r, "acc") << "\n";
-    }
-    if (k % 4 == 0) {
-      t << ts << ",,,,,,," << xyz(h, r, "mag") << "\n";
-      m << ts << "," << xyz(h, r, "mag") << "\n";
-    }
-  }
-  for (auto* f : {&t, &g, &a, &m}) f->close();
+  writeSensorFiles(
+      rec, [&](std::size_t, const std::string& ts, const char* sensor, const std::string& v) {
+        const std::string s(sensor);
+        t << ts
+          << (s == "gyr"   ? ","
+              : s == "acc" ? ",,,,"
+                           : ",,,,,,,")
+          << v
+          << (s == "gyr"   ? ",,,,,,"
+              : s == "acc" ? ",,,"
+                           : "")
+          << "\n";
+      });
+  t.close();
   Result r = runCli("fuse " + sparse.string() + " -o " + tmp("x.csv").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("rows have an accelerometer or magnetometer reading and no gyro reading: "

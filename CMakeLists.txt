@@ -158,12 +158,11 @@ azimuth_host_library(eval SOURCES src/eval/metrics.cpp src/eval/score.cpp src/ev
 azimuth_embed(azimuth_eval kReportCss src/eval/report.css)
 
 # azimuth::live — streaming from a device, a socket or stdin; replay; the live page; live
-# magnetometer calibration. The page is served with Debian's cpp-httplib.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# magnetometer calibration. The page is served with Debian's Boost.Beast on Asio (header-only).
+find_package(Boost 1.74 REQUIRED)
 azimuth_host_library(live SOURCES src/live/source.cpp src/live/stream.cpp src/live/replay.cpp src/live/server.cpp
-  src/live/page.cpp src/live/live_calibration.cpp
-  PUBLIC azimuth_run azimuth_calib azimuth_io azimuth_core PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+  src/live/http.cpp src/live/page.cpp src/live/live_calibration.cpp
+  PUBLIC azimuth_run azimuth_calib azimuth_io azimuth_core PRIVATE Boost::headers Threads::Threads)
 azimuth_embed(azimuth_live kLiveHtml src/live/page/live.html)
 azimuth_embed(azimuth_live kLiveCss src/live/page/live.css)
 azimuth_embed(azimuth_live kLiveJs src/live/page/live.js)

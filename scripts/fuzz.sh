@@ -2,7 +2,7 @@
 # The fuzz tier: builds the project with clang, AddressSanitizer and UBSan (tests included), runs
 # the quick tests of that build (the project builds and passes with clang as well as GCC), then
 # runs each libFuzzer target (fuzz/: the CSV reader, the calibration parser, every filter, the
-# stream line path) for FUZZ_SECONDS (default 60) from the committed seed corpus.
+# stream line path, the live page's request path) for FUZZ_SECONDS (default 60) from the committed seed corpus.
 # Findings (crash-*, leak-*, timeout-*) are left in build-fuzz/findings/ and fail the tier.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -24,7 +24,7 @@ if [ -d "$build/findings" ] && [ -n "$(ls -A "$build/findings")" ]; then
   mv "$build/findings" "$build/findings.$(date +%Y%m%d-%H%M%S)"
 fi
 mkdir -p "$build/findings"
-for t in csv calibration filters stream; do
+for t in csv calibration filters stream http; do
   corpus="$build/corpus/$t"
   mkdir -p "$corpus"
   echo "fuzz tier: fuzz_$t for ${seconds} s"

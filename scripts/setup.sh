@@ -12,7 +12,7 @@
 set -euo pipefail
 what=${1:-main}
 main=(build-essential cmake pkg-config libeigen3-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libfast-float-dev
-      libcpp-httplib-dev)
+      libboost-dev)
 quick=(libgtest-dev libgmock-dev)
 test=(libgtest-dev libgmock-dev libbenchmark-dev chromium socat bc)
 embedded=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)

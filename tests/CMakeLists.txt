@@ -28,7 +28,7 @@ azimuth_test(realdata azimuth_eval azimuth_run azimuth_io azimuth_core)
 azimuth_test(cli azimuth_core nlohmann_json::nlohmann_json ZLIB::ZLIB)
 azimuth_test(zoo azimuth_sim azimuth_eval azimuth_core)
 add_dependencies(test_cli azimuth)
-azimuth_test(live)
+azimuth_test(live azimuth_live)
 add_dependencies(test_live azimuth)
 
 # The C API: a C99 program that includes only azimuth/azimuth.h, linked by the C driver (no C++

@@ -1,13 +1,28 @@
 #include "azimuth/live/server.hpp"
 
-#include <httplib.h>
-
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/write.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/core/tcp_stream.hpp>
+#include <boost/beast/http/empty_body.hpp>
+#include <boost/beast/http/error.hpp>
+#include <boost/beast/http/parser.hpp>
+#include <boost/beast/http/read.hpp>
 
 #include "azimuth/core/status.hpp"
+#include "azimuth/live/http.hpp"
 
 namespace azimuth::live {
 
@@ -76,171 +91,278 @@ std::string toJson(const LiveState& s) {
   return j + "}";
 }
 
-/// Workers of the page's server: 100 event readers and the page's own requests.
-constexpr std::size_t kWorkers = 128;
+namespace {
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+using tcp = asio::ip::tcp;
+using std::chrono::steady_clock;
+
+// The server's limits. Memory per connection is bounded by its request buffer (8 kB, the head
+// limit) and, for an event reader, one shared message; the connection cap keeps the whole under
+// about 10 MB and within the default 1024 file descriptors.
+constexpr int kMaxConnections = 512;
+/// A peer that sends no whole request head within this is dropped (a slowloris holds nothing
+/// for longer; no other connection waits for it).
+constexpr auto kReadTimeout = std::chrono::seconds(5);
+/// A reader that takes nothing for this long is dropped.
+constexpr auto kWriteTimeout = std::chrono::seconds(10);
+/// The kernel's send buffer of an event reader [bytes] (Linux doubles it): a dozen states.
+constexpr int kEventSendBuffer = 16 * 1024;
+/// Event readers are offered the latest state this often (at most ~30 updates a second)...
+constexpr auto kTick = std::chrono::milliseconds(33);
+/// ...and a comment line when nothing changed for this long (proxies and browsers keep it open).
+constexpr auto kKeepAlive = std::chrono::seconds(1);
+
+std::string_view view(beast::string_view s) {
+  return {s.data(), s.size()};
+}
+
+/// One /events reader. It is never queued for: a reader whose last message is still being
+/// written skips the states published meanwhile and is offered the latest one next.
+class EventReader : public std::enable_shared_from_this<EventReader> {
+ public:
+  EventReader(beast::tcp_stream stream, int& connections)
+      : stream_(std::move(stream)), connections_(connections) {
+    ++connections_;
+    // A small send buffer: what a slow reader cannot take stays here as one message (skipped
+    // for the next), not as hundreds of stale ones in the kernel.
+    beast::error_code ignored;
+    stream_.socket().set_option(asio::socket_base::send_buffer_size(kEventSendBuffer), ignored);
+  }
+  ~EventReader() { --connections_; }
+  EventReader(const EventReader&) = delete;
+  EventReader& operator=(const EventReader&) = delete;
+  bool closed() const { return closed_; }
+  /// The response's head, at once.
+  void start(std::string head) { send(std::make_shared<const std::string>(std::move(head))); }
+  /// The latest state (`msg`, as an event, numbered `version`), if this reader can take it now.
+  void offer(const std::shared_ptr<const std::string>& msg, std::uint64_t version,
+             steady_clock::time_point now) {
+    if (writing_ || closed_) return;
+    if (version != seen_) {
+      seen_ = version;
+      send(msg);
+    } else if (now - last_ >= kKeepAlive) {
+      static const auto keep = std::make_shared<const std::string>(": keep-alive\n\n");
+      send(keep);
+    }
+  }
+
+ private:
+  void send(std::shared_ptr<const std::string> msg) {
+    writing_ = true;
+    last_ = steady_clock::now();
+    out_ = std::move(msg);
+    stream_.expires_after(kWriteTimeout);
+    asio::async_write(stream_, asio::buffer(*out_),
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        self->writing_ = false;
+                        self->out_.reset();
+                        if (ec) {
+                          self->closed_ = true;
+                          self->stream_.close();
+                        }
+                      });
+  }
+  beast::tcp_stream stream_;
+  int& connections_;
+  std::shared_ptr<const std::string> out_;
+  std::uint64_t seen_ = 0;
+  steady_clock::time_point last_{};
+  bool writing_ = false, closed_ = false;
+};
+}  // namespace
 
 struct LiveServer::Impl {
-  httplib::Server server;
-  std::thread thread;
-  std::string host;
-  int port = 0;
-  std::mutex m;
-  std::condition_variable cv;
+  http::Bound bound;
+  std::mutex m;  // guards json and version (publish() is called from the caller's thread)
   std::string json = "{}";
   std::uint64_t version = 0;
-  bool stopping = false;
+  // The rest belongs to the server's thread.
+  int connections = 0;
+  asio::io_context ioc{1};
+  tcp::acceptor acceptor{ioc};
+  asio::steady_timer tick{ioc}, retry{ioc};
+  std::vector<std::shared_ptr<EventReader>> readers;
+  std::thread thread;
+
+  std::string snapshot() {
+    std::lock_guard<std::mutex> lock(m);
+    return json;
+  }
 };
 
 namespace {
-bool isLoopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-}
-bool isWildcard(const std::string& host) {
-  return host == "0.0.0.0" || host == "::";
-}
-/// The Host header values that name this server: a page reached under another name is a DNS
-/// rebinding (a web page's script talking to the user's loopback) and is refused. A wildcard
-/// bind answers to any name (and is warned about when it is made).
-bool hostAllowed(const std::string& header, const std::string& host, int port) {
-  if (isWildcard(host)) return true;
-  const std::string p = ":" + std::to_string(port);
-  const std::string self = host.find(':') != std::string::npos ? "[" + host + "]" : host;
-  if (header == self + p || header == self) return true;
-  return isLoopback(host) &&
-         (header == "localhost" + p || header == "127.0.0.1" + p || header == "[::1]" + p);
-}
-
-/// [HOST]:PORT for an IPv6 address, HOST:PORT, or PORT alone (loopback).
-void parseAddress(const std::string& address, std::string& host, int& port_number) {
-  const std::size_t colon = address.rfind(':');
-  host = colon == std::string::npos ? "127.0.0.1" : address.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
-    host = host.substr(1, host.size() - 2);
-  else if (host.find(':') != std::string::npos)
-    throw std::invalid_argument("--serve '" + address +
-                                "': an IPv6 address goes in brackets, [::1]:PORT");
-  const std::string port = colon == std::string::npos ? address : address.substr(colon + 1);
-  std::size_t used = 0;
-  try {
-    port_number = std::stoi(port, &used);
-  } catch (const std::exception&) {
-    used = 0;
+/// One connection until its first /events request (then an EventReader takes the socket) or
+/// its end: each request head read within kReadTimeout and kMaxRequestHeadBytes, answered, and
+/// the next one read while the peer keeps the connection alive.
+class Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(tcp::socket s, LiveServer::Impl& im) : stream_(std::move(s)), im_(im) {
+    ++im_.connections;
   }
-  if (used != port.size() || port_number < 1 || port_number > 65535 || host.empty())
-    throw std::invalid_argument("--serve '" + address + "': expected [HOST:]PORT (PORT 1-65535)");
-}
+  ~Connection() { --im_.connections; }
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+  void read() {
+    parser_.emplace();
+    parser_->header_limit(static_cast<std::uint32_t>(http::kMaxRequestHeadBytes));
+    stream_.expires_after(kReadTimeout);
+    beast::http::async_read_header(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onHead(ec); });
+  }
 
-/// Workers and timeouts, the security headers and the Host check.
-void guard(LiveServer::Impl& im) {
-  // Every reader of /events holds a worker while it reads: enough workers for 100 readers and
-  // the page's own requests; a peer that sends nothing is dropped after 5 s.
-  im.server.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
-  im.server.set_read_timeout(5, 0);
-  im.server.set_write_timeout(5, 0);
-  // Nothing but the page itself: no framing, no scripts or styles from elsewhere, no sniffing.
-  im.server.set_default_headers(
-      {{"Content-Security-Policy",
-        "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
-        "connect-src 'self'; img-src 'self' data:; frame-ancestors 'none'; base-uri 'none'; "
-        "form-action 'none'"},
-       {"X-Content-Type-Options", "nosniff"},
-       {"X-Frame-Options", "DENY"},
-       {"Referrer-Policy", "no-referrer"}});
-  im.server.set_pre_routing_handler([&im](const httplib::Request& req, httplib::Response& res) {
-    if (hostAllowed(req.get_header_value("Host"), im.host, im.port))
-      return httplib::Server::HandlerResponse::Unhandled;
-    res.status = 421;  // Misdirected Request
-    res.set_content("this server answers to " + im.host + ":" + std::to_string(im.port) + "\n",
-                    "text/plain");
-    return httplib::Server::HandlerResponse::Handled;
-  });
-}
-
-/// The page, the latest state, and the stream of states.
-void routes(LiveServer::Impl& im) {
-  im.server.Get("/", [&im](const httplib::Request&, httplib::Response& res) {
-    std::string page = livePage();
-    const std::string mark = "/*INITIAL_STATE*/null";
-    const std::size_t at = page.find(mark);
-    if (at != std::string::npos) {
-      std::lock_guard<std::mutex> lock(im.m);
-      page.replace(at, mark.size(), im.json);
+ private:
+  void onHead(beast::error_code ec) {
+    if (ec == beast::http::error::header_limit || ec == beast::http::error::buffer_overflow)
+      return write(http::Reply{431, "text/plain; charset=utf-8",
+                               "the request's head is over 8 kB\n", false, false, true},
+                   false);
+    if (ec == beast::http::error::end_of_stream || ec == beast::error::timeout ||
+        ec == asio::error::operation_aborted || ec == asio::error::connection_reset ||
+        ec == asio::error::eof)
+      return;
+    if (ec)
+      return write(http::Reply{400, "text/plain; charset=utf-8", "not an HTTP/1.x request\n", false,
+                               false, true},
+                   false);
+    const auto& req = parser_->get();
+    const auto host = req.find(beast::http::field::host);
+    const bool has_body =
+        parser_->chunked() || (parser_->content_length() && *parser_->content_length() > 0);
+    http::Reply r = http::answer(view(req.method_string()), view(req.target()),
+                                 host == req.end() ? std::string_view() : view(host->value()),
+                                 has_body, im_.bound, im_.snapshot());
+    if (r.events) {
+      auto reader = std::make_shared<EventReader>(std::move(stream_), im_.connections);
+      im_.readers.push_back(reader);
+      reader->start(http::head(r, false));
+      return;
     }
-    res.set_content(page, "text/html; charset=utf-8");
-  });
-  im.server.Get("/state", [&im](const httplib::Request&, httplib::Response& res) {
-    std::lock_guard<std::mutex> lock(im.m);
-    res.set_content(im.json, "application/json");
-  });
-  im.server.Get("/events", [&im](const httplib::Request&, httplib::Response& res) {
-    res.set_header("Cache-Control", "no-cache");
-    auto seen = std::make_shared<std::uint64_t>(0);
-    res.set_chunked_content_provider(
-        "text/event-stream", [&im, seen](size_t, httplib::DataSink& sink) {
-          std::string msg;
-          {
-            std::unique_lock<std::mutex> lock(im.m);
-            im.cv.wait_for(lock, std::chrono::seconds(1),
-                           [&] { return im.stopping || im.version != *seen; });
-            if (im.stopping) return false;
-            if (im.version != *seen) {
-              *seen = im.version;
-              msg = "data: " + im.json + "\n\n";
-            } else {
-              msg = ": keep-alive\n\n";
-            }
-          }
-          if (!sink.write(msg.data(), msg.size())) return false;
-          std::this_thread::sleep_for(std::chrono::milliseconds(33));  // at most ~30 updates/s
-          return true;
-        });
+    write(std::move(r), parser_->keep_alive());
+  }
+  void write(http::Reply r, bool keep_alive) {
+    keep_ = keep_alive && !r.close;
+    out_ = http::head(r, keep_);
+    if (!r.head_only) out_ += r.body;
+    stream_.expires_after(kWriteTimeout);
+    asio::async_write(stream_, asio::buffer(out_),
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        self->out_.clear();
+                        if (ec) return;
+                        if (self->keep_) return self->read();
+                        beast::error_code ignored;
+                        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                      });
+  }
+  beast::tcp_stream stream_;
+  LiveServer::Impl& im_;
+  beast::flat_buffer buffer_{http::kMaxRequestHeadBytes};
+  std::optional<beast::http::request_parser<beast::http::empty_body>> parser_;
+  std::string out_;
+  bool keep_ = false;
+};
+
+void accept(LiveServer::Impl& im) {
+  im.acceptor.async_accept([&im](beast::error_code ec, tcp::socket s) {
+    if (ec == asio::error::operation_aborted) return;
+    if (ec) {  // out of descriptors or memory: try again in a while, not in a busy loop
+      im.retry.expires_after(std::chrono::milliseconds(100));
+      im.retry.async_wait([&im](beast::error_code e) {
+        if (!e) accept(im);
+      });
+      return;
+    }
+    if (im.connections >= kMaxConnections)
+      s.close();  // at the cap: closed at once rather than queued
+    else
+      std::make_shared<Connection>(std::move(s), im)->read();
+    accept(im);
   });
 }
 
+/// Every kTick: the latest state offered to each event reader; readers that went away dropped.
+void tick(LiveServer::Impl& im) {
+  im.tick.expires_after(kTick);
+  im.tick.async_wait([&im](beast::error_code ec) {
+    if (ec) return;
+    std::shared_ptr<const std::string> msg;
+    std::uint64_t version = 0;
+    {
+      std::lock_guard<std::mutex> lock(im.m);
+      version = im.version;
+      msg = std::make_shared<const std::string>("data: " + im.json + "\n\n");
+    }
+    const auto now = steady_clock::now();
+    for (auto& r : im.readers) r->offer(msg, version, now);
+    im.readers.erase(std::remove_if(im.readers.begin(), im.readers.end(),
+                                    [](const auto& r) { return r->closed(); }),
+                     im.readers.end());
+    tick(im);
+  });
+}
+
+void listen(LiveServer::Impl& im) {
+  beast::error_code ec;
+  tcp::resolver resolver(im.ioc);
+  const auto found = resolver.resolve(im.bound.host, std::to_string(im.bound.port), ec);
+  if (!ec && !found.empty()) {
+    const tcp::endpoint at = found.begin()->endpoint();
+    im.acceptor.open(at.protocol(), ec);
+    if (!ec) im.acceptor.set_option(asio::socket_base::reuse_address(true), ec);
+    if (!ec) im.acceptor.bind(at, ec);
+    if (!ec) im.acceptor.listen(asio::socket_base::max_listen_connections, ec);
+  }
+  if (ec || found.empty())
+    throw std::runtime_error("--serve: cannot listen on " + im.bound.host + ":" +
+                             std::to_string(im.bound.port) +
+                             " (in use, or not an address of this machine?)");
+}
 }  // namespace
 
 LiveServer::LiveServer(const std::string& address) : impl_(std::make_unique<Impl>()) {
   Impl& im = *impl_;
-  parseAddress(address, im.host, im.port);
-  guard(im);
-  routes(im);
-  if (!im.server.bind_to_port(im.host.c_str(), im.port))
-    throw std::runtime_error("--serve: cannot listen on " + im.host + ":" +
-                             std::to_string(im.port) +
-                             " (in use, or not an address of this machine?)");
-  im.thread = std::thread([&im] { im.server.listen_after_bind(); });
-  if (!isLoopback(im.host))
+  im.bound = http::parseAddress(address);
+  listen(im);
+  accept(im);
+  tick(im);
+  im.thread = std::thread([&im] {
+    for (;;) {
+      try {
+        im.ioc.run();
+        return;
+      } catch (const std::exception& e) {  // one connection's failure (memory) ends only it
+        std::fprintf(stderr, "azimuth: live page: %s\n", e.what());
+      }
+    }
+  });
+  if (!http::isLoopback(im.bound.host))
     std::fprintf(
         stderr,
         "azimuth: warning: --serve %s: the page is reachable from other machines%s; anyone "
         "who reaches port %d can read the orientation stream\n",
-        address.c_str(), isWildcard(im.host) ? " (every network interface)" : "", im.port);
+        address.c_str(), http::isWildcard(im.bound.host) ? " (every network interface)" : "",
+        im.bound.port);
 }
 
 LiveServer::~LiveServer() {
-  {
-    std::lock_guard<std::mutex> lock(impl_->m);
-    impl_->stopping = true;
-  }
-  impl_->cv.notify_all();
-  impl_->server.stop();
+  impl_->ioc.stop();  // at once: no connection, slow or not, delays the exit
   if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->readers.clear();
 }
 
 void LiveServer::publish(const LiveState& s) {
   std::string j = toJson(s);
-  {
-    std::lock_guard<std::mutex> lock(impl_->m);
-    impl_->json = std::move(j);
-    ++impl_->version;
-  }
-  impl_->cv.notify_all();
+  std::lock_guard<std::mutex> lock(impl_->m);
+  impl_->json = std::move(j);
+  ++impl_->version;
 }
 
 std::string LiveServer::url() const {
-  const std::string& h = impl_->host;
+  const std::string& h = impl_->bound.host;
   return "http://" + (h.find(':') != std::string::npos ? "[" + h + "]" : h) + ":" +
-         std::to_string(impl_->port) + "/";
+         std::to_string(impl_->bound.port) + "/";
 }
 
 }  // namespace azimuth::live

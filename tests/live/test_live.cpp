@@ -13,82 +13,13 @@
 #include <thread>
 
 #include "cli/cli_support.hpp"
+#include "live/live_support.hpp"
 
 namespace {
 using namespace clitest;
-using Clock = std::chrono::steady_clock;
+using namespace livetest;
 
 const char* kCli = AZIMUTH_CLI;
-
-std::string findTool(const std::vector<std::string>& candidates) {
-  for (const auto& c : candidates)
-    if (fs::exists(c)) return c;
-  return "";
-}
-
-/// A background process group (/bin/sh -c CMD), stdout and stderr to `log`; killed and reaped
-/// at the end.
-struct Proc {
-  pid_t pid = -1;
-  Proc(const std::string& cmd, const fs::path& log) {
-    pid = ::fork();
-    if (pid == 0) {
-      ::setpgid(0, 0);
-      // A group, so that a pipeline's own redirections stand and the log takes the rest.
-      const std::string full = "{ " + cmd + "\n} >" + log.string() + " 2>&1";
-      ::execl("/bin/sh", "sh", "-c", full.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-  }
-  /// Waits up to `s` seconds; the exit status, or -1 if it is still running.
-  int wait(double s) {
-    const auto end = Clock::now() + std::chrono::duration<double>(s);
-    int st = 0;
-    while (Clock::now() < end) {
-      const pid_t r = ::waitpid(pid, &st, WNOHANG);
-      if (r == pid) {
-        pid = -1;
-        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return -1;
-  }
-  void signal(int sig) {
-    if (pid > 0) ::kill(-pid, sig);  // the whole group (the shell and what it runs)
-  }
-  ~Proc() {
-    if (pid > 0) {
-      ::kill(-pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-  }
-};
-
-/// A socat pseudo-terminal pair: `device` (what stream opens) and `feed` (what replay writes).
-struct PtyPair {
-  fs::path device, feed, log;
-  std::unique_ptr<Proc> socat;
-  explicit PtyPair(const fs::path& dir)
-      : device(dir / "ttyA"), feed(dir / "ttyB"), log(dir / "socat.log") {}
-  bool start() {
-    fs::remove(device);
-    fs::remove(feed);
-    socat = std::make_unique<Proc>(findTool({"/usr/bin/socat", "/bin/socat"}) +
-                                       " pty,raw,echo=0,link=" + device.string() +
-                                       " pty,raw,echo=0,link=" + feed.string(),
-                                   log);
-    for (int i = 0; i < 100 && !(fs::exists(device) && fs::exists(feed)); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    return fs::exists(device) && fs::exists(feed);
-  }
-  void stop() {
-    if (!socat) return;
-    socat->signal(SIGTERM);  // socat removes its links on the way out
-    socat->wait(5);
-    socat.reset();
-  }
-};
 
 /// The first `seconds` of BROAD trial 02 (286 Hz), as plain text; empty when BROAD is absent.
 fs::path broadPiece(double seconds) {

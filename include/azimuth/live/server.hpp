@@ -1,16 +1,14 @@
-// The live page (host side): a small HTTP server (Debian's cpp-httplib) that serves one page and
-// pushes the latest orientation to it by server-sent events. The page has no external scripts:
+// The live page (host side): a small HTTP server (Boost.Beast on Asio, one event-driven thread;
+// its requests and answers are in http.hpp) that serves one page and pushes the latest
+// orientation to it by server-sent events. The page has no external scripts:
 // a CSS 3-D view of the sensor's body axes, a compass rose, an attitude indicator, the gyro bias,
 // the status flags in words, the rate and the latency (and, during `calibrate mag --live`, the
 // direction coverage and the fit's quality).
 #pragma once
 
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 
 namespace azimuth::live {
 
@@ -49,7 +47,10 @@ std::string toJson(const LiveState& s);
 const std::string& livePage();
 
 /// Serves the page on HOST:PORT ("8080" alone: 127.0.0.1:8080, loopback; another address only
-/// when given). Throws std::runtime_error when it cannot listen.
+/// when given; IPv6 in brackets) from a thread of its own. Event readers never hold the server:
+/// each is offered the latest state ~30 times a second and skips what it could not take (a slow
+/// reader gets the latest state, not a queue). Throws std::invalid_argument for a bad address,
+/// std::runtime_error when it cannot listen.
 class LiveServer {
  public:
   explicit LiveServer(const std::string& address);

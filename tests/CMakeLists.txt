@@ -30,6 +30,16 @@ azimuth_test(zoo azimuth_sim azimuth_eval azimuth_core)
 add_dependencies(test_cli azimuth)
 azimuth_test(live azimuth_live)
 add_dependencies(test_live azimuth)
+# The soak tier: one long test, run alone (RUN_SERIAL: it keeps a core busy); its size from
+# AZIMUTH_SOAK_HOURS (scripts/test-soak.sh --hours H).
+add_executable(test_soak soak/test_soak.cpp)
+target_link_libraries(test_soak PRIVATE GTest::gtest_main)
+target_include_directories(test_soak PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(test_soak PRIVATE ${AZIMUTH_WARNINGS})
+target_compile_definitions(test_soak PRIVATE AZIMUTH_CLI="$<TARGET_FILE:azimuth>")
+add_dependencies(test_soak azimuth)
+add_test(NAME soak COMMAND test_soak)
+set_tests_properties(soak PROPERTIES LABELS soak RUN_SERIAL TRUE TIMEOUT 3600)
 
 # The C API: a C99 program that includes only azimuth/azimuth.h, linked by the C driver (no C++
 # runtime), the firmware example built for the host, and their checks against the C++ API.

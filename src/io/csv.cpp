@@ -1,5 +1,7 @@
 #include "azimuth/io/csv.hpp"
 
+#include <poll.h>
+
 #include "azimuth/io/output.hpp"
 
 #include <fast_float/fast_float.h>
@@ -65,9 +67,10 @@ struct CsvReader::Impl {
   std::vector<char> out = std::vector<char>(1 << 16);
   std::size_t out_pos = 0, out_len = 0;
   bool eof = false;
-  std::function<bool()> stop;  ///< asked on EINTR: true ends the input
-  std::int64_t fill_ns = 0;    ///< steady-clock time of the last read that returned data
-  bool member_done = false;    ///< the current gzip member ended; more input may start another
+  std::function<bool()> stop;         ///< asked on EINTR: true ends the input
+  std::function<void()> before_wait;  ///< setBeforeWait()
+  std::int64_t fill_ns = 0;           ///< steady-clock time of the last read that returned data
+  bool member_done = false;  ///< the current gzip member ended; more input may start another
 
   ~Impl() {
     if (z_open) inflateEnd(&z);
@@ -77,6 +80,10 @@ struct CsvReader::Impl {
   std::size_t readRaw(unsigned char* dst, std::size_t n) {
     for (;;) {
       if (stop && stop()) return 0;  // a signal that came before the read
+      if (before_wait) {
+        pollfd p{fd, POLLIN, 0};
+        if (::poll(&p, 1, 0) == 0) before_wait();
+      }
       const ssize_t r = ::read(fd, dst, n);
       if (r > 0)
         fill_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -274,6 +281,10 @@ void CsvReader::reattach(int fd) {
 
 void CsvReader::setInterrupt(std::function<bool()> stop) {
   impl_->stop = std::move(stop);
+}
+
+void CsvReader::setBeforeWait(std::function<void()> hook) {
+  impl_->before_wait = std::move(hook);
 }
 
 CsvReader::~CsvReader() = default;

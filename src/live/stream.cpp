@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "azimuth/core/status.hpp"
@@ -165,14 +166,23 @@ class PagePublisher {
     server_ = std::make_unique<LiveServer>(o.serve);
     std::fprintf(log, "stream: live page at %s\n", server_->url().c_str());
   }
-  void connected(bool c) {
+  /// The device went away or came back (the page says so at once).
+  void connected(bool c, long reconnects) {
     st_.connected = c;
-    if (server_ && !c) server_->publish(st_);
+    st_.reconnects = reconnects;
+    if (server_) server_->publish(st_);
   }
   void started(std::int64_t ns) { rate_ns_ = ns; }
+  /// The latest row: published if the last was more than 10 ms ago, held otherwise (until the
+  /// next publication or the source pauses: flush()).
   void row(double t, const run::FusedRow& r, const StreamSummary& sum,
            const run::FuseSummary& fused, const LatencyTracker& lat, std::int64_t done) {
-    if (!server_ || done - last_publish_ns_ <= 10'000'000) return;
+    if (!server_) return;
+    if (done - last_publish_ns_ <= 10'000'000) {
+      held_ = Held{t, r, &sum, &fused, &lat, done};
+      return;
+    }
+    held_.reset();
     last_publish_ns_ = done;
     st_.t = t;
     st_.qw = r.q_nb.w;
@@ -212,8 +222,24 @@ class PagePublisher {
     st_.reconnects = sum.reconnects;
     server_->publish(st_);
   }
+  /// The source has nothing more for now: the held row is published.
+  void flush() {
+    if (!held_) return;
+    const Held h = *held_;
+    last_publish_ns_ = 0;
+    row(h.t, h.r, *h.sum, *h.fused, *h.lat, h.done);
+  }
 
  private:
+  struct Held {
+    double t;
+    run::FusedRow r;
+    const StreamSummary* sum;
+    const run::FuseSummary* fused;
+    const LatencyTracker* lat;
+    std::int64_t done;
+  };
+  std::optional<Held> held_;
   bool true_north_;
   std::unique_ptr<LiveServer> server_;
   LiveState st_;
@@ -281,6 +307,7 @@ class Session {
       rec_.line(h);
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
+    in_.csv().setBeforeWait([this] { page_.flush(); });  // the page shows the last row
     if (!merging() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0))
       throw std::invalid_argument(
           "--offset-s: " + name_ +
@@ -353,13 +380,13 @@ class Session {
 
   /// The source went away: wait for it (false: it stayed away, or stop).
   bool reconnect() {
-    page_.connected(false);
+    page_.connected(false, sum_.reconnects);
     const int nfd = waitForSource(o_.source, o_.reconnect_timeout_s, log_, false);
     if (nfd < 0) return false;
     in_.csv().reattach(nfd);
     in_.restartClock();  // a device that was reset starts its clock again: not "backwards"
     ++sum_.reconnects;
-    page_.connected(true);
+    page_.connected(true, sum_.reconnects);
     std::fprintf(log_, "stream: %s is back (reconnection %ld)\n", name_.c_str(), sum_.reconnects);
     return true;
   }

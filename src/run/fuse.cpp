@@ -171,7 +171,9 @@ FusedRow Fuser::next(const io::ImuSample& s) {
     ++sum_.gaps;
     // A filter's own clock knows the gap's length (it may be reported a sample late, once the
     // samples after a stall showed it was not a burst of delayed ones).
-    const double lost = own ? own->last_gap : dt - nominal;
+    // A dt over DtLimits::kMax is no sample period at all: the clock did not take it, and
+    // the gap is the stamps' difference.
+    const double lost = own && dt <= DtLimits<double>::kMax ? own->last_gap : dt - nominal;
     sum_.gap_s += lost;
     if (nominal > 0) sum_.lost_rows += std::max(0L, std::lround(lost / nominal));
   }

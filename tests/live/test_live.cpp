@@ -384,7 +384,10 @@ TEST(Live, OneCorruptStampIsDroppedAndARealJumpIsAGap) {
   const Result b = runShell("cat " + tmp("gap.csv").string() + " | " + cli + tmp("b.csv").string());
   EXPECT_EQ(b.code, 0) << b.out;
   EXPECT_NE(b.out.find("5000 lines, 5000 rows fused"), std::string::npos) << b.out;
-  EXPECT_NE(b.out.find("in 1 gaps"), std::string::npos) << b.out;
+  // The 100 s jump is 10 000 lines lost (before, a gap longer than a filter's longest dt was
+  // counted as a gap of 0 lines).
+  EXPECT_NE(b.out.find("10000 lines lost (by the time stamps, in 1 gaps)"), std::string::npos)
+      << b.out;
 }
 
 // A regular file as SOURCE is read once, to its end (before, each end of file was "the device

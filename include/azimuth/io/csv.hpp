@@ -73,6 +73,9 @@ class CsvReader {
   void setLineSink(std::function<void(const std::string&)> sink) { sink_ = std::move(sink); }
   /// Asked when a read is interrupted by a signal: true ends the input as if it had ended.
   void setInterrupt(std::function<bool()> stop);
+  /// Called before a read that will wait (nothing has arrived yet): the moment to show what
+  /// was read so far (the live page's last row when a device pauses).
+  void setBeforeWait(std::function<void()> hook);
   /// Steady-clock time [ns] at which the last bytes of the current row were read.
   std::int64_t arrivalNs() const { return arrival_ns_; }
   /// The header line as read (empty when the names were given).

@@ -18,6 +18,7 @@ struct SimulateArgs {
   std::string scenario, raw_out = "raw.csv", truth_out;
   unsigned seed = 1;
   double duration = 0;
+  double rate_hz = 0;  ///< 0: the sensors' default (100 Hz)
   int zoo_count = azimuth::sim::kZooMembers;
   int member = 1;
 };
@@ -63,6 +64,9 @@ Command addSimulate(CLI::App& app) {
   simc->add_option("--seed", a->seed, "random seed")->capture_default_str();
   simc->add_option("--duration", a->duration, "duration [s] of the motion scenarios (0 = default)")
       ->check(finiteIn(0, 86400));
+  simc->add_option("--rate", a->rate_hz,
+                   "sample rate [Hz] of the motion scenarios (0 = the sensors' 100 Hz)")
+      ->check(finiteIn(0, 10000));
   simc->add_option("--count", a->zoo_count, "zoo: number of members")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
@@ -80,6 +84,7 @@ Command addSimulate(CLI::App& app) {
             if (a->scenario == "zoo-rest") return simulateZooRest(*a);
             auto s = azimuth::paper::sensors();
             s.seed = a->seed;
+            if (a->rate_hz > 0) s.rate_hz = a->rate_hz;
             const auto sc = azimuth::sim::runScenario(a->scenario, s, {}, a->duration);
             azimuth::sim::writeRawCsv(a->raw_out, sc.samples);
             if (!a->truth_out.empty()) azimuth::sim::writeTruthCsv(a->truth_out, sc.samples);

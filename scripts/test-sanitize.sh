@@ -13,4 +13,8 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAZIMUTH_SANITIZ
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DAZIMUTH_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j"$(nproc)" --target test_unit test_property test_scenario test_realdata
 [ -n "${AZIMUTH_TIER_SUMMARY:-}" ] || : >"$(tier_summary_file)"
-AZIMUTH_BROAD_TRIALS=2 ctest_tier sanitize "$build" -L 'unit|property|scenario|realdata' -E '^NoAlloc'
+# Left out: the allocation tests (the sanitizers' own allocator) and the smoother's Monte-Carlo
+# NEES test (30 s here; a statistic of the same code the other smoother tests run under the
+# sanitizers, asserted in the full tier).
+AZIMUTH_BROAD_TRIALS=2 ctest_tier sanitize "$build" -L 'unit|property|scenario|realdata' \
+  -E '^(NoAlloc|OfflineSmoother\.CovarianceIsConsistent)'

@@ -2,7 +2,7 @@
 # The soak tier: `azimuth stream` fed hours' worth of 100 Hz rows at full speed from a
 # pseudo-terminal, with NUL bytes, garbage, corrupt stamps and unpluggings, while 100 readers
 # follow the live page (10 slow) and /state is asked every 50 ms (tests/soak/test_soak.cpp).
-# The full tier runs it at 8 hours' worth (about 15 s); this script runs it at any size:
+# The full tier runs it at 4 hours' worth (about 8 s); this script runs it at any size:
 #   scripts/test-soak.sh [--hours H]     (default 168: a week's worth, about 5 min here)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

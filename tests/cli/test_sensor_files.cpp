@@ -61,8 +61,9 @@ void writeSensorFiles(const std::vector<std::vector<std::string>>& rec,
 
 TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
   const fs::path truth = tmp("truth.csv"), one = tmp("one.csv"), multi = tmp("multi.csv");
-  ASSERT_EQ(runCli("simulate random-motion --duration 20 --seed 3 -o " + tmp("raw.csv").string() +
-                   " --truth " + truth.string())
+  // The rates: gyro 200 Hz, accelerometer 100 Hz, magnetometer 50 Hz.
+  ASSERT_EQ(runCli("simulate random-motion --duration 20 --seed 3 --rate 200 -o " +
+                   tmp("raw.csv").string() + " --truth " + truth.string())
                 .code,
             0);
   const auto rec = rows(truth);
@@ -80,7 +81,7 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
     const auto& r = rec[k];
     g << ns(r[c("t_s")]) << "," << r[c("t_s")] << "," << r[c("gyr_z")] << "," << r[c("gyr_y")]
       << "," << r[c("gyr_x")] << "\n";
-    // The accelerometer at half the rate from 0.2 s, the magnetometer at a quarter from 0.4 s.
+    // The accelerometer at half the rate from 0.1 s, the magnetometer at a quarter from 0.2 s.
     if (k % 2 == 0 && k > 20)
       a << ns(r[c("t_s")]) << "," << r[c("acc_x")] << "," << r[c("acc_y")] << "," << r[c("acc_z")]
         << "\n";
@@ -100,17 +101,18 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
   EXPECT_NE(r.out.find("merged by time from 1735689600123456789 ns; one row per gyro sample"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("Gyroscope.csv: 2001 samples at 100 Hz (time, x, y, z)"), std::string::npos)
+  EXPECT_NE(r.out.find("Gyroscope.csv: 4001 samples at 200 Hz (time, x, y, z)"), std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("Accelerometer.csv: 990 samples at 50 Hz"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("Magnetometer.csv: 490 samples at 25 Hz (timestamp, X (uT), Y (uT), Z "
+  EXPECT_NE(r.out.find("Accelerometer.csv: 1990 samples at 100 Hz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Magnetometer.csv: 990 samples at 50 Hz (timestamp, X (uT), Y (uT), Z "
                        "(uT))"),
             std::string::npos)
       << r.out;
   const auto x = rows(one), y = rows(multi);
   ASSERT_EQ(x.size(), y.size());
   ASSERT_EQ(x[0], y[0]);
-  double worst = 0;
+  double worst = 0, sum2 = 0;
+  int n = 0;
   for (std::size_t k = 1; k < x.size(); ++k) {
     // The stamps: the integer nanoseconds less the first, exactly the one table's seconds.
     EXPECT_NEAR(std::strtod(y[k][0].c_str(), nullptr), std::strtod(x[k][0].c_str(), nullptr), 1e-9);
@@ -122,8 +124,13 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
     };
     const auto qa = q(x[k]), qb = q(y[k]);
     const double dot = std::abs(qa.w * qb.w + qa.x * qb.x + qa.y * qb.y + qa.z * qb.z);
-    worst = std::max(worst, 2 * std::acos(std::min(1.0, dot)) * 180 / M_PI);
+    const double e = 2 * std::acos(std::min(1.0, dot)) * 180 / M_PI;
+    worst = std::max(worst, e);
+    sum2 += e * e;
+    ++n;
   }
+  std::printf("three files against the one table after 3 s: %.3f deg RMS, %.3f deg at most\n",
+              std::sqrt(sum2 / std::max(n, 1)), worst);
   EXPECT_LT(worst, 0.1) << "deg";
   // The same three files as a folder (the names phone loggers give them).
   const fs::path folder = tmp("recording"), out = tmp("folder.csv");
@@ -214,8 +221,9 @@ TEST(SensorFiles, ATableWithOneRowPerReadingIsMergedWithMerge) {
 // from the turning and names the option; with it, the result is the aligned files' one.
 TEST(SensorFiles, AClockOffsetIsFoundNamedAndUndone) {
   const fs::path truth = tmp("truth.csv");
-  ASSERT_EQ(runCli("simulate random-motion --duration 20 --seed 3 -o " + tmp("raw.csv").string() +
-                   " --truth " + truth.string())
+  // The rates: gyro 200 Hz, accelerometer 100 Hz, magnetometer 50 Hz.
+  ASSERT_EQ(runCli("simulate random-motion --duration 20 --seed 3 --rate 200 -o " +
+                   tmp("raw.csv").string() + " --truth " + truth.string())
                 .code,
             0);
   const auto rec = rows(truth);

@@ -476,6 +476,57 @@ TEST(Live, AStreamOfMillionsOfRowsRunsInConstantMemory) {
   }
 }
 
+// Issue 27.1: a device that sends one sensor per line (gyro 200 Hz, accelerometer 100 Hz,
+// magnetometer 50 Hz), read through a pseudo-terminal as it arrives, gives the rows fuse gives
+// for the same lines as a file.
+TEST(Live, AMixedTypeDeviceThroughAPseudoTerminalEqualsFuse) {
+  REQUIRE_SOCAT();
+  const fs::path truth = tmp("mixed_truth.csv"), mixed = tmp("mixed_dev.csv");
+  ASSERT_EQ(runCli("simulate random-motion --duration 10 --seed 4 --rate 200 -o " +
+                   tmp("mixed_raw.csv").string() + " --truth " + truth.string())
+                .code,
+            0);
+  const auto rec = lines(readText(truth));
+  const auto h = csvFields(rec[0]);
+  const auto at = [&](const char* n) {
+    return static_cast<std::size_t>(std::find(h.begin(), h.end(), n) - h.begin());
+  };
+  std::ofstream mx(mixed);
+  mx << "t_s,sensor,x,y,z\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto f = csvFields(rec[k]);
+    const std::string t = f[at("t_s")];
+    const auto line = [&](const char* name, const std::string& p) {
+      mx << t << "," << name << "," << f[at((p + "_x").c_str())] << "," << f[at((p + "_y").c_str())]
+         << "," << f[at((p + "_z").c_str())] << "\n";
+    };
+    line("gyroscope", "gyr");
+    if (k % 2 == 0) line("accelerometer", "acc");
+    if (k % 4 == 0) line("magnetic_field", "mag");
+  }
+  mx.close();
+  const fs::path fused = tmp("mixed_fused.csv"), streamed = tmp("mixed_streamed.csv");
+  const Result f = runCli("fuse " + mixed.string() + " -o " + fused.string());
+  ASSERT_EQ(f.code, 0) << f.out;
+  PtyPair pty(tmp("pty").parent_path());
+  ASSERT_TRUE(pty.start()) << readText(pty.log);
+  const fs::path err = tmp("mixed_stream.err");
+  Proc stream(std::string(kCli) + " stream " + pty.device.string() + " --reconnect-timeout 1 -o " +
+                  streamed.string(),
+              err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Proc replay(
+      std::string(kCli) + " replay " + mixed.string() + " --speed 4 --to " + pty.feed.string(),
+      tmp("mixed_replay.log"));
+  ASSERT_EQ(replay.wait(30), 0) << readText(tmp("mixed_replay.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pty.stop();
+  ASSERT_EQ(stream.wait(10), 0) << readText(err);
+  EXPECT_NE(readText(err).find(" 0 malformed"), std::string::npos) << readText(err);
+  EXPECT_EQ(lines(readText(streamed)).size(), rec.size()) << "one row per gyro line";
+  EXPECT_EQ(readText(streamed), readText(fused));
+}
+
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {
   std::string text;
   for (int i = 0; i < 60; ++i) text += std::to_string(i) + ",0,0,0,0,0,1\n";  // ms, rad/s, g

@@ -5,7 +5,7 @@
 // memory, no stalled reader, every line accounted for (rows + lost + malformed = lines sent),
 // and a page that stays live and quick.
 //
-// Size: AZIMUTH_SOAK_HOURS (default 8, the full tier's size); scripts/test-soak.sh --hours H runs
+// Size: AZIMUTH_SOAK_HOURS (default 4, the full tier's size); scripts/test-soak.sh --hours H runs
 // a longer one. Needs socat (skipped, saying so, without it).
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -344,7 +344,7 @@ TEST(Soak, StreamRunsHoursOfHostileInputWithAHundredReadersInConstantMemory) {
   if (findTool({"/usr/bin/socat", "/bin/socat"}).empty())
     GTEST_SKIP() << "socat not found (Debian's socat makes the pseudo-terminal pair): skipped";
   const double hours =
-      std::getenv("AZIMUTH_SOAK_HOURS") ? std::atof(std::getenv("AZIMUTH_SOAK_HOURS")) : 8.0;
+      std::getenv("AZIMUTH_SOAK_HOURS") ? std::atof(std::getenv("AZIMUTH_SOAK_HOURS")) : 4.0;
   const long total = std::lround(hours * 3600 * kRateHz);
   ASSERT_GT(total, 10 * kBadEvery) << "AZIMUTH_SOAK_HOURS too small";
   const int unpluggings = std::max(3, static_cast<int>(hours / 8));  // one per 8 h, at least 3

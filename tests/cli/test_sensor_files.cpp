@@ -111,8 +111,7 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
   const auto x = rows(one), y = rows(multi);
   ASSERT_EQ(x.size(), y.size());
   ASSERT_EQ(x[0], y[0]);
-  double worst = 0, sum2 = 0;
-  int n = 0;
+  double worst = 0, sum2 = 0, n = 0;
   for (std::size_t k = 1; k < x.size(); ++k) {
     // The stamps: the integer nanoseconds less the first, exactly the one table's seconds.
     EXPECT_NEAR(std::strtod(y[k][0].c_str(), nullptr), std::strtod(x[k][0].c_str(), nullptr), 1e-9);
@@ -130,7 +129,7 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
     ++n;
   }
   std::printf("three files against the one table after 3 s: %.3f deg RMS, %.3f deg at most\n",
-              std::sqrt(sum2 / std::max(n, 1)), worst);
+              std::sqrt(sum2 / std::max(n, 1.0)), worst);
   EXPECT_LT(worst, 0.1) << "deg";
   // The same three files as a folder (the names phone loggers give them).
   const fs::path folder = tmp("recording"), out = tmp("folder.csv");

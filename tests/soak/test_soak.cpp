@@ -328,6 +328,39 @@ ReaderFigures readerFigures(Readers& readers, double final_t, const std::vector<
   return f;
 }
 
+/// What feeding the rows left: the stream's memory at 10 % of them, each reader's last state at
+/// half time; ok false if the terminal went away or the stream did not catch up or come back.
+struct Fed {
+  bool ok = true;
+  double rss_start_mb = -1;
+  std::vector<double> mid_t;
+};
+
+/// Sends `total` rows (and the bad lines) at full speed, unplugging the device `unpluggings`
+/// times, the k-th at k / (unpluggings + 1) of the rows (lines lost at the end would be unseen).
+Fed feed(PtyPair& pty, Device& dev, const StatePoller& page, Readers& readers, pid_t stream,
+         long total, int unpluggings) {
+  Fed f;
+  long unplugged = 0, next_unplug = total / (unpluggings + 1);
+  while (dev.next_row < total) {
+    // No bad line in the last rows before an unplugging: they are drained first and counted.
+    const bool near = next_unplug - dev.next_row < 2 * kBadEvery;
+    for (int k = 0; k < 200 && dev.next_row < total; ++k) dev.line(!near);
+    if (!dev.flush()) return Fed{false, f.rss_start_mb, f.mid_t};
+    if (f.rss_start_mb < 0 && dev.next_row >= total / 10) f.rss_start_mb = rssMb(stream);
+    if (f.mid_t.empty() && dev.next_row >= total / 2) {
+      std::lock_guard<std::mutex> lock(readers.m);
+      f.mid_t = readers.last_t;
+    }
+    if (unplugged < unpluggings && dev.next_row >= next_unplug) {
+      if (!unplug(pty, dev, page)) return Fed{false, f.rss_start_mb, f.mid_t};
+      ++unplugged;
+      next_unplug = (unplugged + 1) * total / (unpluggings + 1);
+    }
+  }
+  return f;
+}
+
 /// `azimuth stream` on the terminal, with the page on `port`; returns once the page is up (or
 /// after 5 s).
 std::unique_ptr<Proc> startStream(const PtyPair& pty, int port, const fs::path& log) {
@@ -361,23 +394,10 @@ TEST(Soak, StreamRunsHoursOfHostileInputWithAHundredReadersInConstantMemory) {
   StatePoller page(port);
 
   const auto t_start = Clock::now();
-  std::vector<double> mid_t;  // each reader's last state at half time
-  double rss_start = -1;
-  for (long next_unplug = total / (unpluggings + 1); dev.next_row < total;) {
-    // No bad line in the last rows before an unplugging: they are drained first and counted.
-    const bool near = next_unplug - dev.next_row < 2 * kBadEvery;
-    for (int k = 0; k < 200 && dev.next_row < total; ++k) dev.line(!near);
-    ASSERT_TRUE(dev.flush()) << "the terminal went away";
-    if (rss_start < 0 && dev.next_row >= total / 10) rss_start = rssMb(stream->pid);
-    if (mid_t.empty() && dev.next_row >= total / 2) {
-      std::lock_guard<std::mutex> lock(readers.m);
-      mid_t = readers.last_t;
-    }
-    if (dev.next_row >= next_unplug && next_unplug < total) {
-      ASSERT_TRUE(unplug(pty, dev, page)) << "the stream did not catch up or come back";
-      next_unplug += total / (unpluggings + 1);
-    }
-  }
+  const Fed fed = feed(pty, dev, page, readers, stream->pid, total, unpluggings);
+  ASSERT_TRUE(fed.ok) << "the terminal went away, or the stream did not catch up or come back";
+  const double rss_start = fed.rss_start_mb;
+  const std::vector<double>& mid_t = fed.mid_t;
   const bool caught_up = page.drained(dev.written_rows);
   const double seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   const double rss_end = rssMb(stream->pid);

@@ -137,6 +137,7 @@ find_package(ZLIB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # azimuth::io — streaming CSV (gzip, stdin) and IMU recordings.
 azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp src/io/output.cpp src/io/units.cpp src/io/axes.cpp
+  src/io/zip.cpp
   PUBLIC azimuth_core PRIVATE ZLIB::ZLIB)
 # azimuth::run — filters chosen by name at run time, and streaming a recording through one.
 azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp src/run/offline.cpp src/run/unit_check.cpp

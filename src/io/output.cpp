@@ -43,11 +43,13 @@ bool writesAtomically(const std::string& path) {
 }
 
 namespace {
-// The temporaries of unfinished outputs, for the signal handler: fixed storage, no allocation
-// in the handler (unlink is async-signal-safe).
+// The temporaries of unfinished outputs (and of a zip's members), for the signal handler: fixed
+// storage, no allocation in the handler (unlink and rmdir are async-signal-safe).
 constexpr int kMaxTemporaries = 16;
 char g_temporaries[kMaxTemporaries][4096];
 volatile sig_atomic_t g_temporary_used[kMaxTemporaries];
+
+}  // namespace
 
 void registerTemporary(const std::string& path) {
   if (path.size() >= sizeof g_temporaries[0]) return;
@@ -62,9 +64,13 @@ void unregisterTemporary(const std::string& path) {
   for (int i = 0; i < kMaxTemporaries; ++i)
     if (g_temporary_used[i] && path == g_temporaries[i]) g_temporary_used[i] = 0;
 }
+
+namespace {
 extern "C" void removeTemporariesAndDie(int sig) {
+  for (int i = 0; i < kMaxTemporaries; ++i)  // the files, then the directories they were in
+    if (g_temporary_used[i] && ::unlink(g_temporaries[i]) == 0) g_temporary_used[i] = 0;
   for (int i = 0; i < kMaxTemporaries; ++i)
-    if (g_temporary_used[i]) ::unlink(g_temporaries[i]);
+    if (g_temporary_used[i]) ::rmdir(g_temporaries[i]);
   ::signal(sig, SIG_DFL);
   ::raise(sig);
 }

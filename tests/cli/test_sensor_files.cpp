@@ -8,6 +8,8 @@
 #include <functional>
 #include <tuple>
 
+#include <zlib.h>
+
 #include "azimuth/core/math/quaternion.hpp"
 #include "cli/cli_support.hpp"
 
@@ -56,6 +58,73 @@ void writeSensorFiles(const std::vector<std::vector<std::string>>& rec,
       combined(k, t, sensor, xyz(h, r, sensor));
     }
   }
+}
+
+/// A .zip written to PKWARE's APPNOTE by this test: each member stored or deflated (raw
+/// deflate), with local headers, the central directory and the end record; `flags` goes into
+/// both headers (bit 0: encrypted). The CRC of the member named `bad_crc` is off by one.
+struct ZipEntry {
+  std::string name, data;
+  bool deflate = true;
+};
+void writeZip(const fs::path& path, const std::vector<ZipEntry>& entries, std::uint16_t flags = 0,
+              const std::string& bad_crc = "") {
+  std::string out, cd;
+  const auto u16 = [](std::string& s, unsigned v) {
+    s += static_cast<char>(v & 0xff);
+    s += static_cast<char>((v >> 8) & 0xff);
+  };
+  const auto u32 = [&](std::string& s, std::uint32_t v) {
+    u16(s, v & 0xffff);
+    u16(s, v >> 16);
+  };
+  for (const auto& e : entries) {
+    std::string body = e.data;
+    if (e.deflate) {
+      z_stream z{};
+      deflateInit2(&z, 6, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY);
+      body.resize(deflateBound(&z, static_cast<uLong>(e.data.size())));
+      z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(e.data.data()));
+      z.avail_in = static_cast<uInt>(e.data.size());
+      z.next_out = reinterpret_cast<Bytef*>(body.data());
+      z.avail_out = static_cast<uInt>(body.size());
+      deflate(&z, Z_FINISH);
+      body.resize(z.total_out);
+      deflateEnd(&z);
+    }
+    std::uint32_t crc = static_cast<std::uint32_t>(
+        crc32(0, reinterpret_cast<const Bytef*>(e.data.data()), static_cast<uInt>(e.data.size())));
+    if (e.name == bad_crc) ++crc;
+    const auto offset = static_cast<std::uint32_t>(out.size());
+    const unsigned method = e.deflate ? 8 : 0;
+    u32(out, 0x04034b50);
+    for (unsigned v : {20u, unsigned{flags}, method, 0u, 0x21u}) u16(out, v);
+    for (std::uint32_t v :
+         {crc, static_cast<std::uint32_t>(body.size()), static_cast<std::uint32_t>(e.data.size())})
+      u32(out, v);
+    u16(out, static_cast<unsigned>(e.name.size()));
+    u16(out, 0);
+    out += e.name + body;
+    u32(cd, 0x02014b50);
+    for (unsigned v : {20u, 20u, unsigned{flags}, method, 0u, 0x21u}) u16(cd, v);
+    for (std::uint32_t v :
+         {crc, static_cast<std::uint32_t>(body.size()), static_cast<std::uint32_t>(e.data.size())})
+      u32(cd, v);
+    for (unsigned v : {static_cast<unsigned>(e.name.size()), 0u, 0u, 0u, 0u}) u16(cd, v);
+    u32(cd, 0);
+    u32(cd, offset);
+    cd += e.name;
+  }
+  const auto cd_at = static_cast<std::uint32_t>(out.size());
+  out += cd;
+  u32(out, 0x06054b50);
+  for (unsigned v :
+       {0u, 0u, static_cast<unsigned>(entries.size()), static_cast<unsigned>(entries.size())})
+    u16(out, v);
+  u32(out, static_cast<std::uint32_t>(cd.size()));
+  u32(out, cd_at);
+  u16(out, 0);
+  std::ofstream(path, std::ios::binary) << out;
 }
 }  // namespace
 
@@ -138,6 +207,79 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
     fs::copy_file(tmp(f), folder / f, fs::copy_options::overwrite_existing);
   ASSERT_EQ(runCli("fuse " + folder.string() + " --time-unit ns -o " + out.string()).code, 0);
   EXPECT_EQ(readText(out), readText(multi));
+}
+
+// The three files as phone apps export them: one .zip, the files in a folder inside it, with
+// other files beside them. Written here to the format's specification, and by Python's zipfile
+// when Debian's python3 is there.
+TEST(SensorFiles, AZipOfTheFilesFusesAsTheFiles) {
+  std::string g = "t,x,y,z\n", a = g, m = g;
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.005 * k, w = 0.5 * std::sin(t);
+    g += std::to_string(t) + ",0.01," + std::to_string(w) + ",0.02\n";
+    if (k % 2 == 0) a += std::to_string(t) + ",0.1,0.2,9.8\n";
+    if (k % 4 == 0) m += std::to_string(t) + ",20,3," + std::to_string(40 + w) + "\n";
+  }
+  std::ofstream(tmp("g.csv")) << g;
+  std::ofstream(tmp("a.csv")) << a;
+  std::ofstream(tmp("m.csv")) << m;
+  const fs::path files = tmp("zfiles.csv"), zip = tmp("rec.zip"), from_zip = tmp("zip.csv");
+  ASSERT_EQ(runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() +
+                   " --mag " + tmp("m.csv").string() + " -o " + files.string())
+                .code,
+            0);
+  const std::string in = "Recording 2026-12-25/";
+  writeZip(zip, {{in, "", false},
+                 {in + "Gyroscope.csv", g, true},
+                 {in + "Accelerometer.csv", a, false},
+                 {in + "Magnetometer.csv", m, true},
+                 {in + "Metadata.csv", "version,1\n", true}});
+  Result r = runCli("fuse " + zip.string() + " -o " + from_zip.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("rec.zip:Recording 2026-12-25/Gyroscope.csv: 400 samples at 200 Hz"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(readText(from_zip), readText(files));
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    EXPECT_EQ(e.path().filename().string().rfind("azimuth-zip-", 0), std::string::npos)
+        << "the members' temporary directory is removed: " << e.path();
+  if (fs::exists("/usr/bin/python3")) {
+    const fs::path py = tmp("py.zip");
+    const std::string script =
+        "import zipfile\nwith zipfile.ZipFile('" + py.string() +
+        "', 'w', zipfile.ZIP_DEFLATED) as z:\n    for n, f in (('Gyroscope.csv', '" +
+        tmp("g.csv").string() + "'), ('Accelerometer.csv', '" + tmp("a.csv").string() +
+        "'), ('Magnetometer.csv', '" + tmp("m.csv").string() +
+        "')):\n        z.write(f, 'phone/' + n)\n";
+    std::ofstream(tmp("mkzip.py")) << script;
+    ASSERT_EQ(std::system(("/usr/bin/python3 " + tmp("mkzip.py").string()).c_str()), 0);
+    r = runCli("fuse " + py.string() + " -o " + tmp("py.csv").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(readText(tmp("py.csv")), readText(files)) << "a zip written by Python's zipfile";
+  }
+  // What is wrong with an archive is said, naming it and the member.
+  writeZip(tmp("nogyro.zip"), {{"Accelerometer.csv", a, true}, {"notes.txt", "x", false}});
+  r = runCli("fuse " + tmp("nogyro.zip").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("is a zip archive without Gyroscope.csv and Accelerometer.csv (or "
+                       "gyro.csv, acc.csv; Magnetometer.csv optional); it holds: "
+                       "Accelerometer.csv, notes.txt"),
+            std::string::npos)
+      << r.out;
+  writeZip(tmp("crc.zip"), {{"gyr.csv", g, true}, {"acc.csv", a, true}}, 0, "acc.csv");
+  r = runCli("fuse " + tmp("crc.zip").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("crc.zip: acc.csv: CRC-32 mismatch (corrupt)"), std::string::npos) << r.out;
+  writeZip(tmp("locked.zip"), {{"gyr.csv", g, true}, {"acc.csv", a, true}}, 1);
+  r = runCli("fuse " + tmp("locked.zip").string() + " -o " + tmp("x.csv").string());
+  EXPECT_NE(r.out.find("locked.zip: gyr.csv is encrypted"), std::string::npos) << r.out;
+  const std::string whole = readText(zip);
+  std::ofstream(tmp("cut.zip"), std::ios::binary) << whole.substr(0, whole.size() / 2);
+  r = runCli("fuse " + tmp("cut.zip").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("cut.zip: not a zip archive (no end of central directory record)"),
+            std::string::npos)
+      << r.out;
 }
 
 // One file, one sensor per line (t, sensor, x, y, z; lines of other sensors among them): fuse

@@ -39,6 +39,10 @@ void abandonOutput(const OutputPlan& plan);
 /// SIGINT, SIGTERM and SIGHUP remove the temporaries of the outputs not finished, then end the
 /// process as the signal would (batch commands: an interrupted run leaves nothing behind).
 void installTemporaryCleanup();
+/// A temporary file or directory of the run's own (a zip's members), removed by that handler
+/// too (its files first, then the directories). At most 16 at once.
+void registerTemporary(const std::string& path);
+void unregisterTemporary(const std::string& path);
 
 /// Writes `text` to `path` atomically (see above). Throws std::runtime_error naming the file.
 void writeFileAtomic(const std::string& path, const std::string& text);

@@ -141,7 +141,7 @@ azimuth_host_library(io SOURCES src/io/csv.cpp src/io/imu_csv.cpp src/io/output.
   PUBLIC azimuth_core PRIVATE ZLIB::ZLIB)
 # azimuth::run — filters chosen by name at run time, and streaming a recording through one.
 azimuth_host_library(run SOURCES src/run/any_filter.cpp src/run/fuse.cpp src/run/offline.cpp src/run/unit_check.cpp
-  src/run/sensor_files.cpp
+  src/run/sensor_files.cpp src/run/recording.cpp
   PUBLIC azimuth_core azimuth_io)
 # azimuth::sim — simulator of the sensors and the 3-D rotation platform.
 azimuth_host_library(sim SOURCES src/sim/simulator.cpp src/sim/zoo.cpp PUBLIC azimuth_core azimuth_io)

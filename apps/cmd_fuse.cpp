@@ -12,10 +12,9 @@
 
 #include "azimuth/calib/calibration_file.hpp"
 #include "azimuth/io/axes.hpp"
-#include "azimuth/io/output.hpp"
 #include "azimuth/io/units.hpp"
-#include "azimuth/io/zip.hpp"
 #include "azimuth/run/fuse.hpp"
+#include "azimuth/run/recording.hpp"
 #include "azimuth/run/sensor_files.hpp"
 #include "cli_common.hpp"
 #include "fuse_args.hpp"
@@ -190,127 +189,36 @@ int noOrientationError(const char* what, long lines, long rows, long not_initial
   return 1;
 }
 
-/// Which sensor a file of a recording holds, by its name: Gyroscope.csv, Accelerometer.csv,
-/// Magnetometer.csv (or gyro, gyr; acc, accel; mag, magnetic_field; .csv or .csv.gz, any case):
-/// 0, 1, 2; -1 for another file.
-int sensorOfFile(const std::string& name) {
-  std::string stem = name;
-  for (char& c : stem) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  static const std::vector<std::string> kinds[] = {{"gyroscope", "gyro", "gyr"},
-                                                   {"accelerometer", "accel", "acc"},
-                                                   {"magnetometer", "magnetic_field", "mag"}};
-  for (const char* ext : {".csv.gz", ".csv"}) {
-    const std::size_t n = std::strlen(ext);
-    if (stem.size() <= n || stem.compare(stem.size() - n, std::string::npos, ext) != 0) continue;
-    stem.resize(stem.size() - n);
-    for (int k = 0; k < 3; ++k)
-      if (std::find(kinds[k].begin(), kinds[k].end(), stem) != kinds[k].end()) return k;
-    return -1;
+/// A folder or a zip as INPUT: its files as --gyr, --acc, --mag (a zip's extracted into a
+/// scratch directory of this run), the layout said; other arguments as given.
+FuseArgs recordingArgs(const FuseArgs& given, PreparedFuse& pf,
+                       std::unique_ptr<azimuth::run::ScratchDir>& scratch,
+                       azimuth::run::RecordingFiles& rec) {
+  namespace run = azimuth::run;
+  FuseArgs a = given;
+  if (given.input.empty() ||
+      !(std::filesystem::is_directory(given.input) || run::isZipRecording(given.input)))
+    return a;
+  if (run::isZipRecording(given.input)) scratch = std::make_unique<run::ScratchDir>("zip");
+  rec = run::recordingFiles(given.input, scratch.get());
+  a.input.clear();
+  a.gyr_file = rec.gyr;
+  a.acc_file = rec.acc;
+  a.mag_file = rec.mag;
+  if (!rec.layout.empty()) std::fprintf(stderr, "fuse: %s\n", rec.layout.c_str());
+  if (rec.time_ns && pf.opt.input.units.time == azimuth::io::TimeUnit::kS) {
+    pf.opt.input.units.time = azimuth::io::TimeUnit::kNs;
+    std::fprintf(stderr, "fuse: time in ns, as Sensor Logger writes it\n");
   }
-  return -1;
+  return a;
 }
-
-/// The files of a recording (`names`: a folder's entries or a zip's members, `paths` where each
-/// is) become --gyr, --acc, --mag; two for one sensor, or no gyro or accelerometer, is refused
-/// with the listing.
-FuseArgs sensorFiles(const FuseArgs& a, const std::vector<std::string>& names,
-                     const std::vector<std::string>& paths, const char* what) {
-  FuseArgs out = a;
-  out.input.clear();
-  std::string* file[] = {&out.gyr_file, &out.acc_file, &out.mag_file};
-  std::string seen;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (i < 12) seen += (seen.empty() ? "" : ", ") + names[i];
-    const std::size_t slash = names[i].rfind('/');
-    const int k = sensorOfFile(slash == std::string::npos ? names[i] : names[i].substr(slash + 1));
-    if (k < 0) continue;
-    if (!file[k]->empty())
-      throw std::invalid_argument(
-          "fuse: " + a.input + " has two files for one sensor: " + *file[k] + " and " + paths[i]);
-    *file[k] = paths[i];
-  }
-  if (out.gyr_file.empty() || out.acc_file.empty())
-    throw std::invalid_argument(
-        "fuse: " + a.input + " is a " + what +
-        " without Gyroscope.csv and Accelerometer.csv (or gyro.csv, acc.csv; Magnetometer.csv "
-        "optional); it holds: " +
-        (seen.empty() ? std::string("nothing") : seen) +
-        (names.size() > 12 ? " and " + std::to_string(names.size() - 12) + " more" : ""));
-  return out;
-}
-
-FuseArgs sensorFolder(const FuseArgs& a) {
-  std::vector<std::string> names, paths;
-  for (const auto& e : std::filesystem::directory_iterator(a.input)) {
-    names.push_back(e.path().filename().string());
-    paths.push_back(e.path().string());
-  }
-  return sensorFiles(a, names, paths, "folder");
-}
-
-bool isZipInput(const std::string& input) {
-  std::error_code ec;
-  return !input.empty() && input != "-" && std::filesystem::is_regular_file(input, ec) &&
-         azimuth::io::looksLikeZip(input);
-}
-
-/// A zip of one file per sensor (as phone apps export a recording): its sensor members, found
-/// at any depth by the folder's names, extracted to a temporary directory of this run (removed
-/// at the end, and on Ctrl-C), then read as the files. `dir` receives the directory.
-FuseArgs sensorZip(const FuseArgs& a, std::string& dir, std::map<std::string, std::string>& shown) {
-  namespace fs = std::filesystem;
-  const auto members = azimuth::io::zipMembers(a.input);
-  std::vector<std::string> names, paths;
-  for (const auto& m : members) {
-    if (m.directory()) continue;
-    names.push_back(m.name);
-    paths.push_back(a.input + ":" + m.name);
-  }
-  FuseArgs out = sensorFiles(a, names, paths, "zip archive");
-  dir = (fs::temp_directory_path() / ("azimuth-zip-" + std::to_string(::getpid()) + "-" +
-                                      fs::path(a.input).filename().string()))
-            .string();
-  fs::create_directories(dir);
-  azimuth::io::registerTemporary(dir);
-  for (std::string* f : {&out.gyr_file, &out.acc_file, &out.mag_file}) {
-    if (f->empty()) continue;
-    const std::string member = f->substr(a.input.size() + 1);
-    const auto m = std::find_if(members.begin(), members.end(),
-                                [&](const auto& z) { return z.name == member; });
-    const std::size_t slash = member.rfind('/');
-    const std::string to =
-        dir + "/" + (slash == std::string::npos ? member : member.substr(slash + 1));
-    azimuth::io::registerTemporary(to);
-    azimuth::io::extractZipMember(a.input, *m, to);
-    shown[to] = *f;  // ARCHIVE:MEMBER, as the user knows it
-    *f = to;
-  }
-  return out;
-}
-
-/// Removes the zip's temporary directory at the end of the run; `shown` names each extracted
-/// file as ARCHIVE:MEMBER.
-struct ZipTemporary {
-  std::string dir;
-  std::map<std::string, std::string> shown;
-  ~ZipTemporary() {
-    if (dir.empty()) return;
-    std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
-      azimuth::io::unregisterTemporary(e.path().string());
-    azimuth::io::unregisterTemporary(dir);
-    std::filesystem::remove_all(dir, ec);
-  }
-};
 
 /// fuse --gyr G.csv --acc A.csv [--mag M.csv]: the files merged by time (run/sensor_files.hpp).
 azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& pf) {
   namespace run = azimuth::run;
-  const bool folder = !given.input.empty() && std::filesystem::is_directory(given.input);
-  ZipTemporary zip;
-  const FuseArgs a = folder                    ? sensorFolder(given)
-                     : isZipInput(given.input) ? sensorZip(given, zip.dir, zip.shown)
-                                               : given;
+  std::unique_ptr<azimuth::run::ScratchDir> scratch;
+  azimuth::run::RecordingFiles rec;
+  const FuseArgs a = recordingArgs(given, pf, scratch, rec);
   if (!a.input.empty())
     throw std::invalid_argument(
         "fuse: give INPUT (one table) or --gyr/--acc/--mag (one file per "
@@ -327,13 +235,23 @@ azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& p
   };
   run::SensorSeries g = run::readSensorFile(a.gyr_file, "gyr", units, columnsOf("gyr"));
   run::SensorSeries acc = run::readSensorFile(a.acc_file, "acc", units, columnsOf("acc"));
+  if (!rec.gravity.empty()) {  // Sensor Logger: the acceleration without gravity, and gravity
+    long left_out = 0;
+    acc = run::addGravity(acc, run::readSensorFile(rec.gravity, "acc", units, columnsOf("acc")),
+                          rec.acc_sign, left_out);
+    if (left_out > 0)
+      std::fprintf(stderr,
+                   "fuse: warning: %ld accelerometer samples had no gravity sample at their "
+                   "time and were left out\n",
+                   left_out);
+  }
   run::SensorSeries mag;
   const bool has_mag = !a.mag_file.empty();
   if (has_mag) mag = run::readSensorFile(a.mag_file, "mag", units, columnsOf("mag"));
   std::vector<run::SensorSeries*> all = {&g, &acc};
   if (has_mag) all.push_back(&mag);
   for (auto* s : all)
-    if (const auto n = zip.shown.find(s->path); n != zip.shown.end()) s->path = n->second;
+    if (const auto n = rec.shown.find(s->path); n != rec.shown.end()) s->path = n->second;
   // Integer stamps take a clock offset as a whole number of their units, exactly.
   azimuth::run::FuseOptions opt = pf.opt;
   const double unit_s = azimuth::io::toSi(units.time);
@@ -395,7 +313,7 @@ int runFuse(const FuseArgs& given) {
   const std::string& north = pf.north;
   const bool per_sensor = !a.gyr_file.empty() || !a.acc_file.empty() || !a.mag_file.empty() ||
                           (!a.input.empty() && std::filesystem::is_directory(a.input)) ||
-                          isZipInput(a.input);
+                          azimuth::run::isZipRecording(a.input);
   const auto sum = per_sensor ? fuseSensorFiles(a, pf)
                               : azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
   std::fprintf(stderr,

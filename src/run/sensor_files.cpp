@@ -29,6 +29,10 @@ int valueColumn(const std::vector<std::string>& header, const std::string& kind,
     const std::string h = lower(header[i]);
     if (h.size() > 2 && h[0] == a && (h[1] == ' ' || h[1] == '(')) return static_cast<int>(i);
   }
+  // phyphox: "Gyroscope x (rad/s)", "Acceleration x (m/s^2)", "Magnetic field x (µT)".
+  const std::string word = std::string(" ") + a + " (";
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (lower(header[i]).find(word) != std::string::npos) return static_cast<int>(i);
   return -1;
 }
 
@@ -109,6 +113,35 @@ SensorSeries readSensorFile(const std::string& path, const std::string& kind,
   }
   if (s.stamp.empty()) throw io::InputError(path, csv.lineNumber(), "", "no data rows");
   return s;
+}
+
+SensorSeries addGravity(const SensorSeries& user, const SensorSeries& gravity, double sign,
+                        long& left_out) {
+  SensorSeries out = user;
+  out.stamp.clear();
+  out.stamp_int.clear();
+  out.v.clear();
+  out.columns = user.columns + " + gravity (" + gravity.columns + ")";
+  const double half = 0.5 * medianPeriod(gravity.stamp);
+  left_out = 0;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < user.stamp.size(); ++i) {
+    const double t = user.stamp[i];
+    while (j + 1 < gravity.stamp.size() &&
+           std::abs(gravity.stamp[j + 1] - t) <= std::abs(gravity.stamp[j] - t))
+      ++j;
+    if (gravity.stamp.empty() || std::abs(gravity.stamp[j] - t) > half) {
+      ++left_out;
+      continue;
+    }
+    out.stamp.push_back(t);
+    out.stamp_int.push_back(user.stamp_int[i]);
+    out.v.push_back(sign * (user.v[i] + gravity.v[j]));
+  }
+  if (out.stamp.empty())
+    throw std::invalid_argument(user.path + " and " + gravity.path +
+                                ": no sample of the one has a sample of the other at its time");
+  return out;
 }
 
 double medianPeriod(const std::vector<double>& t) {

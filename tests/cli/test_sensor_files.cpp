@@ -21,6 +21,27 @@ std::vector<std::vector<std::string>> rows(const fs::path& p) {
   for (const auto& l : lines(readText(p))) out.push_back(csvFields(l));
   return out;
 }
+/// The angle [deg] between the quaternions (fields 1-4) of two output rows, well conditioned
+/// near 0 (2 atan2(|a - b|, |a + b|), b's sign taken to match a's): 9-digit quaternions of the
+/// same rotation give 1e-7 deg, where 2 acos(|a . b|) gives 0.006 deg.
+double angleDeg(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  double qa[4], qb[4], na = 0, nb = 0, dot = 0;
+  for (int i = 0; i < 4; ++i) {
+    qa[i] = std::strtod(a[static_cast<std::size_t>(i + 1)].c_str(), nullptr);
+    qb[i] = std::strtod(b[static_cast<std::size_t>(i + 1)].c_str(), nullptr);
+    na += qa[i] * qa[i];
+    nb += qb[i] * qb[i];
+  }
+  for (int i = 0; i < 4; ++i) dot += qa[i] * qb[i];
+  const double sign = dot < 0 ? -1 : 1;
+  double minus = 0, plus = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double u = qa[i] / std::sqrt(na), v = sign * qb[i] / std::sqrt(nb);
+    minus += (u - v) * (u - v);
+    plus += (u + v) * (u + v);
+  }
+  return 2 * std::atan2(std::sqrt(minus), std::sqrt(plus)) * 180 / M_PI;
+}
 int col(const std::vector<std::string>& header, const std::string& name) {
   return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
 }
@@ -185,14 +206,7 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
     // The stamps: the integer nanoseconds less the first, exactly the one table's seconds.
     EXPECT_NEAR(std::strtod(y[k][0].c_str(), nullptr), std::strtod(x[k][0].c_str(), nullptr), 1e-9);
     if (std::strtod(x[k][0].c_str(), nullptr) < 3) continue;
-    const auto q = [](const std::vector<std::string>& f) {
-      return azimuth::Quaternion<double>(
-          std::strtod(f[1].c_str(), nullptr), std::strtod(f[2].c_str(), nullptr),
-          std::strtod(f[3].c_str(), nullptr), std::strtod(f[4].c_str(), nullptr));
-    };
-    const auto qa = q(x[k]), qb = q(y[k]);
-    const double dot = std::abs(qa.w * qb.w + qa.x * qb.x + qa.y * qb.y + qa.z * qb.z);
-    const double e = 2 * std::acos(std::min(1.0, dot)) * 180 / M_PI;
+    const double e = angleDeg(x[k], y[k]);
     worst = std::max(worst, e);
     sum2 += e * e;
     ++n;
@@ -445,4 +459,184 @@ TEST(SensorFiles, WhatIsMissingOrMixedUpIsSaid) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("it holds: notes.txt"), std::string::npos) << r.out;
+}
+
+namespace {
+/// A simulated motion as phone apps log it: for each row, the stamp (epoch ns), the gyro, the
+/// specific force f (what an accelerometer reads), a low-passed f as the OS's gravity estimate
+/// g, and the magnetometer, as text with all their digits.
+struct PhoneRow {
+  std::int64_t ns;
+  std::string t_s;
+  azimuth::Vec3<double> gyr, f, g, mag;
+};
+std::vector<PhoneRow> phoneRows() {
+  const auto rec = simulated("--duration 20 --seed 6");
+  const auto& h = rec[0];
+  const auto v = [&](const std::vector<std::string>& r, const std::string& p) {
+    const auto at = [&](const char* a) {
+      return std::strtod(r[static_cast<std::size_t>(col(h, p + a))].c_str(), nullptr);
+    };
+    return azimuth::Vec3<double>(at("_x"), at("_y"), at("_z"));
+  };
+  std::vector<PhoneRow> out;
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    PhoneRow p;
+    p.t_s = r[static_cast<std::size_t>(col(h, "t_s"))];
+    p.ns = 1735689600000000000 + std::llround(std::strtod(p.t_s.c_str(), nullptr) * 1e9);
+    p.gyr = v(r, "gyr");
+    p.f = v(r, "acc");
+    p.mag = v(r, "mag");
+    p.g = out.empty() ? p.f : out.back().g + 0.05 * (p.f - out.back().g);
+    out.push_back(p);
+  }
+  return out;
+}
+std::string num(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+/// Sensor Logger's layout: time (epoch ns), seconds_elapsed, then z, y, x.
+std::string sensorLoggerCsv(const std::vector<PhoneRow>& rows,
+                            const std::function<azimuth::Vec3<double>(const PhoneRow&)>& value) {
+  std::string s = "time,seconds_elapsed,z,y,x\n";
+  for (const auto& r : rows) {
+    const auto x = value(r);
+    s += std::to_string(r.ns) + "," + r.t_s + "," + num(x.z()) + "," + num(x.y()) + "," +
+         num(x.x()) + "\n";
+  }
+  return s;
+}
+std::string metadataCsv(const char* platform, bool standardised) {
+  return std::string(
+             "version,device name,recording epoch time,recording time,recording timezone,"
+             "platform,appVersion,device id,sensors,sampleRateMs,standardisation\n3,Phone,"
+             "1735689600000,2025-01-01_00-00-00,UTC,") +
+         platform + ",1.40,id,Accelerometer|Gravity|Gyroscope|Magnetometer,10|10|10|10," +
+         (standardised ? "true" : "false") + "\n";
+}
+/// The largest angle between the quaternions of two fuse outputs [deg].
+double largestAngleDeg(const fs::path& a, const fs::path& b) {
+  const auto x = rows(a), y = rows(b);
+  if (x.size() != y.size()) return 180;
+  double worst = 0;
+  for (std::size_t k = 1; k < x.size(); ++k) worst = std::max(worst, angleDeg(x[k], y[k]));
+  return worst;
+}
+
+/// The motion as plain files (time in epoch ns, x, y, z), fused: the reference.
+fs::path plainReference(const std::vector<PhoneRow>& rows_) {
+  std::string g = "time,x,y,z\n", a = g, m = g;
+  for (const auto& r : rows_) {
+    const auto line = [&](const azimuth::Vec3<double>& x) {
+      return std::to_string(r.ns) + "," + num(x.x()) + "," + num(x.y()) + "," + num(x.z()) + "\n";
+    };
+    g += line(r.gyr);
+    a += line(r.f);
+    m += line(r.mag);
+  }
+  std::ofstream(tmp("g.csv")) << g;
+  std::ofstream(tmp("a.csv")) << a;
+  std::ofstream(tmp("m.csv")) << m;
+  const fs::path plain = tmp("plain.csv");
+  const Result r =
+      runCli("fuse --gyr " + tmp("g.csv").string() + " --acc " + tmp("a.csv").string() + " --mag " +
+             tmp("m.csv").string() + " --time-unit ns -o " + plain.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  return plain;
+}
+}  // namespace
+
+// Issue 27.1: the layouts of the common phone apps, written to their published formats; each
+// fuses as the motion's plain files do. Sensor Logger (github.com/tszheichoi/awesome-sensor-logger
+// UNITS.md, COORDINATES.md): Accelerometer.csv is the acceleration WITHOUT gravity; on Android
+// TotalAcceleration.csv is the reading, on iOS it is Accelerometer + Gravity with the sign of all
+// three axes flipped (unless "Standardise Units & Frames"), as Metadata.csv says.
+TEST(SensorFiles, SensorLoggerLayoutsAsPublishedFuseAsThePlainFiles) {
+  const auto rows_ = phoneRows();
+  const fs::path plain = plainReference(rows_);
+  const auto gyr = sensorLoggerCsv(rows_, [](const PhoneRow& r) { return r.gyr; });
+  const auto mag = sensorLoggerCsv(rows_, [](const PhoneRow& r) { return r.mag; });
+  // Android, as a zip: TotalAcceleration.csv is the reading; Accelerometer.csv is not used.
+  writeZip(
+      tmp("android.zip"),
+      {{"Gyroscope.csv", gyr},
+       {"Magnetometer.csv", mag},
+       {"Accelerometer.csv",
+        sensorLoggerCsv(rows_, [](const PhoneRow& r) { return azimuth::Vec3<double>(r.f - r.g); })},
+       {"TotalAcceleration.csv", sensorLoggerCsv(rows_, [](const PhoneRow& r) { return r.f; })},
+       {"Gravity.csv", sensorLoggerCsv(rows_, [](const PhoneRow& r) { return r.g; })},
+       {"Metadata.csv", metadataCsv("android", false)}});
+  Result r = runCli("fuse " + tmp("android.zip").string() + " -o " + tmp("android.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("Sensor Logger (android): TotalAcceleration.csv is the accelerometer"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(readText(tmp("android.csv")), readText(plain));
+  // iOS, as a folder: Accelerometer + Gravity, negated; and with the units standardised.
+  for (const bool standardised : {false, true}) {
+    const double s = standardised ? 1 : -1;
+    const fs::path dir = tmp(standardised ? "ios_std" : "ios");
+    fs::create_directories(dir);
+    std::ofstream(dir / "Gyroscope.csv") << gyr;
+    std::ofstream(dir / "Magnetometer.csv") << mag;
+    std::ofstream(dir / "Accelerometer.csv") << sensorLoggerCsv(
+        rows_, [s](const PhoneRow& p) { return azimuth::Vec3<double>(s * (p.f - p.g)); });
+    std::ofstream(dir / "Gravity.csv") << sensorLoggerCsv(
+        rows_, [s](const PhoneRow& p) { return azimuth::Vec3<double>(s * p.g); });
+    std::ofstream(dir / "Metadata.csv") << metadataCsv("ios", standardised);
+    const fs::path out = dir / "out.csv";
+    r = runCli("fuse " + dir.string() + " -o " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("the accelerometer is Accelerometer.csv + Gravity.csv"), std::string::npos)
+        << r.out;
+    EXPECT_EQ(r.out.find("negated") != std::string::npos, !standardised) << r.out;
+    EXPECT_LT(largestAngleDeg(out, plain), 1e-6) << "deg, standardised " << standardised;
+  }
+  // Without gravity the acceleration is no accelerometer reading: refused, saying why.
+  writeZip(tmp("nogravity.zip"), {{"Gyroscope.csv", gyr},
+                                  {"Accelerometer.csv", gyr},
+                                  {"Metadata.csv", metadataCsv("ios", false)}});
+  r = runCli("fuse " + tmp("nogravity.zip").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("Accelerometer.csv is the acceleration without gravity, and with neither "
+                       "TotalAcceleration.csv nor Gravity.csv"),
+            std::string::npos)
+      << r.out;
+}
+
+// phyphox (its experiments' export sets): "Time (s)", "Gyroscope x (rad/s)", "Acceleration x
+// (m/s^2)", "Magnetic Field x (µT)", ';' between quoted fields, seconds from the start.
+TEST(SensorFiles, PhyphoxLayoutsAsPublishedFuseAsThePlainFiles) {
+  const auto rows_ = phoneRows();
+  const fs::path plain = plainReference(rows_);
+  const auto phyphox = [&](const char* name, const char* what, const char* unit, auto value) {
+    std::string t = std::string("\"Time (s)\"");
+    for (const char* ax : {"x", "y", "z"})
+      t += std::string(";\"") + what + " " + ax + " (" + unit + ")\"";
+    t += std::string(";\"Absolute (") + unit + ")\"\n";
+    for (const auto& p : rows_) {
+      const auto x = value(p);
+      t += p.t_s + ";" + num(x.x()) + ";" + num(x.y()) + ";" + num(x.z()) + ";" + num(x.norm()) +
+           "\n";
+    }
+    std::ofstream(tmp(name)) << t;
+    return tmp(name).string();
+  };
+  const std::string pg =
+      phyphox("Gyroscope.csv", "Gyroscope", "rad/s", [](const PhoneRow& p) { return p.gyr; });
+  const std::string pa =
+      phyphox("Accelerometer.csv", "Acceleration", "m/s^2", [](const PhoneRow& p) { return p.f; });
+  const std::string pm =
+      phyphox("Magnetometer.csv", "Magnetic Field", "µT", [](const PhoneRow& p) { return p.mag; });
+  const Result r = runCli("fuse --gyr " + pg + " --acc " + pa + " --mag " + pm + " -o " +
+                          tmp("phyphox.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("(Time (s), Gyroscope x (rad/s), Gyroscope y (rad/s), Gyroscope z "
+                       "(rad/s))"),
+            std::string::npos)
+      << r.out;
+  EXPECT_LT(largestAngleDeg(tmp("phyphox.csv"), plain), 1e-6) << "deg";
 }

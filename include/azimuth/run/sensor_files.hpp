@@ -29,12 +29,20 @@ struct SensorSeries {
 };
 
 /// Reads `path` for sensor `kind`: the time column (t_s, t, time, timestamp, time_ns, ...: the
-/// first found) and the values (kind_x.. (gyr_x), x, y, z, or headers that begin with "x (",
-/// case-insensitive), converted to SI by `units`; `columns` ("T,X,Y,Z" header names, from
-/// --columns gyr:T,X,Y,Z) overrides
-/// the search. Throws io::InputError for a missing column or a bad number.
+/// first found) and the values (kind_x.. (gyr_x), x, y, z, headers that begin with "x (", or
+/// phyphox's "Gyroscope x (rad/s)"; case-insensitive), converted to SI by `units`; `columns`
+/// ("T,X,Y,Z" header names, from --columns gyr:T,X,Y,Z) overrides the search. Throws
+/// io::InputError for a missing column or a bad number.
 SensorSeries readSensorFile(const std::string& path, const std::string& kind,
                             const io::InputUnits& units, const std::string& columns = "");
+
+/// The accelerometer's reading (the specific force) from an acceleration without gravity and
+/// the gravity vector logged apart (as Sensor Logger logs them on iOS): sign * (user + gravity)
+/// at each of `user`'s samples, with the gravity sample of the nearest stamp (sign -1 for iOS's
+/// inertial-force convention). A user sample with no gravity sample within half the gravity's
+/// period is left out, and counted in `left_out`. Throws std::invalid_argument when none pairs.
+SensorSeries addGravity(const SensorSeries& user, const SensorSeries& gravity, double sign,
+                        long& left_out);
 
 /// The median interval of time stamps `t` [s]; 0 for fewer than two.
 double medianPeriod(const std::vector<double>& t);

@@ -135,13 +135,18 @@ int ImuCsvReader::nextLine(ImuSample& s) {
                      "time stamp missing or not finite");
   const bool rewound = s.t >= rewind_to_;
   rewind_to_ = 1e300;
-  if (t_ >= 0 && !first_ && s.t < last_t_ && !rewound)
-    throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
-                     "time goes backwards (" + std::to_string(s.t) + " s after " +
-                         std::to_string(last_t_) + " s)");
+  if (mixed_) {  // one sensor per line: each sensor's own stamps in order, not all lines'
+    if (!readMixed(s)) return 2;
+    double& last = last_by_sensor_[s.sensor == 'g' ? 0 : s.sensor == 'a' ? 1 : 2];
+    if (t_ >= 0 && !first_ && s.t < last && !rewound) backwards(s, last);
+    if (first_) last_by_sensor_[0] = last_by_sensor_[1] = last_by_sensor_[2] = -1e300;
+    first_ = false;
+    last = s.t;
+    return 1;
+  }
+  if (t_ >= 0 && !first_ && s.t < last_t_ && !rewound) backwards(s, last_t_);
   first_ = false;
   last_t_ = s.t;
-  if (mixed_) return readMixed(s) ? 1 : 2;
   for (int i = 0; i < 3; ++i) {
     s.gyr_b(i) = csv_.number(gyr_[static_cast<size_t>(i)]) * gyr_scale_;
     s.acc_b(i) = csv_.number(acc_[static_cast<size_t>(i)]) * acc_scale_;
@@ -165,6 +170,13 @@ int ImuCsvReader::nextLine(ImuSample& s) {
     s.movement = 1;
   }
   return 1;
+}
+
+void ImuCsvReader::backwards(const ImuSample& s, double last) const {
+  throw InputError(csv_.path(), s.line, csv_.header()[static_cast<size_t>(t_)],
+                   "time goes backwards (" + std::to_string(s.t) + " s after " +
+                       std::to_string(last) + " s" +
+                       (mixed_ ? std::string(" of the same sensor)") : std::string(")")));
 }
 
 bool ImuCsvReader::readMixed(ImuSample& s) {

@@ -640,3 +640,54 @@ TEST(SensorFiles, PhyphoxLayoutsAsPublishedFuseAsThePlainFiles) {
       << r.out;
   EXPECT_LT(largestAngleDeg(tmp("phyphox.csv"), plain), 1e-6) << "deg";
 }
+
+// Lines of one sensor per line, out of time order across sensors as devices deliver them in
+// batches (each sensor's own lines in order): before, "time goes backwards" for each; now fuse
+// merges them by time as if they had come in order, and stream, which cannot wait, carries a
+// late sample by the gyro from its own stamp into the next row. A sensor's own stamp going back
+// is still refused, naming the sensor.
+TEST(SensorFiles, MixedLinesOutOfOrderAcrossSensorsAreMergedByTime) {
+  const auto rec = simulated("--duration 10 --seed 9");
+  std::string ordered = "t,sensor,x,y,z\n", batched = ordered, held;
+  int in_batch = 0;
+  writeSensorFiles(
+      rec, [&](std::size_t, const std::string& t, const char* sensor, const std::string& v) {
+        const std::string line = t + "," + sensor + "," + v + "\n";
+        ordered += line;
+        if (std::string(sensor) == "gyr") {
+          batched += line;
+          return;
+        }
+        held += line;  // the accelerometer's and magnetometer's lines, 8 at a time, late
+        if (++in_batch == 8) {
+          batched += held;
+          held.clear();
+          in_batch = 0;
+        }
+      });
+  batched += held;
+  std::ofstream(tmp("ordered.csv")) << ordered;
+  std::ofstream(tmp("batched.csv")) << batched;
+  ASSERT_EQ(runCli("fuse " + tmp("ordered.csv").string() + " -o " + tmp("o.csv").string()).code, 0);
+  Result r = runCli("fuse " + tmp("batched.csv").string() + " -o " + tmp("b.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(readText(tmp("b.csv")), readText(tmp("o.csv")));
+  r = runCli("stream - -o " + tmp("s.csv").string() + " < " + tmp("batched.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(" 0 malformed"), std::string::npos) << r.out;
+  const auto x = rows(tmp("o.csv")), y = rows(tmp("s.csv"));
+  ASSERT_EQ(x.size(), y.size());
+  double worst = 0;
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (std::strtod(x[k][0].c_str(), nullptr) >= 3) worst = std::max(worst, angleDeg(x[k], y[k]));
+  std::printf("stream on lines up to 8 samples late: %.3f deg at most from fuse after 3 s\n",
+              worst);
+  EXPECT_LT(worst, 0.5);
+  std::ofstream(tmp("back.csv")) << "t,sensor,x,y,z\n0,gyr,0,0,0\n0,acc,0,0,9.8\n0.02,gyr,0,0,0\n"
+                                    "0.01,gyr,0,0,0\n";
+  r = runCli("fuse " + tmp("back.csv").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("time goes backwards (0.010000 s after 0.020000 s of the same sensor)"),
+            std::string::npos)
+      << r.out;
+}

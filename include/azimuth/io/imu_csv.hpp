@@ -87,6 +87,7 @@ class ImuCsvReader {
   void resolve();
   /// The current line of a mixed input into s; false for another sensor's line (skipped).
   bool readMixed(ImuSample& s);
+  [[noreturn]] void backwards(const ImuSample& s, double last) const;
   /// One line: 1 a sample, 2 a line skipped, 0 the end.
   int nextLine(ImuSample& s);
   ImuCsvOptions options_;
@@ -101,6 +102,7 @@ class ImuCsvReader {
   std::array<int, 3> xyz_{};
   long skipped_ = 0;
   double last_t_ = -1e300;
+  double last_by_sensor_[3] = {-1e300, -1e300, -1e300};  ///< one sensor per line: g, a, m
   double rewind_to_ = 1e300;  ///< allowRewindTo(): the earliest stamp the next line may have
   bool first_ = true;
   long rows_ = 0;

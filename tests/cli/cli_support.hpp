@@ -76,4 +76,18 @@ inline std::string readText(const fs::path& p) {
   return s.str();
 }
 
+/// Whether two texts (outputs of whole runs) are the same; if not, where they first differ. For
+/// EXPECT_TRUE: gtest's own diff of two large strings takes memory quadratic in their lines (a
+/// failing comparison of two 60 000-row outputs was killed for it).
+inline ::testing::AssertionResult sameText(const std::string& a, const std::string& b) {
+  if (a == b) return ::testing::AssertionSuccess();
+  const auto la = lines(a), lb = lines(b);
+  std::size_t i = 0;
+  while (i < la.size() && i < lb.size() && la[i] == lb[i]) ++i;
+  return ::testing::AssertionFailure()
+         << "the texts differ (" << la.size() << " and " << lb.size() << " lines); first at line "
+         << i + 1 << ":\n  " << (i < la.size() ? la[i] : "(end)") << "\n  "
+         << (i < lb.size() ? lb[i] : "(end)");
+}
+
 }  // namespace clitest

@@ -192,7 +192,7 @@ TEST(Axes, TheCalibrationFileCarriesTheMountingAndExportFoldsItIntoTheModels) {
       runCli("fuse " + in.string() + " --calibration " + cal.string() + " -o " + a.string()).code,
       0);
   ASSERT_EQ(runCli("fuse " + in.string() + " --mag-axes -z,y,x -o " + b.string()).code, 0);
-  EXPECT_EQ(readText(a), readText(b));
+  EXPECT_TRUE(sameText(readText(a), readText(b)));
   // The file and the options for one run: refused, not composed silently.
   r = runCli("fuse " + in.string() + " --calibration " + cal.string() + " --axes y,x,-z -o " +
              b.string());

@@ -150,12 +150,12 @@ TEST(FirstHour, AHeaderlessInputWithItsOwnNamesAndSemicolonsFusesInFuseAndStream
   ASSERT_EQ(ref.code, 0) << ref.out;
   const Result f = runCli("fuse " + body.string() + order + map + " -o " + b.string());
   ASSERT_EQ(f.code, 0) << f.out;
-  EXPECT_EQ(readText(a), readText(b));
+  EXPECT_TRUE(sameText(readText(a), readText(b)));
   const Result st = runCli("stream -" + order + map + " -o " + c.string() + " < " + body.string());
   ASSERT_EQ(st.code, 0) << st.out;
   EXPECT_NE(st.out.find("2000 rows fused in"), std::string::npos) << st.out;
   EXPECT_NE(st.out.find(" 0 malformed"), std::string::npos) << st.out;
-  EXPECT_EQ(readText(a), readText(c));
+  EXPECT_TRUE(sameText(readText(a), readText(c)));
   // Names it cannot place are named, with the flag.
   const Result unmapped =
       runCli("fuse " + body.string() + order + " --time-unit ms -o " + b.string());

@@ -44,16 +44,16 @@ TEST(Offline, FuseOfflineWritesTheFuseColumnsAndTheSmoothedSigmas) {
   // The same rows from --filter qkf-offline, from gzip and from standard input (with a note that
   // it is read whole first).
   ASSERT_EQ(runCli("fuse " + truth + " --filter qkf-offline -o " + tmp("f.csv").string()).code, 0);
-  EXPECT_EQ(readText(tmp("f.csv")), readText(tmp("off.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("f.csv")), readText(tmp("off.csv"))));
   ASSERT_EQ(runShell("gzip -c " + truth + " > " + tmp("m.csv.gz").string()).code, 0);
   ASSERT_EQ(
       runCli("fuse " + tmp("m.csv.gz").string() + " --offline -o " + tmp("g.csv").string()).code,
       0);
-  EXPECT_EQ(readText(tmp("g.csv")), readText(tmp("off.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("g.csv")), readText(tmp("off.csv"))));
   const auto in = runCli("fuse - --offline -o " + tmp("s.csv").string() + " < " + truth);
   ASSERT_EQ(in.code, 0) << in.out;
   EXPECT_NE(in.out.find("reading all of standard input"), std::string::npos) << in.out;
-  EXPECT_EQ(readText(tmp("s.csv")), readText(tmp("off.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("s.csv")), readText(tmp("off.csv"))));
   // Scored as a user scores it: the smoothed error below the online filter's.
   const auto ev = runCli("eval --data " + dir.string() + " --filter qkf --filter qkf-offline -o " +
                          tmp("eval").string());

@@ -52,7 +52,7 @@ TEST(Outputs, EveryGroupHasItsColumnsAndTheDefaultIsAsBefore) {
             "mag_disturbed,acc_disturbed,hard_iron_x,hard_iron_y,hard_iron_z");
   ASSERT_EQ(runCli("fuse " + truth + " -o " + tmp("d.csv").string()).code, 0);
   ASSERT_EQ(runCli("fuse " + truth + " --outputs default -o " + tmp("d2.csv").string()).code, 0);
-  EXPECT_EQ(readText(tmp("d.csv")), readText(tmp("d2.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("d.csv")), readText(tmp("d2.csv"))));
   EXPECT_EQ(lines(readText(tmp("d.csv")))[0],
             "t_s,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg,heading_deg,bias_x,bias_y,bias_z,status");
   ASSERT_EQ(runCli("fuse " + truth + " --outputs sigma,heading -o " + tmp("s.csv").string()).code,

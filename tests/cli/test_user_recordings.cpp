@@ -215,7 +215,8 @@ TEST(UserRecordings, MappedColumnsAndOtherSeparatorsFuseLikeTheStandardLayout) {
   EXPECT_NE(missing.code, 0);
   EXPECT_NE(missing.out.find("--columns"), std::string::npos) << missing.out;
   EXPECT_NE(missing.out.find("GyroX"), std::string::npos) << "the header is shown: " << missing.out;
-  EXPECT_EQ(readText(fuseOk(renamed, "--columns " + spec, "renamed.out")), readText(si));
+  EXPECT_TRUE(
+      sameText(readText(fuseOk(renamed, "--columns " + spec, "renamed.out")), readText(si)));
   // The same mapping from a file.
   std::ofstream(tmp("map.txt")) << "# logger app layout\n"
                                 << [&] {
@@ -223,11 +224,13 @@ TEST(UserRecordings, MappedColumnsAndOtherSeparatorsFuseLikeTheStandardLayout) {
                                      for (const auto& [k, v] : names) s += k + "=" + v + "\n";
                                      return s;
                                    }();
-  EXPECT_EQ(readText(fuseOk(renamed, "--columns " + tmp("map.txt").string(), "map.out")),
-            readText(si));
+  EXPECT_TRUE(sameText(readText(fuseOk(renamed, "--columns " + tmp("map.txt").string(), "map.out")),
+                       readText(si)));
   // ';' and tab separated files.
-  EXPECT_EQ(readText(fuseOk(writeVariant(t, "semi.csv", {}, ';'), "", "semi.out")), readText(si));
-  EXPECT_EQ(readText(fuseOk(writeVariant(t, "tab.tsv", {}, '\t'), "", "tab.out")), readText(si));
+  EXPECT_TRUE(sameText(readText(fuseOk(writeVariant(t, "semi.csv", {}, ';'), "", "semi.out")),
+                       readText(si)));
+  EXPECT_TRUE(sameText(readText(fuseOk(writeVariant(t, "tab.tsv", {}, '\t'), "", "tab.out")),
+                       readText(si)));
   // An unknown canonical name is refused by name.
   const Result bad = runCli("fuse " + renamed.string() + " --columns gyro_q=GyroX -o /dev/null");
   EXPECT_NE(bad.code, 0);
@@ -296,7 +299,7 @@ TEST(UserRecordings, AFileWithoutTimeStampsNeedsARate) {
   // At the simulator's 100 Hz, the same orientation as with its time stamps.
   const fs::path a = fuseOk(in, "--rate 100", "rate.out");
   const fs::path b = fuseOk(writeVariant(t, "si.csv", {}), "--rate 100", "si_rate.out");
-  EXPECT_EQ(readText(a), readText(b));
+  EXPECT_TRUE(sameText(readText(a), readText(b)));
 }
 
 TEST(UserRecordings, TrueNorthFromADeclinationOrTheWorldMagneticModel) {
@@ -338,7 +341,7 @@ TEST(UserRecordings, OneGrammarForEveryCommand) {
       0);
   ASSERT_EQ(runCli("fuse " + in.string() + " --filter madgwick:beta=0.05 -o " + b.string()).code,
             0);
-  EXPECT_EQ(readText(a), readText(b));
+  EXPECT_TRUE(sameText(readText(a), readText(b)));
   const Result v = runCli("--version");
   EXPECT_EQ(v.code, 0);
   EXPECT_EQ(v.out.rfind("azimuth ", 0), 0u) << v.out;

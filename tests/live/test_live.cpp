@@ -94,7 +94,7 @@ TEST(Live, StreamFollowsAReplayedRecordingAsItArrivesAndEqualsFuse) {
   for (const auto& l : stamped) rows += l.substr(l.find(' ') + 1) + "\n";
   const Result fused = runCli("fuse " + piece.string() + " -o " + out.string());
   ASSERT_EQ(fused.code, 0) << fused.out;
-  EXPECT_EQ(rows, readText(out));
+  EXPECT_TRUE(sameText(rows, readText(out)));
   const std::string e = readText(err);
   EXPECT_NE(e.find("latency"), std::string::npos) << e;
   EXPECT_NE(e.find(" 0 malformed"), std::string::npos) << e;
@@ -275,7 +275,7 @@ TEST(Live, OverTcpReplayListensAndStreamConnects) {
   ASSERT_EQ(stream.wait(10), 0) << readText(err);
   const Result fused = runCli("fuse " + piece.string() + " -o " + tmp("fuse.csv").string());
   ASSERT_EQ(fused.code, 0);
-  EXPECT_EQ(readText(out), readText(tmp("fuse.csv"))) << readText(err);
+  EXPECT_TRUE(sameText(readText(out), readText(tmp("fuse.csv")))) << readText(err);
 }
 
 TEST(Live, MalformedLinesAreCountedAndShownButNotFatal) {
@@ -524,7 +524,7 @@ TEST(Live, AMixedTypeDeviceThroughAPseudoTerminalEqualsFuse) {
   ASSERT_EQ(stream.wait(10), 0) << readText(err);
   EXPECT_NE(readText(err).find(" 0 malformed"), std::string::npos) << readText(err);
   EXPECT_EQ(lines(readText(streamed)).size(), rec.size()) << "one row per gyro line";
-  EXPECT_EQ(readText(streamed), readText(fused));
+  EXPECT_TRUE(sameText(readText(streamed), readText(fused)));
 }
 
 TEST(Live, AHeaderlessDeviceWithColumnsInOrderAndHostTime) {

@@ -71,17 +71,35 @@ const char* sensorColumns(const std::string& spec) {
   return nullptr;
 }
 
-/// --offset-s acc=S, mag=S (repeatable): a sensor's clock offset [s], true time = stamp + S.
-void parseClockOffsets(const std::vector<std::string>& items, double& acc, double& mag) {
+/// --offset-s acc=S, mag=S (repeatable): a sensor's clock offset [s], true time = stamp + S; with
+/// a drift, S+Pppm (or S-Pppm): true time = stamp + S + P 1e-6 (stamp - its first stamp).
+void parseClockOffsets(const std::vector<std::string>& items, azimuth::run::FuseOptions& o) {
   for (const auto& it : items) {
     const auto eq = it.find('=');
     const std::string k = it.substr(0, eq);
+    std::string v = eq == std::string::npos ? "" : it.substr(eq + 1);
+    double ppm = 0;
+    bool ok = !v.empty();
+    if (v.size() > 3 && v.compare(v.size() - 3, 3, "ppm") == 0) {
+      std::size_t sign = v.find_last_of("+-", v.size() - 4);
+      while (sign != std::string::npos && sign > 0 && (v[sign - 1] == 'e' || v[sign - 1] == 'E'))
+        sign = v.find_last_of("+-", sign - 1);
+      ok = sign != std::string::npos && sign > 0;
+      if (ok) {
+        char* end = nullptr;
+        ppm = std::strtod(v.c_str() + sign, &end);
+        ok = end == v.c_str() + v.size() - 3 && std::isfinite(ppm) && std::abs(ppm) <= 1e4;
+        v.resize(sign);
+      }
+    }
     char* end = nullptr;
-    const double v = eq == std::string::npos ? NAN : std::strtod(it.c_str() + eq + 1, &end);
-    if ((k != "acc" && k != "mag") || !std::isfinite(v) || *end != '\0' || std::abs(v) > 10)
+    const double s = ok ? std::strtod(v.c_str(), &end) : NAN;
+    if ((k != "acc" && k != "mag") || !std::isfinite(s) || *end != '\0' || std::abs(s) > 10)
       throw std::invalid_argument("--offset-s: '" + it +
-                                  "' is not acc=SECONDS or mag=SECONDS (within +-10 s)");
-    (k == "acc" ? acc : mag) = v;
+                                  "' is not acc=SECONDS or mag=SECONDS (within +-10 s), with a "
+                                  "drift SECONDS+PPMppm (within +-10000 ppm)");
+    (k == "acc" ? o.acc_offset_s : o.mag_offset_s) = s;
+    (k == "acc" ? o.acc_drift_ppm : o.mag_drift_ppm) = ppm;
   }
 }
 
@@ -137,7 +155,7 @@ PreparedFuse prepareFuse(const FuseArgs& a, std::vector<std::string>* header_ord
   opt.ignore_mag = a.six_d;
   opt.digits = a.digits;
   opt.outputs = azimuth::run::parseOutputs(a.outputs);
-  parseClockOffsets(a.offsets, opt.acc_offset_s, opt.mag_offset_s);
+  parseClockOffsets(a.offsets, opt);
   opt.merge_rows = a.merge;
   opt.unit_check = !a.no_unit_check;
   if (std::isfinite(a.declination_deg) && a.place.given())
@@ -392,8 +410,8 @@ void addFuseOptions(CLI::App* c, FuseArgs& a) {
               "a table with one row per sensor reading (empty cells): merged by time, one row per "
               "gyro sample");
   c->add_option("--offset-s", a.offsets,
-                "acc=S or mag=S: that sensor's clock offset [s] (true time = stamp + S), for one "
-                "file per sensor or one sensor per line (repeatable)")
+                "acc=S or mag=S: that sensor's clock offset [s] (true time = stamp + S; S+Pppm "
+                "drifting), for one file per sensor or one sensor per line (repeatable)")
       ->allow_extra_args(false);
   c->add_flag("--no-unit-check", a.no_unit_check,
               "fuse even when the first seconds do not look like the stated units");

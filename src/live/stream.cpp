@@ -308,7 +308,8 @@ class Session {
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
     in_.csv().setBeforeWait([this] { page_.flush(); });  // the page shows the last row
-    if (!merging() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0))
+    if (!merging() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0 ||
+                       o.fuse.acc_drift_ppm != 0 || o.fuse.mag_drift_ppm != 0))
       throw std::invalid_argument(
           "--offset-s: " + name_ +
           " sends every sensor on each line (one clock); the offsets are for one sensor per line "
@@ -335,10 +336,8 @@ class Session {
       // (run/sensor_files.hpp); a gyro row is fused when the next line shows it complete.
       merged_.clear();
       if (s.gyr_b.allFinite()) merger_.push('g', s.t, s.gyr_b, s.line, merged_);
-      if (s.acc_b.allFinite())
-        merger_.push('a', s.t + o_.fuse.acc_offset_s, s.acc_b, s.line, merged_);
-      if (s.mag_b.allFinite())
-        merger_.push('m', s.t + o_.fuse.mag_offset_s, s.mag_b, s.line, merged_);
+      if (s.acc_b.allFinite()) merger_.push('a', clock(s.t, 0), s.acc_b, s.line, merged_);
+      if (s.mag_b.allFinite()) merger_.push('m', clock(s.t, 1), s.mag_b, s.line, merged_);
       bool go = true;
       for (auto& row : merged_) go = go && sample(row, in_.csv().arrivalNs());
       if (!go) break;
@@ -361,6 +360,16 @@ class Session {
   }
 
  private:
+  /// The accelerometer's (0) or magnetometer's (1) stamp on the gyro's clock: --offset-s, and
+  /// its drift from the sensor's first stamp.
+  double clock(double t, int k) {
+    if (!std::isfinite(first_stamp_[k])) first_stamp_[k] = t;
+    const double off = k == 0 ? o_.fuse.acc_offset_s : o_.fuse.mag_offset_s;
+    const double ppm = k == 0 ? o_.fuse.acc_drift_ppm : o_.fuse.mag_drift_ppm;
+    return t + off + ppm * 1e-6 * (t - first_stamp_[k]);
+  }
+  double first_stamp_[2] = {NAN, NAN};
+
   enum class Read { kSample, kMalformed, kEnd };
   bool merging() const { return in_.mixed() || o_.fuse.merge_rows; }
 

@@ -289,12 +289,13 @@ double angle(const V& a, const V& b) {
 }
 }  // namespace
 
-ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s) {
+ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s, double from_t) {
   ClockOffset r;
   // Segments of ~0.2 s of the sensor's own samples in which its direction turned by 3 deg.
   std::vector<std::pair<std::size_t, std::size_t>> segs;
-  std::size_t b = 0;
-  for (std::size_t k = 1; k < s.t.size() && segs.size() < 400; ++k) {
+  std::size_t b =
+      static_cast<std::size_t>(std::lower_bound(s.t.begin(), s.t.end(), from_t) - s.t.begin());
+  for (std::size_t k = b + 1; k < s.t.size() && segs.size() < 400; ++k) {
     if (s.t[k] - s.t[b] < 0.2) continue;
     if (!segs.empty() && s.t[k] - s.t[segs.front().first] > 60) break;
     if (s.v[b].allFinite() && s.v[k].allFinite() && angle(s.v[b], s.v[k]) > 3 * kPi<double> / 180 &&
@@ -304,6 +305,8 @@ ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s) 
   }
   r.segments = static_cast<int>(segs.size());
   if (segs.size() < 5) return r;
+  for (const auto& [i, j] : segs)
+    r.t_mean += 0.5 * (s.t[i] + s.t[j]) / static_cast<double>(segs.size());
   const auto error = [&](double d) {
     double sum = 0;
     for (const auto& [i, j] : segs) {
@@ -321,10 +324,45 @@ ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s) 
   return r;
 }
 
+bool ClockDrift::significant(double period) const {
+  const auto fits = [](const ClockOffset& c) {
+    return c.segments >= 5 && (c.offset_s == 0 || c.error_best < 0.7 * c.error_zero);
+  };
+  return fits(start) && fits(end) && t_end - t_start >= 60 &&
+         std::abs(end.offset_s - start.offset_s) >= std::max(0.25 * period, 0.01);
+}
+
+ClockDrift estimateClockDrift(const SensorSeries& gyr, const SensorSeries& s) {
+  ClockDrift d;
+  if (s.t.empty()) return d;
+  d.start = estimateClockOffset(gyr, s);
+  d.end = estimateClockOffset(gyr, s, s.t.back() - 90);
+  d.t_start = d.start.t_mean;
+  d.t_end = d.end.t_mean;
+  if (d.start.segments < 5 || d.end.segments < 5 || !(d.t_end > d.t_start)) return d;
+  const double rate = (d.end.offset_s - d.start.offset_s) / (d.t_end - d.t_start);
+  d.ppm = rate * 1e6;
+  d.offset_s = d.start.offset_s + rate * (s.t.front() - d.t_start);
+  return d;
+}
+
 std::string clockOffsetProblem(const SensorSeries& gyr, const SensorSeries& s) {
+  const char* name = s.kind == "acc" ? "accelerometer" : "magnetometer";
+  const ClockDrift drift = estimateClockDrift(gyr, s);
+  if (drift.significant(s.period)) {
+    char b[400];
+    std::snprintf(b, sizeof(b),
+                  "%s: its clock drifts against the gyroscope's: its stamps are %.0f ms %s at "
+                  "%.0f s and %.0f ms %s at %.0f s (%.0f ppm %s): add --offset-s %s=%.3f%+.0fppm",
+                  name, std::abs(drift.start.offset_s) * 1e3,
+                  drift.start.offset_s > 0 ? "early" : "late", drift.t_start,
+                  std::abs(drift.end.offset_s) * 1e3, drift.end.offset_s > 0 ? "early" : "late",
+                  drift.t_end, std::abs(drift.ppm), drift.ppm > 0 ? "slow" : "fast", s.kind.c_str(),
+                  drift.offset_s, drift.ppm);
+    return b;
+  }
   const ClockOffset c = estimateClockOffset(gyr, s);
   if (!c.significant(s.period)) return "";
-  const char* name = s.kind == "acc" ? "accelerometer" : "magnetometer";
   char b[320];
   std::snprintf(b, sizeof(b),
                 "%s: its stamps are %.0f ms %s against the gyroscope's (its turning fits best "

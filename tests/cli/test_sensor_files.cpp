@@ -220,7 +220,7 @@ TEST(SensorFiles, ThreeFilesAtTheirOwnRatesFuseAsTheOneTable) {
   for (const char* f : {"Gyroscope.csv", "Accelerometer.csv", "Magnetometer.csv"})
     fs::copy_file(tmp(f), folder / f, fs::copy_options::overwrite_existing);
   ASSERT_EQ(runCli("fuse " + folder.string() + " --time-unit ns -o " + out.string()).code, 0);
-  EXPECT_EQ(readText(out), readText(multi));
+  EXPECT_TRUE(sameText(readText(out), readText(multi)));
 }
 
 // The three files as phone apps export them: one .zip, the files in a folder inside it, with
@@ -253,7 +253,7 @@ TEST(SensorFiles, AZipOfTheFilesFusesAsTheFiles) {
   EXPECT_NE(r.out.find("rec.zip:Recording 2026-12-25/Gyroscope.csv: 400 samples at 200 Hz"),
             std::string::npos)
       << r.out;
-  EXPECT_EQ(readText(from_zip), readText(files));
+  EXPECT_TRUE(sameText(readText(from_zip), readText(files)));
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
     EXPECT_EQ(e.path().filename().string().rfind("azimuth-zip-", 0), std::string::npos)
         << "the members' temporary directory is removed: " << e.path();
@@ -269,7 +269,8 @@ TEST(SensorFiles, AZipOfTheFilesFusesAsTheFiles) {
     ASSERT_EQ(std::system(("/usr/bin/python3 " + tmp("mkzip.py").string()).c_str()), 0);
     r = runCli("fuse " + py.string() + " -o " + tmp("py.csv").string());
     ASSERT_EQ(r.code, 0) << r.out;
-    EXPECT_EQ(readText(tmp("py.csv")), readText(files)) << "a zip written by Python's zipfile";
+    EXPECT_TRUE(sameText(readText(tmp("py.csv")), readText(files)))
+        << "a zip written by Python's zipfile";
   }
   // What is wrong with an archive is said, naming it and the member.
   writeZip(tmp("nogyro.zip"), {{"Accelerometer.csv", a, true}, {"notes.txt", "x", false}});
@@ -327,10 +328,10 @@ TEST(SensorFiles, MixedSensorLinesFuseAndStreamAsTheFilesDo) {
                        "of other sensors skipped"),
             std::string::npos)
       << r.out;
-  EXPECT_EQ(readText(from_mixed), readText(from_files));
+  EXPECT_TRUE(sameText(readText(from_mixed), readText(from_files)));
   r = runCli("stream - -o " + streamed.string() + " < " + mixed.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(readText(streamed), readText(from_mixed));
+  EXPECT_TRUE(sameText(readText(streamed), readText(from_mixed)));
 }
 
 // A table with one row per sensor reading, empty cells for the others: the unit check says what
@@ -366,10 +367,10 @@ TEST(SensorFiles, ATableWithOneRowPerReadingIsMergedWithMerge) {
             0);
   r = runCli("fuse " + sparse.string() + " --merge -o " + tmp("merged.csv").string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(readText(tmp("merged.csv")), readText(tmp("files.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("merged.csv")), readText(tmp("files.csv"))));
   r = runCli("stream - --merge -o " + tmp("streamed.csv").string() + " < " + sparse.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(readText(tmp("streamed.csv")), readText(tmp("files.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("streamed.csv")), readText(tmp("files.csv"))));
 }
 
 // A magnetometer whose clock runs 50 ms late against the gyro's: the unit check finds the offset
@@ -574,7 +575,7 @@ TEST(SensorFiles, SensorLoggerLayoutsAsPublishedFuseAsThePlainFiles) {
   EXPECT_NE(r.out.find("Sensor Logger (android): TotalAcceleration.csv is the accelerometer"),
             std::string::npos)
       << r.out;
-  EXPECT_EQ(readText(tmp("android.csv")), readText(plain));
+  EXPECT_TRUE(sameText(readText(tmp("android.csv")), readText(plain)));
   // iOS, as a folder: Accelerometer + Gravity, negated; and with the units standardised.
   for (const bool standardised : {false, true}) {
     const double s = standardised ? 1 : -1;
@@ -671,7 +672,7 @@ TEST(SensorFiles, MixedLinesOutOfOrderAcrossSensorsAreMergedByTime) {
   ASSERT_EQ(runCli("fuse " + tmp("ordered.csv").string() + " -o " + tmp("o.csv").string()).code, 0);
   Result r = runCli("fuse " + tmp("batched.csv").string() + " -o " + tmp("b.csv").string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(readText(tmp("b.csv")), readText(tmp("o.csv")));
+  EXPECT_TRUE(sameText(readText(tmp("b.csv")), readText(tmp("o.csv"))));
   r = runCli("stream - -o " + tmp("s.csv").string() + " < " + tmp("batched.csv").string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find(" 0 malformed"), std::string::npos) << r.out;
@@ -690,4 +691,97 @@ TEST(SensorFiles, MixedLinesOutOfOrderAcrossSensorsAreMergedByTime) {
   EXPECT_NE(r.out.find("time goes backwards (0.010000 s after 0.020000 s of the same sensor)"),
             std::string::npos)
       << r.out;
+}
+
+/// The files (time in integer units, x, y, z: this test's) as one sensor per line, in stamp order.
+std::string mixedLines(const std::vector<std::pair<const char*, const char*>>& files) {
+  std::vector<std::pair<long long, std::string>> all;
+  for (const auto& [file, kind] : files) {
+    const auto ls = lines(readText(tmp(file)));
+    for (std::size_t i = 1; i < ls.size(); ++i) {
+      const auto f = csvFields(ls[i]);
+      all.emplace_back(std::stoll(f[0]), f[0] + "," + kind + "," + f[1] + "," + f[2] + "," + f[3]);
+    }
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto& p, const auto& q) { return p.first < q.first; });
+  std::string mixed = "t,sensor,x,y,z\n";
+  for (const auto& [t, l] : all) mixed += l + "\n";
+  return mixed;
+}
+
+// A magnetometer whose clock runs 200 ppm fast against the gyro's (its stamps 120 ms late after
+// 10 minutes): the unit check finds the drift from the offsets at the start and at the end and
+// names the option that undoes it; with it the orientation is the aligned files' to within the
+// estimate's 5 ms steps.
+TEST(SensorFiles, AClockThatDriftsIsFoundNamedAndUndone) {
+  const auto rec = simulated("--duration 600 --seed 11");
+  const auto& h = rec[0];
+  std::ofstream g(tmp("g.csv")), a(tmp("a.csv")), m(tmp("m.csv")), fast(tmp("fast.csv"));
+  for (auto* f : {&g, &a, &m, &fast}) *f << "time,x,y,z\n";
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const auto& r = rec[k];
+    const double t = std::strtod(r[static_cast<std::size_t>(col(h, "t_s"))].c_str(), nullptr);
+    const long long ns = std::llround(t * 1e9), late = std::llround(t * (1 + 200e-6) * 1e9);
+    g << ns << "," << xyz(h, r, "gyr") << "\n";
+    if (k % 2 == 0) a << ns << "," << xyz(h, r, "acc") << "\n";
+    if (k % 4 == 0) {
+      m << ns << "," << xyz(h, r, "mag") << "\n";
+      fast << late << "," << xyz(h, r, "mag") << "\n";
+    }
+  }
+  for (auto* f : {&g, &a, &m, &fast}) f->close();
+  const std::string files = "fuse --gyr " + tmp("g.csv").string() + " --acc " +
+                            tmp("a.csv").string() + " --time-unit ns ";
+  ASSERT_EQ(
+      runCli(files + "--mag " + tmp("m.csv").string() + " -o " + tmp("aligned.csv").string()).code,
+      0);
+  Result r = runCli(files + "--mag " + tmp("fast.csv").string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("magnetometer: its clock drifts against the gyroscope's"), std::string::npos)
+      << r.out;
+  const auto at = r.out.find("add --offset-s mag=");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string flag = r.out.substr(at + 4, r.out.find_first_of(" \n", at + 19) - at - 4);
+  ASSERT_NE(flag.find("ppm"), std::string::npos) << flag;
+  const double ppm = std::strtod(flag.c_str() + flag.find_last_of("+-"), nullptr);
+  EXPECT_NEAR(ppm, -200, 20) << flag;
+  ASSERT_EQ(runCli(files + "--mag " + tmp("fast.csv").string() + " --no-unit-check -o " +
+                   tmp("uncorrected.csv").string())
+                .code,
+            0);
+  r = runCli(files + "--mag " + tmp("fast.csv").string() + " " + flag + " -o " +
+             tmp("fixed.csv").string());
+  ASSERT_EQ(r.code, 0) << flag << ": " << r.out;
+  const auto x = rows(tmp("aligned.csv")), u = rows(tmp("uncorrected.csv")),
+             y = rows(tmp("fixed.csv"));
+  ASSERT_EQ(x.size(), y.size());
+  ASSERT_EQ(x.size(), u.size());
+  double fixed2 = 0, raw2 = 0, n = 0;
+  for (std::size_t k = 1; k < x.size(); ++k) {
+    if (std::strtod(x[k][0].c_str(), nullptr) < 3) continue;
+    fixed2 += std::pow(angleDeg(x[k], y[k]), 2);
+    raw2 += std::pow(angleDeg(x[k], u[k]), 2);
+    ++n;
+  }
+  std::printf("%s: against the aligned files, RMS %.3f deg uncorrected, %.3f deg with it\n",
+              flag.c_str(), std::sqrt(raw2 / n), std::sqrt(fixed2 / n));
+  EXPECT_LT(std::sqrt(fixed2 / n), 0.25 * std::sqrt(raw2 / n));
+  // The same lines as one sensor per line: fuse and stream apply the drift too.
+  const std::string mixed = mixedLines({{"g.csv", "gyr"}, {"a.csv", "acc"}, {"fast.csv", "mag"}});
+  std::ofstream(tmp("mixed.csv")) << mixed;
+  r = runCli("fuse " + tmp("mixed.csv").string() + " --time-unit ns " + flag + " -o " +
+             tmp("mf.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = runCli("stream - --time-unit ns " + flag + " -o " + tmp("ms.csv").string() + " < " +
+             tmp("mixed.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // The corrected magnetometer lines come up to 120 ms after the gyro lines of their time:
+  // stream carries them into the next row (above), fuse merges them by time.
+  const double streamed = largestAngleDeg(tmp("ms.csv"), tmp("mf.csv"));
+  std::printf("one sensor per line with the drift: stream within %.3f deg of fuse\n", streamed);
+  EXPECT_LT(streamed, 0.5);
+  r = runCli(files + "--mag " + tmp("m.csv").string() + " --offset-s mag=0.1+ppm -o " +
+             tmp("x.csv").string());
+  EXPECT_NE(r.out.find("with a drift SECONDS+PPMppm"), std::string::npos) << r.out;
 }

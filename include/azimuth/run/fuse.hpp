@@ -54,6 +54,9 @@ struct FuseOptions {
   /// Clock offsets of the accelerometer and magnetometer against the gyro [s] (true time =
   /// stamp + offset), for inputs merged by time (one file per sensor, one sensor per line).
   double acc_offset_s = 0, mag_offset_s = 0;
+  /// And their drift [1e-6 s/s]: true time = stamp + offset + ppm 1e-6 (stamp - the sensor's
+  /// first stamp) (run::ClockDrift).
+  double acc_drift_ppm = 0, mag_drift_ppm = 0;
   /// --merge: a table with one row per sensor reading (empty cells for the sensors that did not
   /// sample then) is split by sensor and merged by time: one output row per gyro sample.
   bool merge_rows = false;

@@ -99,12 +99,30 @@ struct ClockOffset {
   double error_best = 0;  ///< mean direction error there [rad]
   double error_zero = 0;  ///< and at 0 [rad]
   int segments = 0;       ///< 0: too still to tell
+  double t_mean = 0;      ///< the mean time of the segments [s]
   /// Clearly not 0: at least 1.5 of the sensor's periods (and 10 ms) away, and under 70 % of the
   /// error at 0.
   bool significant(double period) const;
 };
-ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s);
-/// The message for a significant offset of `s` ("magnetometer: its stamps are ...: add
+/// Over the segments that start at `from_t` [s] or later (the first 60 s that turn from there).
+ClockOffset estimateClockOffset(const SensorSeries& gyr, const SensorSeries& s,
+                                double from_t = -1e300);
+
+/// A sensor's clock that drifts against the gyro's: the offset estimated over the first 60 s
+/// that turn and over the last ones (from 90 s before the end), at least 60 s apart, gives the
+/// drift as a straight line, d(t) = offset_s + ppm 1e-6 (t - t_first), t_first the sensor's first
+/// stamp. Significant when the two offsets differ by a quarter of the sensor's period (and 10 ms)
+/// and each fits the turning better than no offset there.
+struct ClockDrift {
+  ClockOffset start, end;
+  double t_start = 0, t_end = 0;  ///< the mean time of each window's segments [s]
+  double offset_s = 0;            ///< d at the sensor's first stamp [s]
+  double ppm = 0;                 ///< its rate [1e-6 s/s]: + the stamps fall behind
+  bool significant(double period) const;
+};
+ClockDrift estimateClockDrift(const SensorSeries& gyr, const SensorSeries& s);
+
+/// The message for a significant drift or offset of `s` ("magnetometer: its stamps are ...: add
 /// --offset-s mag=..."), empty otherwise.
 std::string clockOffsetProblem(const SensorSeries& gyr, const SensorSeries& s);
 

@@ -394,6 +394,7 @@ class Session {
     if (nfd < 0) return false;
     in_.csv().reattach(nfd);
     in_.restartClock();  // a device that was reset starts its clock again: not "backwards"
+    first_stamp_[0] = first_stamp_[1] = NAN;  // and a drift (--offset-s S+Pppm) with it
     ++sum_.reconnects;
     page_.connected(true, sum_.reconnects);
     std::fprintf(log_, "stream: %s is back (reconnection %ld)\n", name_.c_str(), sum_.reconnects);

@@ -15,6 +15,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "azimuth/io/zip.hpp"
+
 namespace azimuth::live {
 
 std::atomic<bool> g_stop{false};
@@ -147,6 +149,11 @@ Source Source::parse(const std::string& spec, int baud) {
   s.path = spec;
   struct stat st {};
   s.kind = ::stat(spec.c_str(), &st) == 0 && S_ISREG(st.st_mode) ? Kind::kFile : Kind::kDevice;
+  if (s.kind == Kind::kFile && io::looksLikeZip(spec))
+    throw std::invalid_argument("source '" + spec +
+                                "' is a zip archive: stream reads lines as a device sends them; "
+                                "fuse reads a recording's zip (azimuth fuse " +
+                                spec + ")");
   return s;
 }
 

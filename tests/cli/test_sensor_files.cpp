@@ -295,6 +295,12 @@ TEST(SensorFiles, AZipOfTheFilesFusesAsTheFiles) {
   EXPECT_NE(r.out.find("cut.zip: not a zip archive (no end of central directory record)"),
             std::string::npos)
       << r.out;
+  r = runCli("stream " + zip.string() + " -o " + tmp("x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("is a zip archive: stream reads lines as a device sends them; fuse reads "
+                       "a recording's zip"),
+            std::string::npos)
+      << r.out;
 }
 
 // One file, one sensor per line (t, sensor, x, y, z; lines of other sensors among them): fuse

@@ -77,24 +77,20 @@ void parseClockOffsets(const std::vector<std::string>& items, azimuth::run::Fuse
   for (const auto& it : items) {
     const auto eq = it.find('=');
     const std::string k = it.substr(0, eq);
-    std::string v = eq == std::string::npos ? "" : it.substr(eq + 1);
-    double ppm = 0;
-    bool ok = !v.empty();
-    if (v.size() > 3 && v.compare(v.size() - 3, 3, "ppm") == 0) {
-      std::size_t sign = v.find_last_of("+-", v.size() - 4);
-      while (sign != std::string::npos && sign > 0 && (v[sign - 1] == 'e' || v[sign - 1] == 'E'))
-        sign = v.find_last_of("+-", sign - 1);
-      ok = sign != std::string::npos && sign > 0;
-      if (ok) {
-        char* end = nullptr;
-        ppm = std::strtod(v.c_str() + sign, &end);
-        ok = end == v.c_str() + v.size() - 3 && std::isfinite(ppm) && std::abs(ppm) <= 1e4;
-        v.resize(sign);
-      }
-    }
+    const char* v = eq == std::string::npos ? "" : it.c_str() + eq + 1;
     char* end = nullptr;
-    const double s = ok ? std::strtod(v.c_str(), &end) : NAN;
-    if ((k != "acc" && k != "mag") || !std::isfinite(s) || *end != '\0' || std::abs(s) > 10)
+    const double s = *v ? std::strtod(v, &end) : NAN;
+    double ppm = 0;
+    if (*v && (*end == '+' || *end == '-')) {  // S+Pppm: the drift follows the offset
+      const char* p = end;
+      ppm = std::strtod(p, &end);
+      if (end == p || std::strcmp(end, "ppm") != 0 || !(std::abs(ppm) <= 1e4))
+        ppm = NAN;
+      else
+        end += 3;
+    }
+    if ((k != "acc" && k != "mag") || !std::isfinite(s) || !std::isfinite(ppm) || *end != '\0' ||
+        std::abs(s) > 10)
       throw std::invalid_argument("--offset-s: '" + it +
                                   "' is not acc=SECONDS or mag=SECONDS (within +-10 s), with a "
                                   "drift SECONDS+PPMppm (within +-10000 ppm)");
@@ -209,16 +205,10 @@ int noOrientationError(const char* what, long lines, long rows, long not_initial
 
 /// A folder or a zip as INPUT: its files as --gyr, --acc, --mag (a zip's extracted into a
 /// scratch directory of this run), the layout said; other arguments as given.
-FuseArgs recordingArgs(const FuseArgs& given, PreparedFuse& pf,
-                       std::unique_ptr<azimuth::run::ScratchDir>& scratch,
-                       azimuth::run::RecordingFiles& rec) {
-  namespace run = azimuth::run;
+FuseArgs recordingArgs(const FuseArgs& given, PreparedFuse& pf, azimuth::run::RecordingFiles& rec) {
   FuseArgs a = given;
-  if (given.input.empty() ||
-      !(std::filesystem::is_directory(given.input) || run::isZipRecording(given.input)))
-    return a;
-  if (run::isZipRecording(given.input)) scratch = std::make_unique<run::ScratchDir>("zip");
-  rec = run::recordingFiles(given.input, scratch.get());
+  if (!azimuth::run::isRecording(given.input)) return a;
+  rec = azimuth::run::recordingFiles(given.input);
   a.input.clear();
   a.gyr_file = rec.gyr;
   a.acc_file = rec.acc;
@@ -234,9 +224,8 @@ FuseArgs recordingArgs(const FuseArgs& given, PreparedFuse& pf,
 /// fuse --gyr G.csv --acc A.csv [--mag M.csv]: the files merged by time (run/sensor_files.hpp).
 azimuth::run::FuseSummary fuseSensorFiles(const FuseArgs& given, PreparedFuse& pf) {
   namespace run = azimuth::run;
-  std::unique_ptr<azimuth::run::ScratchDir> scratch;
-  azimuth::run::RecordingFiles rec;
-  const FuseArgs a = recordingArgs(given, pf, scratch, rec);
+  azimuth::run::RecordingFiles rec;  // (a zip's extracted members live as long as it)
+  const FuseArgs a = recordingArgs(given, pf, rec);
   if (!a.input.empty())
     throw std::invalid_argument(
         "fuse: give INPUT (one table) or --gyr/--acc/--mag (one file per "
@@ -330,8 +319,7 @@ int runFuse(const FuseArgs& given) {
   const std::string& name = pf.name;
   const std::string& north = pf.north;
   const bool per_sensor = !a.gyr_file.empty() || !a.acc_file.empty() || !a.mag_file.empty() ||
-                          (!a.input.empty() && std::filesystem::is_directory(a.input)) ||
-                          azimuth::run::isZipRecording(a.input);
+                          azimuth::run::isRecording(a.input);
   const auto sum = per_sensor ? fuseSensorFiles(a, pf)
                               : azimuth::run::fuseToCsv(a.input, a.output, *filter, opt);
   std::fprintf(stderr,

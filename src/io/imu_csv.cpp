@@ -139,7 +139,6 @@ int ImuCsvReader::nextLine(ImuSample& s) {
     if (!readMixed(s)) return 2;
     double& last = last_by_sensor_[s.sensor == 'g' ? 0 : s.sensor == 'a' ? 1 : 2];
     if (t_ >= 0 && !first_ && s.t < last && !rewound) backwards(s, last);
-    if (first_) last_by_sensor_[0] = last_by_sensor_[1] = last_by_sensor_[2] = -1e300;
     first_ = false;
     last = s.t;
     return 1;

@@ -308,8 +308,7 @@ class Session {
       in_.csv().setLineSink([this](const std::string& l) { rec_.line(l); });
     }
     in_.csv().setBeforeWait([this] { page_.flush(); });  // the page shows the last row
-    if (!merging() && (o.fuse.acc_offset_s != 0 || o.fuse.mag_offset_s != 0 ||
-                       o.fuse.acc_drift_ppm != 0 || o.fuse.mag_drift_ppm != 0))
+    if (!merging() && o.fuse.clockCorrected())
       throw std::invalid_argument(
           "--offset-s: " + name_ +
           " sends every sensor on each line (one clock); the offsets are for one sensor per line "
@@ -364,9 +363,7 @@ class Session {
   /// its drift from the sensor's first stamp.
   double clock(double t, int k) {
     if (!std::isfinite(first_stamp_[k])) first_stamp_[k] = t;
-    const double off = k == 0 ? o_.fuse.acc_offset_s : o_.fuse.mag_offset_s;
-    const double ppm = k == 0 ? o_.fuse.acc_drift_ppm : o_.fuse.mag_drift_ppm;
-    return t + off + ppm * 1e-6 * (t - first_stamp_[k]);
+    return o_.fuse.onGyroClock(k == 0 ? 'a' : 'm', t, first_stamp_[k]);
   }
   double first_stamp_[2] = {NAN, NAN};
 

@@ -368,8 +368,7 @@ FuseSummary fuseToCsv(const std::string& in_path, const std::string& out_path, A
   input.read_reference = false;  // the output does not use the reference or movement columns
   io::ImuCsvReader in(in_path, input);
   if (in.mixed() || options.merge_rows) return fuseMixed(in, out_path, filter, options);
-  if (options.acc_offset_s != 0 || options.mag_offset_s != 0 || options.acc_drift_ppm != 0 ||
-      options.mag_drift_ppm != 0)
+  if (options.clockCorrected())
     throw std::invalid_argument(
         "--offset-s: " + in.path() +
         " has every sensor on each row (one clock); the offsets are for one file per sensor, "
@@ -446,10 +445,10 @@ std::vector<io::ImuSample> mergeChecked(SensorSeries& gyr, SensorSeries& acc, Se
                                         long* unused_before_gyro) {
   for (SensorSeries* s : {&gyr, &acc, mag}) {
     if (!s) continue;
-    const double off = s == &acc ? options.acc_offset_s : s == mag ? options.mag_offset_s : 0.0;
-    const double ppm = s == &acc ? options.acc_drift_ppm : s == mag ? options.mag_drift_ppm : 0.0;
-    const double first = s->t.empty() ? 0.0 : s->t.front();
-    for (double& t : s->t) t += off + ppm * 1e-6 * (t - first);
+    if (s != &gyr && !s->t.empty()) {
+      const double first = s->t.front();
+      for (double& t : s->t) t = options.onGyroClock(s == &acc ? 'a' : 'm', t, first);
+    }
     if (!(s->period > 0)) s->period = medianPeriod(s->t);  // alignSeries sets it for files
   }
   if (options.unit_check) {

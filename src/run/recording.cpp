@@ -141,15 +141,22 @@ std::string ScratchDir::file(const std::string& name) {
   return p;
 }
 
-bool isZipRecording(const std::string& input) {
+namespace {
+bool isZip(const std::string& input) {
   std::error_code ec;
   return !input.empty() && input != "-" && fs::is_regular_file(input, ec) &&
          io::looksLikeZip(input);
 }
+}  // namespace
 
-RecordingFiles recordingFiles(const std::string& input, ScratchDir* scratch) {
+bool isRecording(const std::string& input) {
+  std::error_code ec;
+  return !input.empty() && input != "-" && (fs::is_directory(input, ec) || isZip(input));
+}
+
+RecordingFiles recordingFiles(const std::string& input) {
   std::vector<std::string> names, paths;
-  if (!isZipRecording(input)) {
+  if (!isZip(input)) {
     for (const auto& e : fs::directory_iterator(input)) {
       names.push_back(e.path().filename().string());
       paths.push_back(e.path().string());
@@ -158,7 +165,7 @@ RecordingFiles recordingFiles(const std::string& input, ScratchDir* scratch) {
     std::sort(paths.begin(), paths.end());
     return pick(input, names, paths, "folder");
   }
-  if (!scratch) throw std::invalid_argument(input + ": a zip needs a scratch directory");
+  auto scratch = std::make_unique<ScratchDir>("zip");
   // The members this reads are extracted under their own names (one of each: two of a name
   // are refused by pick), the others only listed.
   std::map<std::string, std::string> shown;
@@ -176,6 +183,7 @@ RecordingFiles recordingFiles(const std::string& input, ScratchDir* scratch) {
   }
   RecordingFiles r = pick(input, names, paths, "zip archive");
   r.shown = std::move(shown);
+  r.scratch = std::move(scratch);
   return r;
 }
 

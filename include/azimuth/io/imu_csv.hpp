@@ -68,7 +68,10 @@ class ImuCsvReader {
   /// The underlying reader (reattach, line sink, arrival times).
   CsvReader& csv() { return csv_; }
   /// Forget the last time stamp (after a reconnection the device's clock may have restarted).
-  void restartClock() { first_ = true; }
+  void restartClock() {
+    first_ = true;
+    last_by_sensor_[0] = last_by_sensor_[1] = last_by_sensor_[2] = -1e300;
+  }
   /// The next stamp may go back as far as t [s] (once): the last one was a corrupt jump ahead.
   void allowRewindTo(double t) { rewind_to_ = t; }
   bool next(ImuSample& s);

@@ -57,6 +57,17 @@ struct FuseOptions {
   /// And their drift [1e-6 s/s]: true time = stamp + offset + ppm 1e-6 (stamp - the sensor's
   /// first stamp) (run::ClockDrift).
   double acc_drift_ppm = 0, mag_drift_ppm = 0;
+  /// Whether any of the four above is set.
+  bool clockCorrected() const {
+    return acc_offset_s != 0 || mag_offset_s != 0 || acc_drift_ppm != 0 || mag_drift_ppm != 0;
+  }
+  /// The accelerometer's ('a') or magnetometer's ('m') stamp t [s] on the gyro's clock, `first`
+  /// that sensor's first stamp [s].
+  double onGyroClock(char sensor, double t, double first) const {
+    const bool a = sensor == 'a';
+    return t + (a ? acc_offset_s : mag_offset_s) +
+           (a ? acc_drift_ppm : mag_drift_ppm) * 1e-6 * (t - first);
+  }
   /// --merge: a table with one row per sensor reading (empty cells for the sensors that did not
   /// sample then) is split by sensor and merged by time: one output row per gyro sample.
   bool merge_rows = false;

@@ -9,19 +9,10 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 
 namespace azimuth::run {
-
-/// The files of a recording, to read as --gyr, --acc, --mag.
-struct RecordingFiles {
-  std::string gyr, acc, mag;  ///< paths ("" none)
-  std::string gravity;        ///< added to acc before fusing ("" none): see addGravity
-  double acc_sign = 1;        ///< -1: iOS's inertial-force convention (acc and gravity negated)
-  std::string layout;         ///< what was recognised, said to the user ("" a plain folder)
-  bool time_ns = false;       ///< the layout's time column is in ns (Sensor Logger's `time`)
-  std::map<std::string, std::string> shown;  ///< an extracted file -> ARCHIVE:MEMBER
-};
 
 /// A temporary directory of the run (for a zip's members), removed when this goes and on
 /// SIGINT / SIGTERM / SIGHUP (io::registerTemporary).
@@ -39,15 +30,28 @@ class ScratchDir {
   std::string path_;
 };
 
-/// Whether `input` is a zip archive (a regular file that starts like one).
-bool isZipRecording(const std::string& input);
+/// The files of a recording, to read as --gyr, --acc, --mag.
+struct RecordingFiles {
+  std::string gyr, acc, mag;  ///< paths ("" none)
+  std::string gravity;        ///< added to acc before fusing ("" none): see addGravity
+  double acc_sign = 1;        ///< -1: iOS's inertial-force convention (acc and gravity negated)
+  std::string layout;         ///< what was recognised, said to the user ("" a plain folder)
+  bool time_ns = false;       ///< the layout's time column is in ns (Sensor Logger's `time`)
+  std::map<std::string, std::string> shown;  ///< an extracted file -> ARCHIVE:MEMBER
+  std::unique_ptr<ScratchDir> scratch;       ///< a zip's extracted members, while this lives
+};
+
+/// Whether `input` is a recording: a folder, or a zip archive (a regular file that starts like
+/// one).
+bool isRecording(const std::string& input);
 
 /// The sensor files of the folder or zip `input`: Gyroscope.csv, Accelerometer.csv,
 /// Magnetometer.csv (or gyro, gyr; accel, acc; magnetic_field, mag; .csv or .csv.gz, any case;
 /// in a zip at any depth) and Sensor Logger's TotalAcceleration.csv, Gravity.csv and
-/// Metadata.csv. A zip's members are extracted into `scratch`. Throws std::invalid_argument
+/// Metadata.csv. A zip's members are extracted into a scratch directory, removed with the
+/// result. Throws std::invalid_argument
 /// (two files for one sensor, no gyro or accelerometer, Sensor Logger's acceleration without
 /// its gravity) with the listing, io::ZipError for an archive that cannot be read.
-RecordingFiles recordingFiles(const std::string& input, ScratchDir* scratch);
+RecordingFiles recordingFiles(const std::string& input);
 
 }  // namespace azimuth::run

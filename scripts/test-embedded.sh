@@ -10,10 +10,27 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 source "$root/scripts/lib/tier.sh"
 "$root/scripts/setup.sh" embedded
 [ -n "${AZIMUTH_TIER_SUMMARY:-}" ] || { mkdir -p "$root/build"; : >"$(tier_summary_file)"; }
-step_tier "embedded size" "$root/embedded/build-cortex-m4f.sh" "$root/build/cortex-m4f"
-step_tier "embedded qemu" "$root/embedded/run-cortex-m4f-qemu.sh" "$root/build/cortex-m4f-qemu"
+# Two chains at once (the machine's two cores; each step is mostly one compiler or one qemu at a
+# time): the size check then qemu, and the firmware example then the cost (which links the
+# firmware example's installed C API). Each chain's output is printed when both have ended.
 # The firmware example compares with the host's command line: build it when it is not there.
 [ -x "$root/build/azimuth" ] || "$root/scripts/build.sh"
-step_tier "embedded firmware example" "$root/embedded/run-firmware-example.sh" "$root/build/firmware-example"
-step_tier "embedded cost" "$root/embedded/cost-cortex-m4f.sh" "$root/build/cortex-m4f-cost" \
-  "$root/build/firmware-example/prefix"
+logs=$(mktemp -d)
+trap 'rm -rf "$logs"' EXIT
+(
+  step_tier "embedded size" "$root/embedded/build-cortex-m4f.sh" "$root/build/cortex-m4f" &&
+    step_tier "embedded qemu" "$root/embedded/run-cortex-m4f-qemu.sh" "$root/build/cortex-m4f-qemu"
+) >"$logs/a" 2>&1 &
+a=$!
+(
+  step_tier "embedded firmware example" "$root/embedded/run-firmware-example.sh" \
+    "$root/build/firmware-example" &&
+    step_tier "embedded cost" "$root/embedded/cost-cortex-m4f.sh" "$root/build/cortex-m4f-cost" \
+      "$root/build/firmware-example/prefix"
+) >"$logs/b" 2>&1 &
+b=$!
+status=0
+wait $a || status=1
+wait $b || status=1
+cat "$logs/a" "$logs/b"
+exit $status

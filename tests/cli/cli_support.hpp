@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "support/scratch_dir.hpp"
+
 namespace clitest {
 
 namespace fs = std::filesystem;
@@ -39,13 +41,13 @@ inline Result runCli(const std::string& args) {
   return runShell(std::string(AZIMUTH_CLI) + " " + args);
 }
 
-/// A path in this test's own temporary directory (created; one per test and process).
+/// A path in this test's own temporary directory (created; one per test and process, removed
+/// when the process's tests all passed: testsupport::scratchDir).
 inline fs::path tmp(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string test =
       info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
-  const fs::path d =
-      fs::temp_directory_path() / ("azimuth_cli_" + std::to_string(::getpid())) / test;
+  const fs::path d = testsupport::scratchDir("azimuth_cli_") / test;
   fs::create_directories(d);
   return d / name;
 }

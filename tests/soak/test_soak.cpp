@@ -28,6 +28,7 @@
 #include <gtest/gtest.h>
 
 #include "live/live_support.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace {
 using namespace livetest;
@@ -39,11 +40,7 @@ constexpr long kOutageLines = 3000;  ///< lines a device sends while unplugged (
 constexpr long kBadEvery = 997;      ///< one bad line among this many
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("azimuth_soak_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = testsupport::scratchDir("azimuth_soak_");
   return d;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "azimuth/io/csv.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using azimuth::io::CsvReader;
@@ -20,8 +21,7 @@ using azimuth::io::InputError;
 
 namespace {
 fs::path file(const std::string& name, const std::string& bytes) {
-  const fs::path d = fs::temp_directory_path() / ("azimuth_csv_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
+  const fs::path d = testsupport::scratchDir("azimuth_csv_test_");
   std::ofstream(d / name, std::ios::binary) << bytes;
   return d / name;
 }

@@ -118,7 +118,9 @@ double maxAbs(const std::vector<double>& v) {
 
 struct ModeResult {
   double yaw = 0, pitch = 0, roll = 0;  // max abs errors [deg]
+  double yaw_settled = 0;               // max abs yaw error after the first second [deg]
 };
+constexpr double kSettleTime = 1.0;  ///< [s] the start a filter's first measurements settle in
 
 // The paper's modes in the order of its Table 5 (static, pitch-dynamic, roll-dynamic). Its Fig. 3
 // is the static mode, Fig. 4 the roll-dynamic, Fig. 5 the pitch-dynamic: the page shows the
@@ -163,9 +165,12 @@ class PaperReport {
   void table4();
   void figure2();
   void fusionSetup();
+  /// The gyro calibration's standard error of the bias, the largest of the three axes [deg/s].
+  double gyrBiasSigmaDeg() const { return gyr_.fit_dps.K_std.row(3).maxCoeff(); }
   ModeTraces runMode(std::size_t mi);
   void modeFigure(std::size_t mi, ModeTraces& tr);
   void table5();
+  std::string qkfNote();
   void attitudeTable();
   void summary();
 
@@ -505,15 +510,21 @@ void PaperReport::fusionSetup() {
   cal_.acc = acc_.fit.model;
   cal_.mag = sep_.linear;  // H_e units: the filters' mag noise is rescaled below
   const double mag_noise_he = sensors_.mag_noise / field_.magnitude_uT;
+  // qkf is told what the calibration leaves of the gyro, as the paper's filters are told its
+  // noise: the white density, and the bias's standard error from the fit of eqs. 14-17 (its
+  // default, 0.5 deg/s, is the turn-on bias of an uncalibrated gyro; the paper's q-KF and EKF
+  // take the calibrated bias as exact).
+  const std::map<std::string, double> qkf_params = {
+      {"gyr_noise_deg", rad2deg(sensors_.gyr_noise) / std::sqrt(sensors_.rate_hz)},
+      {"bias_sigma_deg", gyrBiasSigmaDeg()}};
   filters_ = {
       {"qkf-paper",
        {{"gyr_noise", sensors_.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"ekf",
        {{"gyr_noise", sensors_.gyr_noise}, {"acc_noise", 0.2}, {"mag_noise", 10 * mag_noise_he}}},
       {"cf", {}},
-      {"qkf", {{"gyr_noise_deg", rad2deg(sensors_.gyr_noise) / std::sqrt(sensors_.rate_hz)}}},
-      {"qkf-offline",
-       {{"gyr_noise_deg", rad2deg(sensors_.gyr_noise) / std::sqrt(sensors_.rate_hz)}}},
+      {"qkf", qkf_params},
+      {"qkf-offline", qkf_params},
   };
   pretty_ = {{"qkf-paper", "q-KF (paper)"},
              {"ekf", "EKF"},
@@ -531,8 +542,12 @@ void PaperReport::fusionSetup() {
       "the simulated truth. Filter parameters: q-KF (paper) and EKF with gyr_noise the simulated " +
       f("%.4f", sensors_.gyr_noise) +
       " rad/s, acc_noise 0.2 m/s^2 (noise plus the hand's accelerations) and mag_noise 10x the "
-      "simulated; qkf (Azimuth's default filter) with the gyro density of the simulated noise and "
-      "its other defaults, and the same smoothed over the whole run (qkf-offline, "
+      "simulated; qkf (Azimuth's default filter) with the gyro density of the simulated noise, "
+      "bias_sigma_deg " +
+      f("%.4f", gyrBiasSigmaDeg()) +
+      " deg/s (the standard error of the gyro calibration's bias, eq. 17: the bias the "
+      "calibration leaves) and its other defaults, and the same smoothed over the whole run "
+      "(qkf-offline, "
       "docs/offline.md); CF at its defaults. 'Measured' is the attitude from the accelerometer "
       "and magnetometer alone (eqs. 9, 10, 1, 2).");
 }
@@ -589,6 +604,8 @@ ModeTraces PaperReport::runMode(std::size_t mi) {
       const Quaternion<double> q = flt->offline() ? smoothed[k] : flt->quaternion();
       const auto e = eulerFromQuat(q), et = eulerFromQuat(x.q_nb);
       res.yaw = std::max(res.yaw, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));
+      if (x.t >= kSettleTime)
+        res.yaw_settled = std::max(res.yaw_settled, std::fabs(rad2deg(wrapPi(e.yaw - et.yaw))));
       res.pitch = std::max(res.pitch, std::fabs(rad2deg(e.pitch - et.pitch)));
       res.roll = std::max(res.roll, std::fabs(rad2deg(wrapPi(e.roll - et.roll))));
       push(name, e, et);
@@ -638,6 +655,24 @@ void PaperReport::modeFigure(std::size_t mi, ModeTraces& tr) {
             "that shows tenths of a degree (the measured attitude's error, up to " +
                 f("%.1f", std::max({measured_[mi].yaw, measured_[mi].pitch, measured_[mi].roll})) +
                 " deg, is left out of it; Table 5 gives its maxima).");
+}
+
+/// Where qkf stands in Table 5: at or below the paper's q-KF and the EKF, and within 0.05 deg of
+/// the CF (issue 24's bar), mode by mode, and its maxima after the first second.
+std::string PaperReport::qkfNote() {
+  int below = 0, near_cf = 0;
+  std::string settled;
+  for (size_t mi = 0; mi < modes_.size(); ++mi) {
+    const double q = results_["qkf"][mi].yaw;
+    below += q <= results_["qkf-paper"][mi].yaw && q <= results_["ekf"][mi].yaw;
+    near_cf += q <= results_["cf"][mi].yaw + 0.05;
+    settled += (mi ? " / " : "") + f("%.2f", results_["qkf"][mi].yaw_settled);
+  }
+  return "qkf (the default filter, told the calibrated gyro's noise and bias uncertainty) is at "
+         "or below the q-KF and the EKF in " +
+         std::to_string(below) + " of 3 modes and within 0.05 deg of the CF in " +
+         std::to_string(near_cf) + " of 3; after its first second, while its first " +
+         "measurements settle, its maxima are " + settled + " deg.";
 }
 
 void PaperReport::table5() {
@@ -711,7 +746,7 @@ void PaperReport::table5() {
         "with white noise only, so the CF's fixed blend loses little, while the paper's "
         "platform, moved by hand, adds vibration and errors no model here has; the paper's "
         "dynamic figures are " +
-        f("%.0f", lo) + "-" + f("%.0f", hi) + " times the simulated ones.";
+        f("%.0f", lo) + "-" + f("%.0f", hi) + " times the simulated ones. " + qkfNote();
     r_.table(t);
   }
 }

@@ -341,6 +341,16 @@ TEST(Cli, PaperWritesItsReport) {
       EXPECT_LT(2 * e, measured) << mode << " " << f << ": not better than acc + mag alone";
     }
   }
+  // Issue 24's bar in the dynamic modes: the default filter (told the calibrated gyro's bias
+  // uncertainty) at or below the q-KF and the EKF of the same run, and within 0.05 deg of the CF.
+  // The static mode's maximum is qkf's first 0.3 s (docs/qkf.md, known limits): not asserted.
+  for (const char* mode : {"mode2b-pitch", "mode2a-roll"}) {
+    const auto& t5 = j.at("table5").at(mode);
+    const double q = t5.at("qkf").get<double>();
+    EXPECT_LE(q, t5.at("qkf-paper").get<double>()) << mode;
+    EXPECT_LE(q, t5.at("ekf").get<double>()) << mode;
+    EXPECT_LE(q, t5.at("cf").get<double>() + 0.05) << mode;
+  }
   std::ifstream page(out / "index.html");
   std::stringstream html;
   html << page.rdbuf();

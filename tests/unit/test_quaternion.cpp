@@ -72,6 +72,38 @@ TEST(Quaternion, ExpLogRoundTrip) {
   }
 }
 
+// renormalized(), the strapdown's: equals normalized() to the rounding of T on a quaternion that
+// rounding moved off the unit sphere (a million steps of q * Exp(d)), and on any other quaternion.
+template <typename T>
+void renormalizedIsNormalized(T tol) {
+  using QT = Quaternion<T>;
+  using VT = azimuth::Vec3<T>;
+  QT q = QT::identity(), drift = QT::identity();
+  const VT d(T(0.003), T(-0.0021), T(0.0017));
+  double worst_norm = 0, worst_diff = 0;
+  for (int i = 0; i < 1000000; ++i) {
+    drift = drift * QT::exp(d);  // never normalised: shows how far rounding drifts
+    const QT p = q * QT::exp(d);
+    const QT a = p.renormalized(), b = p.normalized();
+    worst_diff = std::max(worst_diff, static_cast<double>((a.wxyz() - b.wxyz()).norm()));
+    q = a;
+    worst_norm = std::max(worst_norm, static_cast<double>(std::fabs(q.norm() - T(1))));
+  }
+  EXPECT_LT(worst_diff, tol);
+  EXPECT_LT(worst_norm, tol);
+  EXPECT_GT(std::fabs(drift.norm() - T(1)), 10 * worst_norm);  // the step is needed
+  for (const QT& far : {QT(T(2), T(0), T(1), T(0)), QT(T(0.5), T(0.1), T(0), T(0)),
+                        QT(T(1), T(0.01), T(0), T(0))}) {
+    const QT a = far.renormalized(), b = far.normalized();
+    EXPECT_LT((a.wxyz() - b.wxyz()).norm(), tol);
+  }
+}
+
+TEST(Quaternion, RenormalizedIsNormalizedNearTheUnitSphere) {
+  renormalizedIsNormalized<double>(1e-15);
+  renormalizedIsNormalized<float>(3e-7f);
+}
+
 TEST(Quaternion, ShortestArc) {
   const V a = V(1, 2, -0.5).normalized(), b = V(-0.3, 0.1, 1).normalized();
   const Q q = azimuth::shortestArc(a, b);

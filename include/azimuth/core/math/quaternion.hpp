@@ -39,6 +39,16 @@ struct Quaternion {
     const T n = norm();
     return Quaternion(w / n, x / n, y / n, z / n);
   }
+  /// normalized() for a quaternion whose squared norm n2 is within kNearUnit of 1 (a product of
+  /// unit quaternions, off by rounding): one Newton step for 1 / sqrt(n2), (3 - n2) / 2, whose
+  /// error is 3 (n2 - 1)^2 / 8, below the rounding of T; no square root or division. Any other
+  /// quaternion is scaled by 1 / sqrt(n2) (normalized() to rounding).
+  AZIMUTH_INLINE Quaternion renormalized() const {
+    constexpr T kNearUnit = std::is_same<T, float>::value ? T(1e-4) : T(1e-8);
+    const T n2 = w * w + x * x + y * y + z * z;
+    const T k = std::fabs(n2 - T(1)) < kNearUnit ? T(0.5) * (T(3) - n2) : T(1) / std::sqrt(n2);
+    return Quaternion(k * w, k * x, k * y, k * z);
+  }
   Quaternion operator-() const { return Quaternion(-w, -x, -y, -z); }
   bool allFinite() const {
     return std::isfinite(w) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);

@@ -71,7 +71,7 @@ struct AttitudeKf {
 
   /// Strapdown step with the bias-corrected rate w_b [rad/s] over dt [s]. Returns R(q) after it.
   AZIMUTH_INLINE Mat3<T> integrate(const Vec3<T>& w_b, T dt) {
-    q_nb = so3::rplus(q_nb, Vec3<T>(w_b * dt)).normalized();
+    q_nb = so3::rplus(q_nb, Vec3<T>(w_b * dt)).renormalized();
     return q_nb.toRotationMatrix();
   }
 

@@ -45,8 +45,9 @@ void addNoiseParameters(const std::map<std::string, double>& noise, const std::s
   std::string used, kept;
   char b[64];
   for (const auto& [k, v] : noise) {
+    const std::string& name = k;  // C++17 lambdas cannot capture a structured binding
     const bool has = std::any_of(info.params.begin(), info.params.end(),
-                                 [&](const auto& p) { return p.name == k; });
+                                 [&name](const auto& p) { return p.name == name; });
     if (!has) continue;
     if (overrides.count(k)) {
       kept += " " + k;

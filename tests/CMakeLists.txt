@@ -42,12 +42,19 @@ add_test(NAME soak COMMAND test_soak)
 set_tests_properties(soak PROPERTIES LABELS soak RUN_SERIAL TRUE TIMEOUT 3600)
 
 # The C API: a C99 program that includes only azimuth/azimuth.h, linked by the C driver (no C++
-# runtime), the firmware example built for the host, and their checks against the C++ API.
+# runtime), the firmware example built for the host, and their checks against the C++ API. Under
+# the sanitizers the instrumented C++ library needs the sanitizers' C++ runtime (clang's
+# -fsanitize=function handlers), which only the C++ driver links.
+if(AZIMUTH_SANITIZE)
+  set(azimuth_c99_linker CXX)
+else()
+  set(azimuth_c99_linker C)
+endif()
 function(azimuth_c99_program name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE azimuth_c m)
   set_target_properties(${name} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
-    LINKER_LANGUAGE C)
+    LINKER_LANGUAGE ${azimuth_c99_linker})
   target_compile_options(${name} PRIVATE -Wall -Wextra -pedantic -Werror)
 endfunction()
 azimuth_c99_program(capi_run capi/capi_run.c)

@@ -49,7 +49,7 @@ inline ScratchCleanup& cleanup() {
 inline const bool kRegistered = (cleanup(), true);
 }  // namespace detail
 
-/// PREFIX + this process's id, created once; removed at exit as the file's comment says.
+/// PREFIX + this process's id, created once; removed when the tests have run, as above.
 inline std::filesystem::path scratchDir(const std::string& prefix) {
   const std::filesystem::path d =
       std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()));

@@ -24,11 +24,15 @@
 
 namespace azimuth::io {
 
-namespace {
-std::string lower(std::string s) {
+std::string lowerCase(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
+}
+
+namespace {
+std::string lower(std::string s) {
+  return lowerCase(std::move(s));
 }
 std::string trim(const std::string& s) {
   size_t b = 0, e = s.size();

@@ -179,8 +179,7 @@ void ImuCsvReader::backwards(const ImuSample& s, double last) const {
 }
 
 bool ImuCsvReader::readMixed(ImuSample& s) {
-  std::string kind(csv_.field(sensor_));
-  for (char& c : kind) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string kind = lowerCase(std::string(csv_.field(sensor_)));
   const char k = kind == "gyr" || kind == "gyro" || kind == "gyroscope"                ? 'g'
                  : kind == "acc" || kind == "accel" || kind == "accelerometer"         ? 'a'
                  : kind == "mag" || kind == "magnetometer" || kind == "magnetic_field" ? 'm'

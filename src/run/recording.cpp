@@ -21,8 +21,7 @@ namespace {
 enum Kind { kGyr, kAcc, kMag, kTotal, kGravity, kMetadata, kOther };
 
 Kind kindOf(const std::string& filename) {
-  std::string stem = filename;
-  for (char& c : stem) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::string stem = io::lowerCase(filename);
   bool csv = false;
   for (const std::string ext : {".csv.gz", ".csv"})
     if (!csv && stem.size() > ext.size() &&
@@ -54,8 +53,7 @@ bool sensorLoggerMetadata(const std::string& path, std::string& platform, bool& 
   io::CsvReader csv(path);
   const int p = csv.findColumn({"platform"}), s = csv.findColumn({"standardisation"});
   if (csv.findColumn({"recording epoch time"}) < 0 || p < 0 || !csv.next()) return false;
-  platform = std::string(csv.field(p));
-  for (char& c : platform) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  platform = io::lowerCase(std::string(csv.field(p)));
   standardised = s >= 0 && csv.field(s) == "true";
   return true;
 }
@@ -157,12 +155,13 @@ bool isRecording(const std::string& input) {
 RecordingFiles recordingFiles(const std::string& input) {
   std::vector<std::string> names, paths;
   if (!isZip(input)) {
-    for (const auto& e : fs::directory_iterator(input)) {
-      names.push_back(e.path().filename().string());
-      paths.push_back(e.path().string());
+    std::vector<fs::path> entries;
+    for (const auto& e : fs::directory_iterator(input)) entries.push_back(e.path());
+    std::sort(entries.begin(), entries.end());
+    for (const auto& e : entries) {
+      names.push_back(e.filename().string());
+      paths.push_back(e.string());
     }
-    std::sort(names.begin(), names.end());
-    std::sort(paths.begin(), paths.end());
     return pick(input, names, paths, "folder");
   }
   auto scratch = std::make_unique<ScratchDir>("zip");

@@ -15,8 +15,7 @@ namespace {
 using V = Vec3<double>;
 
 std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
+  return io::lowerCase(std::move(s));
 }
 
 /// The value column for axis `a` (x, y, z) of sensor `kind`.
@@ -361,7 +360,7 @@ std::string clockOffsetProblem(const SensorSeries& gyr, const SensorSeries& s) {
                   drift.offset_s, drift.ppm);
     return b;
   }
-  const ClockOffset c = estimateClockOffset(gyr, s);
+  const ClockOffset& c = drift.start;  // the offset over the first 60 s that turn
   if (!c.significant(s.period)) return "";
   char b[320];
   std::snprintf(b, sizeof(b),

@@ -15,6 +15,9 @@
 
 namespace azimuth::io {
 
+/// `s` in ASCII lower case (column names, file names and the like are matched without case).
+std::string lowerCase(std::string s);
+
 /// An input error that names the file, line (1-based) and, where known, the column.
 class InputError : public std::runtime_error {
  public:
